@@ -1,0 +1,91 @@
+"""Signal logging and the files of the output contract (shared/spec/outputs.md).
+
+`SignalRecorder` attaches one Drake `VectorLogSink` per signal, all of a group at the same period,
+and collects them into `GROUP/NAME` arrays; `write_signals` and `write_summary` write
+`signals.npz` and `summary.json`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+from pydrake.systems.framework import Context, DiagramBuilder, OutputPort
+from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
+
+
+class SignalRecorder:
+    """Logs named vector output ports of one group at a fixed period.
+
+    Args:
+        builder: the diagram builder the sinks are added to.
+        group: the group name, e.g. "robot" (keys become "robot/q", ...).
+        period: logging period in s (the group's controller period).
+    """
+
+    def __init__(self, builder: DiagramBuilder, group: str, period: float) -> None:
+        self.group = group
+        self.period = float(period)
+        self._builder = builder
+        self._sinks: dict[str, tuple[VectorLogSink, Sequence[int] | None]] = {}
+
+    def add(self, name: str, port: OutputPort, indices: Sequence[int] | None = None) -> None:
+        """Logs `port` (or the `indices` of it) as GROUP/name."""
+        if name in self._sinks or name == "time":
+            raise ValueError(f"signal {self.group}/{name} added twice")
+        sink = LogVectorOutput(port, self._builder, publish_period=self.period)
+        sink.set_name(f"log_{self.group}_{name}")
+        self._sinks[name] = (sink, None if indices is None else list(indices))
+
+    @property
+    def names(self) -> list[str]:
+        return list(self._sinks)
+
+    def collect(self, root_context: Context) -> dict[str, np.ndarray]:
+        """All signals of the group, trimmed to a common length, as float64 arrays."""
+        logs = {}
+        for name, (sink, idx) in self._sinks.items():
+            log = sink.FindLog(root_context)
+            data = np.asarray(log.data(), dtype=float)  # (k, N)
+            if idx is not None:
+                data = data[idx]
+            logs[name] = (np.asarray(log.sample_times(), dtype=float), data)
+        if not logs:
+            return {}
+        n = min(t.shape[0] for t, _ in logs.values())
+        t0 = next(iter(logs.values()))[0][:n]
+        out = {f"{self.group}/time": t0}
+        for name, (_, data) in logs.items():
+            arr = data[:, :n].T
+            out[f"{self.group}/{name}"] = arr[:, 0] if arr.shape[1] == 1 else arr
+        return out
+
+
+def write_signals(path: Path, signals: dict[str, np.ndarray]) -> None:
+    """Writes signals.npz (compressed), every array float64."""
+    np.savez_compressed(path, **{k: np.asarray(v, dtype=float) for k, v in signals.items()})
+
+
+def _jsonable(x: Any) -> Any:
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, (np.floating, float)):
+        v = float(x)
+        return v if math.isfinite(v) else str(v)
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, (np.bool_,)):
+        return bool(x)
+    return x
+
+
+def write_summary(path: Path, summary: dict[str, Any]) -> None:
+    """Writes summary.json (non-finite numbers are written as strings, JSON has none)."""
+    path.write_text(json.dumps(_jsonable(summary), indent=2) + "\n")
