@@ -28,7 +28,7 @@ def load_config(schema: type[T], path: Path, child_name: str | None = None) -> T
     try:
         return yaml_load_typed(schema=schema, filename=str(path), child_name=child_name,
                                defaults=schema())
-    except RuntimeError as e:  # Drake reports YAML schema errors as RuntimeError
+    except (RuntimeError, AssertionError, TypeError, ValueError, KeyError) as e:  # Drake yaml errors
         raise ConfigError(f"{path.name}: {e}") from e
 
 
@@ -86,7 +86,7 @@ def apply_overrides(cfg: T, overrides: Iterable[str]) -> T:
         return cfg
     try:
         return yaml_load_typed(schema=type(cfg), data=yaml.safe_dump(merged), defaults=cfg)
-    except RuntimeError as e:
+    except (RuntimeError, AssertionError, TypeError, ValueError, KeyError) as e:
         raise ConfigError(f"--set {', '.join(overrides)}: {e}") from e
 
 

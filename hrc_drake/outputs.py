@@ -20,6 +20,14 @@ from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
 class SignalRecorder:
     """Logs named vector output ports of one group at a fixed period.
 
+    Row k of every signal belongs to controller tick t_k = k·period. Drake publishes a periodic
+    log at the end of the step that reaches t_k, before the discrete updates at t_k run, so a port
+    that outputs a controller's *discrete state* shows at t_k the value computed at t_(k−1). Add
+    such ports with `held=True`: their samples are moved one row earlier, so that the row of t_k
+    holds the value computed at t_k from the measurements at t_k (the last row, not yet computed,
+    is dropped from every signal). Ports computed directly from the plant state (measurements,
+    kinematics, feedthrough) are added with `held=False`.
+
     Args:
         builder: the diagram builder the sinks are added to.
         group: the group name, e.g. "robot" (keys become "robot/q", ...).
@@ -30,15 +38,16 @@ class SignalRecorder:
         self.group = group
         self.period = float(period)
         self._builder = builder
-        self._sinks: dict[str, tuple[VectorLogSink, Sequence[int] | None]] = {}
+        self._sinks: dict[str, tuple[VectorLogSink, Sequence[int] | None, bool]] = {}
 
-    def add(self, name: str, port: OutputPort, indices: Sequence[int] | None = None) -> None:
-        """Logs `port` (or the `indices` of it) as GROUP/name."""
+    def add(self, name: str, port: OutputPort, indices: Sequence[int] | None = None,
+            held: bool = False) -> None:
+        """Logs `port` (or the `indices` of it) as GROUP/name; `held` for discrete-state outputs."""
         if name in self._sinks or name == "time":
             raise ValueError(f"signal {self.group}/{name} added twice")
         sink = LogVectorOutput(port, self._builder, publish_period=self.period)
         sink.set_name(f"log_{self.group}_{name}")
-        self._sinks[name] = (sink, None if indices is None else list(indices))
+        self._sinks[name] = (sink, None if indices is None else list(indices), held)
 
     @property
     def names(self) -> list[str]:
@@ -47,12 +56,18 @@ class SignalRecorder:
     def collect(self, root_context: Context) -> dict[str, np.ndarray]:
         """All signals of the group, trimmed to a common length, as float64 arrays."""
         logs = {}
-        for name, (sink, idx) in self._sinks.items():
+        any_held = any(h for _, _, h in self._sinks.values())
+        for name, (sink, idx, held) in self._sinks.items():
             log = sink.FindLog(root_context)
             data = np.asarray(log.data(), dtype=float)  # (k, N)
+            times = np.asarray(log.sample_times(), dtype=float)
             if idx is not None:
                 data = data[idx]
-            logs[name] = (np.asarray(log.sample_times(), dtype=float), data)
+            if held:
+                data = data[:, 1:]
+            elif any_held:
+                data = data[:, :-1]
+            logs[name] = (times[: data.shape[1]], data)
         if not logs:
             return {}
         n = min(t.shape[0] for t, _ in logs.values())

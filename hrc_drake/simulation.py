@@ -10,7 +10,7 @@ from pydrake.systems.analysis import Simulator
 
 def advance_with_progress(simulator: Simulator, duration: float,
                           progress: Callable[[float], None] | None = None,
-                          chunks: int = 20) -> float:
+                          chunks: int = 10) -> float:
     """Advances `simulator` by `duration` seconds in `chunks` steps, calling progress(t) after each.
 
     Returns the wall-clock seconds spent.

@@ -1,0 +1,116 @@
+"""`hrc-drake`: list, show-config, run and bench the experiments.
+
+    hrc-drake list
+    hrc-drake show-config NAME
+    hrc-drake run NAME [--out DIR] [--duration S] [--set dotted.key=value ...] [--seed N]
+                       [--no-figures] [--no-replay]
+    hrc-drake bench [--quick] [--out FILE]
+
+Exit codes of `run`: 0 all checks passed, 1 a check failed, 2 bad usage or configuration.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Sequence
+
+from hrc_drake.config import ConfigError, dump_config
+from hrc_drake.experiments.runner import (
+    EXIT_OK,
+    EXIT_USAGE,
+    UsageError,
+    get_experiment,
+    resolve_config,
+    run_experiment,
+)
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # argparse exits 2 too; keep its message format
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message}\n")
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="hrc-drake", description="Human-robot collaborative surface treatment in Drake.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub.add_parser("list", help="list the experiments")
+    sc = sub.add_parser("show-config", help="print an experiment's resolved configuration (YAML)")
+    sc.add_argument("name")
+    sc.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    r = sub.add_parser("run", help="run an experiment and write signals, summary, figures, replay")
+    r.add_argument("name")
+    r.add_argument("--out", type=Path, default=None, help="output folder (default: runs/NAME)")
+    r.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the experiment's)")
+    r.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a configuration value, e.g. --set controller.u_plus=20")
+    r.add_argument("--seed", type=int, default=0)
+    r.add_argument("--no-figures", action="store_true")
+    r.add_argument("--no-replay", action="store_true")
+    b = sub.add_parser("bench", help="time the control laws, systems and experiments")
+    b.add_argument("--quick", action="store_true", help="fewer calls and short experiment runs")
+    b.add_argument("--out", type=Path, default=Path("runs/bench/bench.json"), help="JSON file to write")
+    b.add_argument("--only", action="append", default=[], help="only cases whose group or name contains this")
+    return p
+
+
+def _cmd_list() -> int:
+    from hrc_drake.experiments.registry import EXPERIMENTS
+
+    width = max(len(n) for n in EXPERIMENTS)
+    for name, exp in EXPERIMENTS.items():
+        print(f"{name:<{width}}  {exp.paper:<26} {exp.figure:<14} {exp.summary}")
+    return EXIT_OK
+
+
+def _cmd_show_config(args: argparse.Namespace) -> int:
+    exp = get_experiment(args.name)
+    cfg = resolve_config(exp, args.overrides)
+    print(f"# {exp.name}: {exp.paper} {exp.figure}; cell {exp.cell}, default duration {exp.default_duration} s")
+    print(dump_config(cfg), end="")
+    return EXIT_OK
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    out = args.out if args.out is not None else Path("runs") / args.name
+    outcome = run_experiment(args.name, out, duration=args.duration, overrides=args.overrides,
+                             seed=args.seed, figures=not args.no_figures, replay=not args.no_replay)
+    s = outcome.summary
+    print(f"{s['experiment']}: {s['simulated_seconds']:.2f} s simulated in {s['wall_seconds']:.2f} s "
+          f"(realtime factor {s['realtime_factor']:.2f})")
+    for c in outcome.checks:
+        print(f"  [{'PASS' if c.passed else 'FAIL'}] {c.name}: {c.value:.6g} (limit {c.limit})")
+    print(f"outputs in {outcome.out_dir.resolve()}: signals.npz, summary.json"
+          + (f", {len(s['files']['figures'])} figures in figures/" if s["files"]["figures"] else "")
+          + (", replay.html" if s["files"]["replay"] else ""))
+    return outcome.exit_code
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from hrc_drake.bench import run_bench
+
+    run_bench(quick=args.quick, out=args.out, only=args.only)
+    return EXIT_OK
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "list":
+            return _cmd_list()
+        if args.command == "show-config":
+            return _cmd_show_config(args)
+        if args.command == "run":
+            return _cmd_run(args)
+        if args.command == "bench":
+            return _cmd_bench(args)
+    except (UsageError, ConfigError) as e:
+        print(f"hrc-drake: error: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    return EXIT_USAGE
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,140 @@
+"""Runs a named experiment and writes the files of the output contract (shared/spec/outputs.md).
+
+Exit codes: 0 = finished and every check passed; 1 = a check failed (files still written);
+2 = bad usage or invalid configuration (nothing simulated).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Sequence, TextIO
+
+import numpy as np
+
+from hrc_drake.config import ConfigError, apply_overrides, config_to_dict
+from hrc_drake.experiments.base import Check, Experiment, RunContext
+from hrc_drake.outputs import write_signals, write_summary
+
+EXIT_OK = 0
+EXIT_CHECK_FAILED = 1
+EXIT_USAGE = 2
+
+
+class UsageError(Exception):
+    """Bad command-line usage; the runner exits 2 without simulating."""
+
+
+@dataclass
+class RunOutcome:
+    exit_code: int
+    out_dir: Path
+    summary: dict[str, Any]
+    checks: list[Check]
+
+
+def get_experiment(name: str) -> Experiment:
+    from hrc_drake.experiments.registry import EXPERIMENTS
+
+    if name not in EXPERIMENTS:
+        raise UsageError(f"unknown experiment {name!r}; valid names: {', '.join(EXPERIMENTS)}")
+    return EXPERIMENTS[name]
+
+
+def resolve_config(exp: Experiment, overrides: Sequence[str] = ()) -> Any:
+    """The experiment's configuration with overrides, validated (ConfigError if invalid)."""
+    cfg = apply_overrides(exp.default_config(), overrides)
+    cfg.validate()
+    return cfg
+
+
+def prepare_out_dir(out_dir: Path) -> Path:
+    """Creates `out_dir` (and figures/) or raises UsageError if it cannot be written."""
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        (out_dir / "figures").mkdir(exist_ok=True)
+    except OSError as e:
+        raise UsageError(f"--out {out_dir}: cannot create the output folder ({e.strerror})") from e
+    if not os.access(out_dir, os.W_OK) or not os.access(out_dir / "figures", os.W_OK):
+        raise UsageError(f"--out {out_dir}: the output folder is not writable")
+    return out_dir
+
+
+def _progress_printer(name: str, duration: float, stream: TextIO):
+    start = time.perf_counter()
+
+    def progress(t: float) -> None:
+        wall = time.perf_counter() - start
+        stream.write(f"[{name}] t = {t:7.2f} / {duration:.2f} s ({100 * t / duration:5.1f} %), wall {wall:6.1f} s\n")
+        stream.flush()
+
+    return progress
+
+
+def _non_finite_report(signals: dict[str, np.ndarray]) -> list[str]:
+    return [k for k, v in signals.items() if not np.all(np.isfinite(v))]
+
+
+def run_experiment(name: str, out_dir: Path, duration: float | None = None,
+                   overrides: Sequence[str] = (), seed: int = 0, figures: bool = True,
+                   replay: bool = True, stream: TextIO = sys.stderr) -> RunOutcome:
+    """Runs experiment `name`; raises UsageError / ConfigError before simulating on bad input."""
+    exp = get_experiment(name)
+    cfg = resolve_config(exp, overrides)
+    if duration is None:
+        duration = exp.default_duration
+    if not (np.isfinite(duration) and duration > 0):
+        raise UsageError(f"--duration: must be > 0 (got {duration})")
+    out_dir = prepare_out_dir(Path(out_dir))
+
+    ctx = RunContext(config=cfg, duration=float(duration), seed=int(seed), out_dir=out_dir,
+                     replay=replay and exp.has_scene,
+                     progress=_progress_printer(name, float(duration), stream))
+    wall0 = time.perf_counter()
+    result = exp.run(ctx)
+    wall = time.perf_counter() - wall0
+
+    write_signals(out_dir / "signals.npz", result.signals)
+    checks = exp.checks(result.signals, cfg)
+    non_finite = _non_finite_report(result.signals)
+    checks.append(Check("signals_finite", float(len(non_finite)), "== 0", not non_finite,
+                        "every logged signal is finite" + (f" (non-finite: {', '.join(non_finite)})" if non_finite else "")))
+    fig_paths: list[Path] = []
+    if figures:
+        fig_paths = exp.figures(result.signals, cfg, out_dir / "figures")
+    replay_path = None
+    if result.replay_html is not None:
+        replay_path = out_dir / "replay.html"
+        replay_path.write_text(result.replay_html)
+
+    summary = {
+        "experiment": exp.name,
+        "paper": exp.paper,
+        "figure": exp.figure,
+        "description": exp.summary,
+        "parameters": config_to_dict(cfg),
+        "overrides": list(overrides),
+        "seed": seed,
+        "simulated_seconds": float(duration),
+        "wall_seconds": wall,
+        "realtime_factor": float(duration) / wall if wall > 0 else float("inf"),
+        "metrics": result.metrics,
+        "notes": result.notes,
+        "checks": [c.__dict__ for c in checks],
+        "passed": all(c.passed for c in checks),
+        "files": {
+            "signals": "signals.npz",
+            "figures": [str(p.relative_to(out_dir)) for p in fig_paths],
+            "replay": "replay.html" if replay_path else None,
+        },
+    }
+    write_summary(out_dir / "summary.json", summary)
+    code = EXIT_OK if summary["passed"] else EXIT_CHECK_FAILED
+    return RunOutcome(exit_code=code, out_dir=out_dir, summary=summary, checks=checks)
+
+
+__all__ = ["ConfigError", "UsageError", "RunOutcome", "run_experiment", "get_experiment",
+           "resolve_config", "EXIT_OK", "EXIT_CHECK_FAILED", "EXIT_USAGE"]
