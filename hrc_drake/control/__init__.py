@@ -1,0 +1,66 @@
+"""Control core of the papers, pure numpy (no Drake import anywhere in this package).
+
+Modules (one concept each):
+  switching       sign, pos and the chattering-free switching functions (001 §7.4)
+  task_priority   task-priority recursion (000 Eqs 4-6, 001 Eqs 5-7)
+  smc             SMC laws as task right-hand sides (001 Eqs 10, 13, 22-24, 40, 41; 000 Eqs 9, 19,
+                  22, 23; 003 Eqs 43, 44, 56, 58)
+  superellipsoid  superellipsoid boundary and gradient (000 Eqs 13, 15; 003 Eqs 30, 31, 33)
+  superellipse    modified superellipse boundary and gradient (003 Eqs 28, 45, 46, 49, 59)
+  orientation     R = R_WN Rx(α) Ry(β) Rz(γ) parametrization, E(α, β), analytic and tool-frame
+                  Jacobians, orientation of a vector (000 Table 1 line 2)
+"""
+
+from hrc_drake.control.orientation import (
+    analytic_jacobian,
+    angles_from_rotation,
+    angular_rate_matrix,
+    angular_rate_matrix_inverse,
+    orientation_of_vector,
+    rotation_from_angles,
+    tool_frame_jacobian,
+)
+from hrc_drake.control.smc import (
+    admittance_rhs,
+    chattering_band,
+    equality_smc,
+    home_configuration_rhs,
+    hybrid_tracking_rhs,
+    modified_constraint,
+    one_side_smc,
+    speed_reduction_rhs,
+)
+from hrc_drake.control.superellipse import (
+    modified_superellipse_gradient,
+    modified_superellipse_sigma,
+)
+from hrc_drake.control.superellipsoid import superellipsoid_gradient, superellipsoid_sigma
+from hrc_drake.control.switching import SWITCHING_FUNCTIONS, pos, sign
+from hrc_drake.control.task_priority import TaskPriorityResult, solve_task_priority
+
+__all__ = [
+    "SWITCHING_FUNCTIONS",
+    "TaskPriorityResult",
+    "admittance_rhs",
+    "analytic_jacobian",
+    "angles_from_rotation",
+    "angular_rate_matrix",
+    "angular_rate_matrix_inverse",
+    "chattering_band",
+    "equality_smc",
+    "home_configuration_rhs",
+    "hybrid_tracking_rhs",
+    "modified_constraint",
+    "modified_superellipse_gradient",
+    "modified_superellipse_sigma",
+    "one_side_smc",
+    "orientation_of_vector",
+    "pos",
+    "rotation_from_angles",
+    "sign",
+    "solve_task_priority",
+    "speed_reduction_rhs",
+    "superellipsoid_gradient",
+    "superellipsoid_sigma",
+    "tool_frame_jacobian",
+]
