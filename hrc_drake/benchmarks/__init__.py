@@ -1,1 +1,8 @@
-"""hrc_drake."""
+"""Benchmark cases, one module per topic; each module has `cases(quick) -> list[BenchCase]`."""
+
+BENCH_MODULES: list[str] = [
+    "hrc_drake.benchmarks.control",
+    "hrc_drake.benchmarks.systems",
+    "hrc_drake.benchmarks.sanding",
+    "hrc_drake.benchmarks.vision",
+]

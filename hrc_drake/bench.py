@@ -1,0 +1,148 @@
+"""`hrc-drake bench`: per-call timings of the control laws and systems, and realtime factors.
+
+Prints a table, writes JSON and a figure next to it. The papers report 12-15 µs per full control
+iteration in compiled C (000 §4.1, 001 §6); the table puts the project's numbers beside that.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from hrc_drake.benchmarks import BENCH_MODULES
+from hrc_drake.benchmarks.base import BenchCase
+
+PAPER_TICK_US = 15.0  # 000 §4.1 ("around 0.015 milliseconds"), 001 §6 ("around 15 microseconds")
+
+# Short runs used to measure each experiment's simulated seconds per wall second.
+EXPERIMENT_BENCH_SECONDS = {"quick": 2.0, "full": 6.0}
+
+
+def time_case(case: BenchCase, quick: bool) -> dict:
+    """Median and p95 of the per-call wall time of `case.fn`, in µs."""
+    calls = max(20, case.calls // 10) if quick else case.calls
+    for _ in range(min(20, calls)):  # warm-up
+        case.fn()
+    samples = np.empty(calls)
+    clock = time.perf_counter
+    for k in range(calls):
+        t0 = clock()
+        case.fn()
+        samples[k] = clock() - t0
+    us = samples * 1e6
+    return {"group": case.group, "name": case.name, "calls": calls,
+            "median_us": float(np.median(us)), "p95_us": float(np.percentile(us, 95)),
+            "vs_paper_tick": float(np.median(us) / PAPER_TICK_US)}
+
+
+def collect_cases(quick: bool, only: Sequence[str] = ()) -> list[BenchCase]:
+    cases: list[BenchCase] = []
+    for mod_name in BENCH_MODULES:
+        try:
+            mod = importlib.import_module(mod_name)
+        except ImportError:
+            continue
+        cases.extend(mod.cases(quick))
+    if only:
+        cases = [c for c in cases if any(o in c.group or o in c.name for o in only)]
+    return cases
+
+
+def bench_experiments(quick: bool, only: Sequence[str] = ()) -> list[dict]:
+    """Runs every experiment for a short time (no figures, no replay) and reports realtime factors."""
+    from hrc_drake.experiments.registry import EXPERIMENTS
+    from hrc_drake.experiments.runner import run_experiment
+
+    rows = []
+    seconds = EXPERIMENT_BENCH_SECONDS["quick" if quick else "full"]
+    for name, exp in EXPERIMENTS.items():
+        if only and not any(o in name or o == "experiments" for o in only):
+            continue
+        duration = min(seconds, exp.default_duration)
+        with tempfile.TemporaryDirectory() as tmp:
+            devnull = open("/dev/null", "w")
+            outcome = run_experiment(name, Path(tmp), duration=duration, figures=False, replay=False,
+                                     stream=devnull)
+            devnull.close()
+        s = outcome.summary
+        rows.append({"experiment": name, "simulated_seconds": s["simulated_seconds"],
+                     "wall_seconds": s["wall_seconds"], "realtime_factor": s["realtime_factor"]})
+    return rows
+
+
+def _figure(results: list[dict], experiments: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(13, max(3.0, 0.32 * max(len(results), len(experiments)) + 1.5)),
+                             gridspec_kw={"width_ratios": [2, 1]})
+    ax = axes[0]
+    if results:
+        names = [f"{r['group']}: {r['name']}" for r in results]
+        y = np.arange(len(results))
+        ax.barh(y, [r["median_us"] for r in results], color="tab:blue", label="median")
+        ax.scatter([r["p95_us"] for r in results], y, color="k", marker="|", s=80, label="p95")
+        ax.axvline(PAPER_TICK_US, color="tab:red", ls="--", label="paper: 15 µs per tick (compiled C)")
+        ax.set_yticks(y, names, fontsize=7)
+        ax.set_xscale("log")
+        ax.invert_yaxis()
+        ax.set_xlabel("µs per call")
+        ax.legend(fontsize=7, loc="lower right")
+    ax.set_title("per-call timings")
+    ax = axes[1]
+    if experiments:
+        y = np.arange(len(experiments))
+        ax.barh(y, [e["realtime_factor"] for e in experiments], color="tab:green")
+        ax.axvline(1.0, color="tab:red", ls="--", label="real time")
+        ax.set_yticks(y, [e["experiment"] for e in experiments], fontsize=8)
+        ax.invert_yaxis()
+        ax.set_xlabel("simulated s per wall s")
+        ax.legend(fontsize=7)
+    ax.set_title("experiments")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def run_bench(quick: bool = False, out: Path = Path("runs/bench/bench.json"),
+              only: Sequence[str] = (), stream=sys.stdout) -> dict:
+    """Runs the benchmark, prints the table, writes `out` (JSON) and `out` with .png (figure)."""
+    results = []
+    for case in collect_cases(quick, only):
+        results.append(time_case(case, quick))
+    experiments = bench_experiments(quick, only) if (not only or any(
+        o == "experiments" or "-" in o for o in only)) else []
+
+    w = max([len(f"{r['group']}: {r['name']}") for r in results] + [20])
+    print(f"{'case':<{w}} {'median µs':>10} {'p95 µs':>10} {'× paper 15 µs':>14}", file=stream)
+    group = None
+    for r in results:
+        if r["group"] != group:
+            group = r["group"]
+        print(f"{r['group'] + ': ' + r['name']:<{w}} {r['median_us']:10.1f} {r['p95_us']:10.1f} "
+              f"{r['vs_paper_tick']:14.1f}", file=stream)
+    if experiments:
+        print(f"\n{'experiment':<24} {'sim s':>7} {'wall s':>8} {'sim s / wall s':>15}", file=stream)
+        for e in experiments:
+            print(f"{e['experiment']:<24} {e['simulated_seconds']:7.2f} {e['wall_seconds']:8.2f} "
+                  f"{e['realtime_factor']:15.2f}", file=stream)
+    report = {"quick": quick, "python": platform.python_version(), "machine": platform.machine(),
+              "processor": platform.processor(), "paper_tick_us": PAPER_TICK_US,
+              "cases": results, "experiments": experiments}
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(report, indent=2) + "\n")
+    fig_path = out.with_suffix(".png")
+    _figure(results, experiments, fig_path)
+    print(f"\nwrote {out} and {fig_path}", file=stream)
+    return report
