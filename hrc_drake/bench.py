@@ -48,7 +48,9 @@ def collect_cases(quick: bool, only: Sequence[str] = ()) -> list[BenchCase]:
     for mod_name in BENCH_MODULES:
         try:
             mod = importlib.import_module(mod_name)
-        except ImportError:
+        except ModuleNotFoundError as e:
+            if e.name != mod_name:
+                raise
             continue
         cases.extend(mod.cases(quick))
     if only:

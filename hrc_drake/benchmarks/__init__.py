@@ -2,6 +2,7 @@
 
 BENCH_MODULES: list[str] = [
     "hrc_drake.benchmarks.control",
+    "hrc_drake.benchmarks.dc_motor",
     "hrc_drake.benchmarks.systems",
     "hrc_drake.benchmarks.sanding",
     "hrc_drake.benchmarks.vision",
