@@ -6,8 +6,9 @@ HRC := $(VENV)/bin/hrc-drake
 STAMP := $(VENV)/.installed
 MAIN_EXPERIMENT ?= dc-motor-smc
 RUN_DIR ?= runs/$(MAIN_EXPERIMENT)
-# Debian packages the stack needs at run time: open3d links libusb-1.0; graphviz renders diagrams.
-DEB_PACKAGES := libusb-1.0-0 graphviz
+# Debian packages: open3d links libusb-1.0; graphviz renders the diagrams; chromium runs the
+# browser test of the Meshcat replay page.
+DEB_PACKAGES := libusb-1.0-0 graphviz chromium
 
 .PHONY: install run test bench models diagrams clean system-deps
 
@@ -17,6 +18,7 @@ system-deps:
 	@missing=""; \
 	ldconfig -p | grep -q 'libusb-1.0.so.0' || missing="$$missing libusb-1.0-0"; \
 	command -v dot >/dev/null || missing="$$missing graphviz"; \
+	command -v chromium >/dev/null || missing="$$missing chromium"; \
 	if [ -n "$$missing" ]; then \
 	  echo "[install] Debian packages needed:$$missing"; \
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
