@@ -3,7 +3,7 @@
     hrc-drake list
     hrc-drake show-config NAME
     hrc-drake run NAME [--out DIR] [--duration S] [--set dotted.key=value ...] [--seed N]
-                       [--no-figures] [--no-replay]
+                       [--no-figures] [--no-replay] [--meshcat] [--realtime-rate R]
     hrc-drake bench [--quick] [--out FILE]
 
 Exit codes of `run`: 0 all checks passed, 1 a check failed, 2 bad usage or configuration.
@@ -49,6 +49,10 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--seed", type=int, default=0)
     r.add_argument("--no-figures", action="store_true")
     r.add_argument("--no-replay", action="store_true")
+    r.add_argument("--meshcat", action="store_true",
+                   help="serve a live Meshcat (prints its URL) and simulate in real time (cells with a scene)")
+    r.add_argument("--realtime-rate", type=float, default=None,
+                   help="target simulated s per wall s (default: 1 with --meshcat, else as fast as possible)")
     b = sub.add_parser("bench", help="time the control laws, systems and experiments")
     b.add_argument("--quick", action="store_true", help="fewer calls and short experiment runs")
     b.add_argument("--out", type=Path, default=Path("runs/bench/bench.json"), help="JSON file to write")
@@ -76,7 +80,10 @@ def _cmd_show_config(args: argparse.Namespace) -> int:
 def _cmd_run(args: argparse.Namespace) -> int:
     out = args.out if args.out is not None else Path("runs") / args.name
     outcome = run_experiment(args.name, out, duration=args.duration, overrides=args.overrides,
-                             seed=args.seed, figures=not args.no_figures, replay=not args.no_replay)
+                             seed=args.seed, figures=not args.no_figures, replay=not args.no_replay,
+                             live_meshcat=args.meshcat,
+                             realtime_rate=(args.realtime_rate if args.realtime_rate is not None
+                                            else (1.0 if args.meshcat else 0.0)))
     s = outcome.summary
     print(f"{s['experiment']}: {s['simulated_seconds']:.2f} s simulated in {s['wall_seconds']:.2f} s "
           f"(realtime factor {s['realtime_factor']:.2f})")

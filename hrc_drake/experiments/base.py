@@ -42,6 +42,10 @@ class RunContext:
     out_dir: Path
     replay: bool = True
     progress: Callable[[float], None] = lambda t: None
+    # `hrc-drake run --meshcat`: serve a live Meshcat (the run prints its URL) and simulate at
+    # `realtime_rate` so a person can watch; cells without a scene ignore it.
+    live_meshcat: bool = False
+    realtime_rate: float = 0.0
 
 
 @dataclass

@@ -80,7 +80,8 @@ def _non_finite_report(signals: dict[str, np.ndarray]) -> list[str]:
 
 def run_experiment(name: str, out_dir: Path, duration: float | None = None,
                    overrides: Sequence[str] = (), seed: int = 0, figures: bool = True,
-                   replay: bool = True, stream: TextIO = sys.stderr) -> RunOutcome:
+                   replay: bool = True, stream: TextIO = sys.stderr, live_meshcat: bool = False,
+                   realtime_rate: float = 0.0) -> RunOutcome:
     """Runs experiment `name`; raises UsageError / ConfigError before simulating on bad input."""
     exp = get_experiment(name)
     cfg = resolve_config(exp, overrides)
@@ -88,11 +89,14 @@ def run_experiment(name: str, out_dir: Path, duration: float | None = None,
         duration = exp.default_duration
     if not (np.isfinite(duration) and duration > 0):
         raise UsageError(f"--duration: must be > 0 (got {duration})")
+    if not (np.isfinite(realtime_rate) and realtime_rate >= 0):
+        raise UsageError(f"--realtime-rate: must be >= 0 (got {realtime_rate})")
     out_dir = prepare_out_dir(Path(out_dir))
 
     ctx = RunContext(config=cfg, duration=float(duration), seed=int(seed), out_dir=out_dir,
                      replay=replay and exp.has_scene,
-                     progress=_progress_printer(name, float(duration), stream))
+                     progress=_progress_printer(name, float(duration), stream),
+                     live_meshcat=live_meshcat and exp.has_scene, realtime_rate=realtime_rate)
     wall0 = time.perf_counter()
     result = exp.run(ctx)
     wall = time.perf_counter() - wall0
