@@ -1,0 +1,162 @@
+"""Superellipsoid (000 Eqs 13, 15; 003 Eqs 30-33) and modified superellipse (003 Eqs 28, 45-49, 59)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hrc_drake.control.orientation import rotation_from_angles
+from hrc_drake.control.superellipse import (
+    boundary_plane_jacobian,
+    boundary_plane_position,
+    modified_superellipse_constraint,
+    modified_superellipse_gradient,
+    modified_superellipse_gradient_eq49_as_printed,
+    modified_superellipse_sigma,
+)
+from hrc_drake.control.superellipsoid import (
+    superellipsoid_constraint,
+    superellipsoid_gradient,
+    superellipsoid_sigma,
+)
+
+RNG = np.random.default_rng(7)
+H_FD = 1e-6
+
+
+def _fd_gradient(f, x: np.ndarray) -> np.ndarray:
+    g = np.zeros_like(x)
+    for i in range(x.shape[0]):
+        dx = np.zeros_like(x)
+        dx[i] = H_FD
+        g[i] = (f(x + dx) - f(x - dx)) / (2 * H_FD)
+    return g
+
+
+# ---------------------------------------------------------------- superellipsoid
+
+
+def test_superellipsoid_values():
+    c = np.array([0.1, -0.2, 0.3])
+    W, H, M, m = 0.4, 0.3, 0.2, 4.0
+    assert superellipsoid_sigma(c, c, W, H, M, m) == -1.0
+    for axis, a in enumerate((W, H, M)):
+        e = np.zeros(3)
+        e[axis] = a
+        assert abs(superellipsoid_sigma(c + e, c, W, H, M, m)) < 1e-12
+        assert abs(superellipsoid_sigma(c - e, c, W, H, M, m)) < 1e-12
+        assert superellipsoid_sigma(c + 1.01 * e, c, W, H, M, m) > 0.0
+        assert superellipsoid_sigma(c + 0.99 * e, c, W, H, M, m) < 0.0
+    # m = 2 is the ellipsoid
+    p = np.array([0.3, 0.1, -0.05])
+    assert np.isclose(
+        superellipsoid_sigma(p, np.zeros(3), W, H, M, 2.0), -1 + (0.3 / W) ** 2 + (0.1 / H) ** 2 + (0.05 / M) ** 2
+    )
+
+
+@pytest.mark.parametrize("m", [2.0, 2.5, 4.0, 8.0])
+def test_superellipsoid_gradient_against_finite_differences(m):
+    c = np.array([0.5, 0.0, -0.1])
+    W, H, M = 0.6, 0.35, 0.25
+    for _ in range(30):
+        p = c + RNG.uniform(-1.2, 1.2, 3) * [W, H, M]
+        g = superellipsoid_gradient(p, c, W, H, M, m)
+        g_fd = _fd_gradient(lambda x: superellipsoid_sigma(x, c, W, H, M, m), p)
+        np.testing.assert_allclose(g, g_fd, rtol=1e-6, atol=1e-7)
+
+
+def test_superellipsoid_constraint_in_another_frame():
+    W, H, M, m = 0.5, 0.4, 0.3, 4.0
+    for _ in range(20):
+        R_BF = rotation_from_angles(*RNG.uniform(-np.pi, np.pi, 3))
+        c_F = RNG.uniform(-1, 1, 3)
+        p_F = c_F + R_BF.T @ (RNG.uniform(-1.1, 1.1, 3) * [W, H, M])
+        sigma, g_F = superellipsoid_constraint(p_F, c_F, R_BF, W, H, M, m)
+        assert np.isclose(sigma, superellipsoid_sigma(R_BF @ (p_F - c_F), np.zeros(3), W, H, M, m))
+        g_fd = _fd_gradient(lambda x: superellipsoid_constraint(x, c_F, R_BF, W, H, M, m)[0], p_F)
+        np.testing.assert_allclose(g_F, g_fd, rtol=1e-6, atol=1e-7)
+
+
+@pytest.mark.parametrize("args", [(0.0, 1, 1, 4), (1, -1, 1, 4), (1, 1, 1, 1.0), (1, 1, np.nan, 4)])
+def test_superellipsoid_rejects_bad_parameters(args):
+    with pytest.raises(ValueError):
+        superellipsoid_sigma(np.zeros(3), np.zeros(3), *args)
+
+
+# ---------------------------------------------------------------- modified superellipse
+
+
+def test_modified_superellipse_shape():
+    W, H, m = 0.1, 0.3, 4.0  # H > W as in 003
+    assert modified_superellipse_sigma([0.0, 0.0], W, H, m) == -1.0
+    # flat middle part: y up to H - W does not change sigma
+    assert modified_superellipse_sigma([0.0, H - W], W, H, m) == -1.0
+    assert modified_superellipse_sigma([0.0, -(H - W)], W, H, m) == -1.0
+    for p in ([W, 0.0], [-W, 0.1], [0.0, H], [0.0, -H]):
+        assert abs(modified_superellipse_sigma(p, W, H, m)) < 1e-12
+    assert modified_superellipse_sigma([0.0, 1.01 * H], W, H, m) > 0.0
+    assert modified_superellipse_sigma([1.01 * W, 0.0], W, H, m) > 0.0
+    # Eq 28 literally
+    x, y = 0.07, -0.25
+    assert np.isclose(
+        modified_superellipse_sigma([x, y], W, H, m), -1 + abs(x / W) ** m + (max(abs(y) - (H - W), 0) / W) ** m
+    )
+    # H < W is the mirrored shape
+    assert np.isclose(modified_superellipse_sigma([x, y], W, H, m), modified_superellipse_sigma([y, x], H, W, m))
+    # H = W is the ordinary superellipse (003 Eq 27)
+    assert np.isclose(modified_superellipse_sigma([x, y], W, W, m), -1 + abs(x / W) ** m + abs(y / W) ** m)
+
+
+@pytest.mark.parametrize("W,H", [(0.1, 0.3), (0.3, 0.1), (0.2, 0.2)])
+@pytest.mark.parametrize("m", [2.5, 4.0])
+def test_modified_superellipse_gradient_against_finite_differences(W, H, m):
+    for _ in range(40):
+        p = RNG.uniform(-1.2, 1.2, 2) * [W, H]
+        s = min(W, H)
+        # skip points within the difference step of the kink-free but piecewise join |p_i| = a_i - s
+        if np.any(np.abs(np.abs(p) - (np.array([W, H]) - s)) < 1e-4):
+            continue
+        g = modified_superellipse_gradient(p, W, H, m)
+        g_fd = _fd_gradient(lambda x: modified_superellipse_sigma(x, W, H, m), p)
+        np.testing.assert_allclose(g, g_fd, rtol=1e-6, atol=1e-7)
+
+
+def test_eq49_as_printed_is_not_the_gradient_for_negative_y():
+    W, H, m = 0.1, 0.3, 4.0
+    p = np.array([0.02, -0.28])
+    true = modified_superellipse_gradient(p, W, H, m)
+    printed = modified_superellipse_gradient_eq49_as_printed(p, W, H, m)
+    assert np.isclose(true[0], printed[0])
+    assert true[1] < 0.0 < printed[1]  # printed form pushes the wrong way on the y < 0 side
+    assert np.isclose(-true[1] * (W / H) ** m, printed[1])
+
+
+def test_boundary_plane_position_and_jacobian():
+    for _ in range(20):
+        R_BF = rotation_from_angles(*RNG.uniform(-np.pi, np.pi, 3))
+        c_F = RNG.uniform(-1, 1, 3)
+        p_F = RNG.uniform(-1, 1, 3)
+        np.testing.assert_allclose(boundary_plane_position(p_F, c_F, R_BF), (R_BF @ (p_F - c_F))[:2])
+        J_v = RNG.standard_normal((3, 7))
+        q_dot = RNG.standard_normal(7)
+        J_sb = boundary_plane_jacobian(J_v, R_BF)
+        assert J_sb.shape == (2, 7)
+        v_F = J_v @ q_dot
+        fd = (
+            boundary_plane_position(p_F + H_FD * v_F, c_F, R_BF) - boundary_plane_position(p_F - H_FD * v_F, c_F, R_BF)
+        ) / (2 * H_FD)
+        np.testing.assert_allclose(J_sb @ q_dot, fd, atol=1e-8)
+
+
+def test_modified_superellipse_constraint_gradient_in_3d():
+    W, H, m = 0.12, 0.3, 4.0
+    for _ in range(20):
+        R_BF = rotation_from_angles(*RNG.uniform(-np.pi, np.pi, 3))
+        c_F = RNG.uniform(-1, 1, 3)
+        p_F = c_F + R_BF.T @ np.array([*(RNG.uniform(-1.1, 1.1, 2) * [W, H]), RNG.uniform(-0.05, 0.05)])
+        sigma, g_F = modified_superellipse_constraint(p_F, c_F, R_BF, W, H, m)
+        assert np.isclose(sigma, modified_superellipse_sigma(boundary_plane_position(p_F, c_F, R_BF), W, H, m))
+        g_fd = _fd_gradient(lambda x: modified_superellipse_constraint(x, c_F, R_BF, W, H, m)[0], p_F)
+        np.testing.assert_allclose(g_F, g_fd, rtol=1e-6, atol=1e-7)
+        # no component along the boundary normal (its z axis)
+        assert abs(g_F @ R_BF[2]) < 1e-12
