@@ -1,0 +1,147 @@
+"""Level 1 of the sanding cell: smooth approach and boundary constraints.
+
+000_a0458bdf489b65e5.txt §3.2, Eqs 10-18, Table 1 lines 5-7 and 16-17:
+
+    φ_d = ε_d − d − K_d1 ḋ ≤ 0,       ḋ = −nᵀ J_v q̇                          (Eqs 10, 11)
+    φ_b = σ_b + K_b1 σ̇_b ≤ 0,          σ̇_b = Cᵀ R_wᵀ J_v q̇                     (Eqs 12-15)
+    σ_b = −1 + |(x_w−x_c)/W|^m + |(y_w−y_c)/H|^m + |(z_w−z_c)/M|^m             (Eq 13)
+    L_g φ_1 = [K_d1 nᵀ ; K_b1 Cᵀ R_wᵀ] J_v                                    (Eq 18)
+    A_1 = diag(pos(φ_d), pos(φ_b)) L_g φ_1,   b_1 = −[pos(φ_d), pos(φ_b)]ᵀ u_1⁺   (Eq 17, 000 Eq 9)
+
+The one-side SMC is `hrc_drake.control.smc.one_side_smc` with W = 1 (000 Eq 9 has no weight).
+A_1 always has two rows (approach, boundary); an inactive constraint is a zero row (the trivial
+0 = 0 of Eq 9 / 001 Eq 13), which uses no degree of freedom in the task-priority solver.
+
+Frames: n (from the tool point towards the nearest surface point, 000 Fig. 2) and J_v are in the
+world frame W (the robot base frame of the paper); R_w = R_WO is the workpiece rotation, and the
+superellipsoid is expressed in the workpiece frame O with centre `center_O` (000 footnote 3: the
+superellipsoid axes are the workpiece axes). W, H, M are the semi-axes, as Eq 13 makes them
+(see hrc_drake/control/superellipsoid.py).
+
+Readings chosen:
+- ḋ is the robot-velocity estimate of Eq 11 (the workpiece is assumed slow, as in the paper),
+  not a backward difference of the measured d.
+- `vision_valid` < 0.5, non-finite d / n / X_WO, or an invalid Kinematics make the level output
+  the holding equation of hrc_drake/levels/hold.py (stop), flagged on the "hold" port; the
+  paper does not say what to do with missing vision data.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import BasicVector, Context, LeafSystem, ValueProducer
+
+from hrc_drake.control.smc import one_side_smc
+from hrc_drake.control.superellipsoid import superellipsoid_constraint
+from hrc_drake.control.switching import pos
+from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, hold_equation, kinematics_usable
+from hrc_drake.systems.types import Kinematics, TaskEquation
+
+#: Order of the "diagnostics" output (8).
+DIAGNOSTICS = ("approach_phi", "approach_active", "boundary_sigma", "boundary_phi",
+               "boundary_active", "tool_p_boundary_x", "tool_p_boundary_y", "tool_p_boundary_z")
+
+
+def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO: RigidTransform,
+                               eps_d: float, K_d1: float, K_b1: float, u1_plus: float,
+                               W: float, H: float, M: float, m: float,
+                               center_O: np.ndarray) -> tuple[TaskEquation, np.ndarray]:
+    """(A_1, b_1) of 000 Eq 17 and the 8 diagnostics, for valid, finite inputs.
+
+    Args:
+        kin: robot kinematics (J_v = kin.J[:3], tool point kin.p_WT, q̇ = kin.qd).
+        d: distance tool point → nearest surface point (m). n_W: unit vector along it (world).
+        X_WO: workpiece (boundary) frame pose in world.
+        eps_d (m), K_d1 (s), K_b1 (s): Eqs 10, 12. u1_plus: switching gain of Eq 17 (units of
+            φ̇: m/s for φ_d, 1/s for the dimensionless φ_b; the paper uses one value, 0.65).
+        W, H, M (m), m: superellipsoid semi-axes and exponent (Eq 13). center_O: its centre in O.
+    """
+    J_v = np.asarray(kin.J, dtype=float)[:3]
+    v_W = J_v @ np.asarray(kin.qd, dtype=float)
+    n = np.asarray(n_W, dtype=float)
+    # Eqs 10-11: φ_d = ε_d − d − K_d1 ḋ with ḋ = −nᵀ J_v q̇ (Table 1 line 5).
+    phi_d = eps_d - d + K_d1 * float(n @ v_W)
+    # Eqs 13-15: σ_b and its gradient, taken w.r.t. the world position (g_W = R_w C).
+    R_WO = X_WO.rotation().matrix()
+    p_WO = X_WO.translation()
+    center_W = p_WO + R_WO @ np.asarray(center_O, dtype=float)
+    sigma_b, g_W = superellipsoid_constraint(kin.p_WT, center_W, R_WO.T, W, H, M, m)
+    # Eq 12 / Table 1 line 7: φ_b = σ_b + K_b1 Cᵀ R_wᵀ J_v q̇.
+    phi_b = sigma_b + K_b1 * float(g_W @ v_W)
+    # Eq 18: L_g φ_1 = [K_d1 nᵀ ; K_b1 Cᵀ R_wᵀ] J_v ; Eq 17 / Table 1 lines 16-17.
+    Lg = np.vstack([K_d1 * (n @ J_v), K_b1 * (g_W @ J_v)])
+    phi = np.array([phi_d, phi_b])
+    A, b = one_side_smc(phi, Lg, 1.0, u1_plus)
+    p_w = R_WO.T @ (np.asarray(kin.p_WT, dtype=float) - p_WO)
+    active = pos(phi)
+    diag = np.array([phi_d, float(active[0]), sigma_b, phi_b, float(active[1]), *p_w])
+    task = TaskEquation(A=A, b=b, name="approach_and_boundary",
+                        diagnostics=dict(zip(DIAGNOSTICS, diag.tolist()), hold=0.0))
+    return task, diag
+
+
+class ApproachAndBoundaryLevel(LeafSystem):
+    """Level 1 (000 Eqs 10-18): one-side SMC on the approach (φ_d) and boundary (φ_b) constraints.
+
+    Inputs:  "kinematics" (abstract Kinematics), "d" (1, m), "n_W" (3), "X_WO" (abstract
+             RigidTransform: boundary frame = workpiece frame), "vision_valid" (1, > 0.5 valid).
+    Outputs: "task" (abstract TaskEquation, A (2, n), b (2,)),
+             "diagnostics" (8: approach_phi, approach_active, boundary_sigma, boundary_phi,
+             boundary_active, tool_p_boundary xyz), "hold" (1: 1 while the holding equation is
+             output because an input was non-finite or invalid).
+    No state: Level 1 has no backward differences (Table 1 lines 5-7 use ṗ = J q̇). The output
+    is evaluated by the command integrator at its period T_s, which samples the whole chain.
+    """
+
+    def __init__(self, n: int, eps_d: float, K_d1: float, K_b1: float, u1_plus: float,
+                 W: float, H: float, M: float, m: float, center_O: Sequence[float],
+                 hold_gain: float = DEFAULT_HOLD_GAIN) -> None:
+        super().__init__()
+        self._n = int(n)
+        self._params = dict(eps_d=float(eps_d), K_d1=float(K_d1), K_b1=float(K_b1),
+                            u1_plus=float(u1_plus), W=float(W), H=float(H), M=float(M),
+                            m=float(m), center_O=np.asarray(center_O, dtype=float).reshape(3))
+        self._hold_gain = float(hold_gain)
+        self._kin = self.DeclareAbstractInputPort("kinematics",
+                                                  AbstractValue.Make(Kinematics.empty(self._n)))
+        self._d = self.DeclareVectorInputPort("d", 1)
+        self._n_W = self.DeclareVectorInputPort("n_W", 3)
+        self._X_WO = self.DeclareAbstractInputPort("X_WO", AbstractValue.Make(RigidTransform()))
+        self._valid = self.DeclareVectorInputPort("vision_valid", 1)
+        self._cache = self.DeclareCacheEntry(
+            "level1", ValueProducer(allocate=lambda: AbstractValue.Make(object()),
+                                    calc=self._calc_cache),
+            {self.all_input_ports_ticket()})
+        deps = {self._cache.ticket()}
+        self.DeclareAbstractOutputPort(
+            "task", lambda: AbstractValue.Make(TaskEquation.empty(self._n)),
+            lambda c, out: out.set_value(self._cache.Eval(c)[0]), deps)
+        self.DeclareVectorOutputPort(
+            "diagnostics", len(DIAGNOSTICS),
+            lambda c, out: out.SetFromVector(self._cache.Eval(c)[1]), deps)
+        self.DeclareVectorOutputPort(
+            "hold", 1, lambda c, out: out.SetAtIndex(0, self._cache.Eval(c)[2]), deps)
+
+    def _calc_cache(self, context: Context, value: AbstractValue) -> None:
+        kin: Kinematics = self._kin.Eval(context)
+        d = float(self._d.Eval(context)[0])
+        n_W = np.asarray(self._n_W.Eval(context), dtype=float)
+        X_WO: RigidTransform = self._X_WO.Eval(context)
+        valid = float(self._valid.Eval(context)[0])
+        pose_ok = all_finite(X_WO.GetAsMatrix4())
+        ok = (kinematics_usable(kin) and all_finite(d, n_W) and pose_ok and valid > 0.5
+              and float(np.linalg.norm(n_W)) > 0.5)
+        if ok:
+            task, diag = approach_and_boundary_task(kin, d, n_W, X_WO, **self._params)
+            value.set_value((task, diag, 0.0))
+            return
+        diag = np.full(len(DIAGNOSTICS), np.nan)
+        diag[[1, 4]] = 0.0
+        if pose_ok and all_finite(kin.p_WT):
+            diag[5:] = X_WO.inverse().multiply(np.asarray(kin.p_WT, dtype=float))
+        task = hold_equation(kin, self._n, self._hold_gain, name="approach_and_boundary")
+        value.set_value((task, diag, 1.0))

@@ -1,0 +1,196 @@
+"""Level 3 of the sanding cell: manual (admittance) or automatic (pose tracking) operation.
+
+000_a0458bdf489b65e5.txt §3.4, Eqs 20-23, Table 1 lines 10-11, 14-15, 20-26, 37-38:
+
+  manual, |F| ≥ F_th (Eq 22, lines 21-22):
+      M_3 J_n q̈_c = F − C_3 J_n q̇ − sign(C_3 J_n q̇ − F) u_3m⁺
+  automatic, otherwise (Eq 23, lines 24-25):
+      J q̈_c = p̈_ref + K_d3 ė + K_p3 e + sign(ė + (K_p3/K_d3) e) u_3a⁺,
+      e = p_ref − p, ė = ṗ_ref − ṗ,  ṗ_ref, p̈_ref by backward differences at T_s (lines 10-11)
+
+J_n is the geometric Jacobian in the tool frame and F the 6-D guidance wrench [F τ] in the tool
+frame, so the manual mode has six rows. Their ω_x, ω_y rows (tilt of the tool axis) span the
+same row space as Level 2's M_2 J (both are invertible linear maps of the tool-axis rate), so
+they only act where Level 2 leaves freedom; position and yaw are what the operator guides.
+
+Readings chosen:
+- "|F| ≥ F_th" (§3.4; Table 1 line 20 writes "F ≥ F_th"): the Euclidean norm of the 6-vector
+  [F_x F_y F_z τ_x τ_y τ_z] (N and N·m mixed, as the paper's single threshold implies), with
+  no hysteresis (none in the paper). mode = 1 manual, 0 automatic.
+- Automatic reference p_ref = [p̄_ref, α_ref, β_ref, γ_ref]: p̄_ref from the AutomaticCycle
+  ("p_ref_position"); γ_ref = the yaw at the tick the automatic mode was (re)activated (§3.4.2);
+  α_ref, β_ref = Level 2's references o_ref when the optional input "o_ref" is connected
+  (SurfaceOrientationLevel "o_ref"), else the current α, β (zero error, "don't care"). Level 3
+  cannot fight Level 2 either way: the α, β rows of A_3 = J equal the rows of A_2 = M_2 J, so
+  their projection on Level 2's null space is zero and their b components are ignored while
+  Level 2 has full rank; with o_ref connected the two levels also agree where Level 2 lost rank.
+- The backward-difference history of p_ref restarts (ṗ_ref = p̈_ref = 0 on the first automatic
+  tick, p̈_ref = 0 on the second) each time automatic mode starts, so the jump between the manual
+  reference and the automatic one never becomes a derivative spike. In manual mode p_ref
+  (logged) is [p̄_ref, α_ref, β_ref, γ] with the current yaw.
+- Yaw and the α, β errors are wrapped to (−π, π].
+- Hold (hrc_drake/levels/hold.py) when an input used by the active mode is non-finite or the
+  Kinematics is invalid. A non-finite F also forces mode = 1 (manual), so the automatic cycle
+  pauses while the guidance sensor is not trustworthy.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem, ValueProducer
+
+from hrc_drake.control.smc import admittance_rhs, hybrid_tracking_rhs
+from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, hold_equation, kinematics_usable
+from hrc_drake.levels.surface_orientation import backward_differences, wrap_angle
+from hrc_drake.systems.types import Kinematics, TaskEquation
+
+MANUAL = 1.0
+AUTOMATIC = 0.0
+_ANGULAR = np.array([False, False, False, True, True, True])
+# Discrete state layout.
+_P_PREV = slice(0, 6)
+_PD_PREV = slice(6, 12)
+_COUNT, _GAMMA, _MODE_PREV = 12, 13, 14
+_NO_MODE = -1.0
+
+
+def _diag6(G: ArrayLike, name: str) -> np.ndarray:
+    g = np.asarray(G, dtype=float)
+    if g.ndim == 0:
+        return np.full(6, float(g))
+    if g.shape == (6,):
+        return g.copy()
+    if g.shape == (6, 6):
+        return np.diag(g).copy()
+    raise ValueError(f"{name} must be a scalar, (6,) or (6, 6) diagonal, got {g.shape}")
+
+
+def mode_of_wrench(F: ArrayLike, F_th: float) -> float:
+    """1 (manual) if |F| ≥ F_th or F is non-finite, else 0 (automatic); §3.4, Table 1 line 20."""
+    f = np.asarray(F, dtype=float)
+    if not np.all(np.isfinite(f)):
+        return MANUAL
+    return MANUAL if float(np.linalg.norm(f)) >= F_th else AUTOMATIC
+
+
+class OperationModeLevel(LeafSystem):
+    """Level 3 (000 Eqs 22-23): manual admittance guidance or automatic pose tracking.
+
+    Inputs:  "kinematics" (abstract Kinematics), "F" (6, tool-frame wrench),
+             "p_ref_position" (3, world, from AutomaticCycle), and the optional "o_ref" (2,
+             Level 2's α_ref, β_ref; see module docstring; may be left unconnected).
+    Outputs: "task" (abstract TaskEquation, (6, n)), "mode" (1: 1 manual, 0 automatic; depends on
+             "F" only), "p_ref" (6), "hold" (1).
+    Discrete state (period T_s): [p_ref,prev (6), ṗ_ref,prev (6), count, γ_held, mode_prev].
+    """
+
+    def __init__(self, n: int, T_s: float, M3: ArrayLike, C3: ArrayLike, F_th: float,
+                 u3m_plus: float, u3a_plus: float, K_p3: float, K_d3: float,
+                 hold_gain: float = DEFAULT_HOLD_GAIN) -> None:
+        super().__init__()
+        if not T_s > 0.0:
+            raise ValueError(f"T_s must be > 0, got {T_s}")
+        self._n = int(n)
+        self._T_s = float(T_s)
+        self._M3 = _diag6(M3, "M3")
+        self._C3 = _diag6(C3, "C3")
+        self._F_th = float(F_th)
+        self._u3m = float(u3m_plus)
+        self._u3a = float(u3a_plus)
+        self._K_p3 = float(K_p3)
+        self._K_d3 = float(K_d3)
+        self._hold_gain = float(hold_gain)
+        self._kin = self.DeclareAbstractInputPort("kinematics",
+                                                  AbstractValue.Make(Kinematics.empty(self._n)))
+        self._F = self.DeclareVectorInputPort("F", 6)
+        self._p_ref_pos = self.DeclareVectorInputPort("p_ref_position", 3)
+        self._o_ref = self.DeclareVectorInputPort("o_ref", 2)
+        x0 = np.zeros(15)
+        x0[_MODE_PREV] = _NO_MODE
+        self._state = self.DeclareDiscreteState(x0)
+        self.DeclarePeriodicDiscreteUpdateEvent(self._T_s, 0.0, self._update)
+        self._cache = self.DeclareCacheEntry(
+            "level3", ValueProducer(allocate=lambda: AbstractValue.Make(object()),
+                                    calc=self._calc_cache),
+            {self.all_input_ports_ticket(), self.xd_ticket()})
+        deps = {self._cache.ticket()}
+        self.DeclareAbstractOutputPort(
+            "task", lambda: AbstractValue.Make(TaskEquation.empty(self._n)),
+            lambda c, out: out.set_value(self._cache.Eval(c)["task"]), deps)
+        self.DeclareVectorOutputPort("mode", 1, self._calc_mode,
+                                     {self._F.ticket()})
+        self.DeclareVectorOutputPort(
+            "p_ref", 6, lambda c, out: out.SetFromVector(self._cache.Eval(c)["p_ref"]), deps)
+        self.DeclareVectorOutputPort(
+            "hold", 1, lambda c, out: out.SetAtIndex(0, self._cache.Eval(c)["hold"]), deps)
+
+    def _calc_mode(self, context: Context, output: BasicVector) -> None:
+        output.SetAtIndex(0, mode_of_wrench(self._F.Eval(context), self._F_th))
+
+    def _calc_cache(self, context: Context, value: AbstractValue) -> None:
+        kin: Kinematics = self._kin.Eval(context)
+        F = np.asarray(self._F.Eval(context), dtype=float)
+        pbar = np.asarray(self._p_ref_pos.Eval(context), dtype=float)
+        o_ref = (np.asarray(self._o_ref.Eval(context), dtype=float)
+                 if self._o_ref.HasValue(context) else None)
+        x = context.get_discrete_state(self._state).CopyToVector()
+        mode = mode_of_wrench(F, self._F_th)
+        kin_ok = kinematics_usable(kin)
+        p = np.asarray(kin.p, dtype=float)
+        entering_auto = mode == AUTOMATIC and x[_MODE_PREV] != AUTOMATIC
+        gamma_held = p[5] if entering_auto else x[_GAMMA]
+        ab_ref = o_ref if o_ref is not None else p[3:5]
+        gamma_ref = gamma_held if mode == AUTOMATIC else p[5]
+        p_ref = np.concatenate([pbar, ab_ref, [gamma_ref]])
+        if mode == AUTOMATIC:
+            ok = kin_ok and all_finite(p_ref)
+        else:
+            ok = kin_ok and all_finite(F)
+        if not ok:
+            nxt = x.copy()
+            nxt[_COUNT] = 0.0
+            nxt[_MODE_PREV] = _NO_MODE
+            value.set_value({"task": hold_equation(kin, self._n, self._hold_gain,
+                                                   name="operation_mode"),
+                             "p_ref": p_ref, "hold": 1.0, "next": nxt})
+            return
+        ref_ok = all_finite(p_ref)
+        count = 0 if entering_auto else int(round(x[_COUNT]))
+        if ref_ok:
+            # Table 1 lines 10-11.
+            pd_ref, pdd_ref = backward_differences(p_ref, x[_P_PREV], x[_PD_PREV], count,
+                                                   self._T_s, angular=_ANGULAR)
+        else:  # manual mode with an unusable automatic reference: not needed now.
+            pd_ref = pdd_ref = np.zeros(6)
+        J = np.asarray(kin.J, dtype=float)
+        if mode == AUTOMATIC:
+            e = p_ref - p                                  # line 14
+            e[3:] = wrap_angle(e[3:])
+            ed = pd_ref - np.asarray(kin.pd, dtype=float)  # line 15
+            A = J.copy()                                   # line 24
+            b = hybrid_tracking_rhs(pdd_ref, e, ed, self._K_p3, self._K_d3, self._u3a)  # 25
+        else:
+            J_n = np.asarray(kin.J_n, dtype=float)
+            v_n = J_n @ np.asarray(kin.qd, dtype=float)
+            A = self._M3[:, None] * J_n                    # line 21
+            b = admittance_rhs(F, self._C3, v_n, self._u3m)  # line 22
+        nxt = np.empty(15)
+        if ref_ok:
+            nxt[_P_PREV] = p_ref                           # lines 37-38
+            nxt[_PD_PREV] = pd_ref
+            nxt[_COUNT] = min(count + 1, 2)
+        else:
+            nxt[_P_PREV] = x[_P_PREV]
+            nxt[_PD_PREV] = x[_PD_PREV]
+            nxt[_COUNT] = 0.0
+        nxt[_GAMMA] = gamma_held
+        nxt[_MODE_PREV] = mode
+        task = TaskEquation(A=A, b=b, name="operation_mode",
+                            diagnostics={"mode": mode, "hold": 0.0})
+        value.set_value({"task": task, "p_ref": p_ref, "hold": 0.0, "next": nxt})
+
+    def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
+        discrete_state.get_mutable_vector(self._state).SetFromVector(
+            self._cache.Eval(context)["next"])
