@@ -1,0 +1,263 @@
+"""HandModel: the human operator of 000 §5.3, holding the tool through a spring-damper.
+
+000's operator guides the tool through the guidance sensor (000 §3.4.1, Eq. 20: the admittance
+turns the measured force into tool speed) and, in the first experiment, "places a weight of about
+0.175 Kg in the robotic arm end-effector" at t ≈ 2.3 s (000 §5.3, Fig. 5a). Here that person is a
+scripted LeafSystem whose force is applied to the tool body of the plant as an
+ExternallyAppliedSpatialForce, so the guidance sensor (the reaction of the sensor weld) measures
+it physically, together with contact and inertia.
+
+Model (not in 000; chosen to resemble a person's hand, values in the cell config):
+- While a hand segment is attached, the hand moves along a scripted path
+      p_h(t) = p_anchor + Δ(t),
+  where p_anchor is the grip point's position when the hand grabbed the tool (t_attach) and Δ(t)
+  is a minimum-jerk blend through the segment's waypoints (displacements in world, m; people move
+  point to point with bell-shaped speed profiles).
+- The hand pulls the grip point with a spring-damper F = K (p_h − p_g) + D (ṗ_h − ṗ_g), saturated
+  in norm at max_force (≈ 50 N, what a person comfortably pushes with one hand), plus a scripted
+  torque about the tool z axis (yaw guidance, saturated at max_torque).
+- At t_detach the hand lets go over release_time (force ramps to zero).
+- Placed weights: a mass m on the tool from t_on to t_off adds m g downwards at the grip point.
+
+Inputs:  "body_poses", "body_spatial_velocities" (plant outputs).
+Outputs: "applied_forces" (abstract list of ExternallyAppliedSpatialForce on the tool body, for
+         the plant's applied_spatial_force input), "F_hand_W" (6: [f τ] of hand + weights, world
+         frame, about the grip point), "hand_target_W" (3: p_h, NaN when no hand), "attached" (1).
+Discrete state (updated every `period`): [active segment index + 1 (0 = none), p_anchor (3)].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.multibody.math import SpatialForce, SpatialVelocity
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce, MultibodyPlant
+from pydrake.multibody.tree import Frame
+from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem
+
+GRAVITY = 9.81
+
+
+@dataclass
+class HandWaypoint:
+    """Hand displacement p (m, world frame) from the grip position at attach, reached at time t."""
+
+    t: float = 0.0
+    p: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+
+
+@dataclass
+class HandSegment:
+    """One grasp of the tool: attached over [t_attach, t_detach), following the waypoints.
+
+    yaw_torque: [[t, τ_z], ...] piecewise-linear torque about the tool z axis (N m), 0 if empty.
+    """
+
+    t_attach: float = 0.0
+    t_detach: float = 1.0
+    waypoints: list[HandWaypoint] = field(default_factory=list)
+    yaw_torque: list[list[float]] = field(default_factory=list)
+
+
+@dataclass
+class PlacedWeight:
+    """A mass (kg) resting on the tool from t_on to t_off (s; t_off < 0 = until the end)."""
+
+    t_on: float = 0.0
+    t_off: float = -1.0
+    mass: float = 0.175
+
+
+@dataclass
+class OperatorScript:
+    """What the operator does during a run."""
+
+    segments: list[HandSegment] = field(default_factory=list)
+    weights: list[PlacedWeight] = field(default_factory=list)
+
+    def validate(self, prefix: str = "operator") -> None:
+        from hrc_drake.config import ConfigError
+
+        t_prev = -math.inf
+        for i, s in enumerate(self.segments):
+            key = f"{prefix}.segments[{i}]"
+            if not (math.isfinite(s.t_attach) and math.isfinite(s.t_detach) and s.t_detach > s.t_attach):
+                raise ConfigError(f"{key}: need finite t_attach < t_detach (got {s.t_attach}, {s.t_detach})")
+            if s.t_attach < t_prev:
+                raise ConfigError(f"{key}.t_attach: segments must be in time order and not overlap")
+            t_prev = s.t_detach
+            tw = s.t_attach
+            for j, w in enumerate(s.waypoints):
+                if len(w.p) != 3 or not np.all(np.isfinite(w.p)):
+                    raise ConfigError(f"{key}.waypoints[{j}].p: must be 3 finite values (got {w.p})")
+                if not (math.isfinite(w.t) and w.t >= tw):
+                    raise ConfigError(f"{key}.waypoints[{j}].t: waypoints must be in time order, after t_attach")
+                tw = w.t
+            for j, row in enumerate(s.yaw_torque):
+                if len(row) != 2 or not np.all(np.isfinite(row)):
+                    raise ConfigError(f"{key}.yaw_torque[{j}]: must be [t, tau] (got {row})")
+        for i, w in enumerate(self.weights):
+            if not (math.isfinite(w.mass) and w.mass >= 0):
+                raise ConfigError(f"{prefix}.weights[{i}].mass: must be >= 0 (got {w.mass})")
+
+    def end_time(self) -> float:
+        return max([s.t_detach for s in self.segments], default=0.0)
+
+
+def _min_jerk(s: float) -> tuple[float, float]:
+    s = min(max(s, 0.0), 1.0)
+    return 10 * s**3 - 15 * s**4 + 6 * s**5, 30 * s**2 - 60 * s**3 + 30 * s**4
+
+
+def hand_displacement(seg: HandSegment, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """Δ(t), Δ̇(t) of a segment: minimum-jerk legs between consecutive waypoints (from 0 at t_attach)."""
+    t_prev, p_prev = seg.t_attach, np.zeros(3)
+    for w in seg.waypoints:
+        p_w = np.asarray(w.p, float)
+        if t < w.t:
+            dur = w.t - t_prev
+            if dur <= 0:
+                return p_w, np.zeros(3)
+            h, hd = _min_jerk((t - t_prev) / dur)
+            return p_prev + (p_w - p_prev) * h, (p_w - p_prev) * hd / dur
+        t_prev, p_prev = w.t, p_w
+    return p_prev, np.zeros(3)
+
+
+def _interp_torque(table: list[list[float]], t: float) -> float:
+    if not table:
+        return 0.0
+    ts = [r[0] for r in table]
+    vs = [r[1] for r in table]
+    return float(np.interp(t, ts, vs, left=0.0, right=0.0))
+
+
+@dataclass
+class HandParameters:
+    """Spring-damper hand (not in 000; chosen): stiffness N/m, damping N s/m, saturation N,
+    torque saturation N m, release ramp s, state update period s."""
+
+    stiffness: float = 300.0
+    damping: float = 20.0
+    max_force: float = 50.0
+    max_torque: float = 5.0
+    release_time: float = 0.15
+    period: float = 0.01
+
+
+class HandModel(LeafSystem):
+    """Scripted operator hand + placed weights acting on the tool body (see module docstring).
+
+    Args:
+        plant: the cell's MultibodyPlant (finalized).
+        grip_frame: frame of the tool body where the hand holds it (and weights rest).
+        script: the OperatorScript.
+        params: HandParameters.
+    """
+
+    def __init__(self, plant: MultibodyPlant, grip_frame: Frame, script: OperatorScript,
+                 params: HandParameters | None = None) -> None:
+        super().__init__()
+        script.validate()
+        self._script = script
+        self._p = params or HandParameters()
+        body = grip_frame.body()
+        self._body_index = body.index()
+        self._X_BG = grip_frame.GetFixedPoseInBodyFrame()
+        self._p_BG = self._X_BG.translation().copy()
+        self._poses = self.DeclareAbstractInputPort(
+            "body_poses", AbstractValue.Make([RigidTransform()]))
+        self._vels = self.DeclareAbstractInputPort(
+            "body_spatial_velocities", AbstractValue.Make([SpatialVelocity()]))
+        self._state = self.DeclareDiscreteState(4)
+        self.DeclarePeriodicDiscreteUpdateEvent(self._p.period, 0.0, self._update)
+        self.DeclareAbstractOutputPort(
+            "applied_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+            self._calc_forces)
+        self.DeclareVectorOutputPort("F_hand_W", 6, self._calc_wrench)
+        self.DeclareVectorOutputPort("hand_target_W", 3, self._calc_target)
+        self.DeclareVectorOutputPort("attached", 1, self._calc_attached,
+                                     prerequisites_of_calc={self.time_ticket(), self.xd_ticket()})
+
+    # ----------------------------------------------------------------- helpers
+    def _grip(self, context: Context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        X_WB: RigidTransform = self._poses.Eval(context)[int(self._body_index)]
+        V_WB: SpatialVelocity = self._vels.Eval(context)[int(self._body_index)]
+        R_WB = X_WB.rotation().matrix()
+        p_BG_W = R_WB @ self._p_BG
+        p_WG = X_WB.translation() + p_BG_W
+        v_WG = V_WB.translational() + np.cross(V_WB.rotational(), p_BG_W)
+        z_W = R_WB @ self._X_BG.rotation().matrix()[:, 2]
+        return p_WG, v_WG, z_W
+
+    def _segment_at(self, t: float) -> int:
+        """Index of the segment whose [t_attach, t_detach + release) contains t, or -1."""
+        for i, s in enumerate(self._script.segments):
+            if s.t_attach <= t < s.t_detach + self._p.release_time:
+                return i
+        return -1
+
+    def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
+        x = np.array(context.get_discrete_state(0).get_value())
+        t = context.get_time()
+        k = self._segment_at(t)
+        if k < 0:
+            x[0] = 0.0
+        elif int(x[0]) != k + 1:
+            p_WG, _, _ = self._grip(context)
+            x[0] = k + 1
+            x[1:4] = p_WG
+        discrete_state.get_mutable_vector(0).SetFromVector(x)
+
+    def _hand(self, context: Context) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """(f_W, τ_W, p_h) of hand + weights at the grip point."""
+        t = context.get_time()
+        x = context.get_discrete_state(0).get_value()
+        f = np.zeros(3)
+        tau = np.zeros(3)
+        p_h = None
+        k = int(x[0]) - 1
+        need_grip = k >= 0
+        if need_grip:
+            p_WG, v_WG, z_W = self._grip(context)
+            seg = self._script.segments[k]
+            disp, vel = hand_displacement(seg, t)
+            p_h = x[1:4] + disp
+            f_h = self._p.stiffness * (p_h - p_WG) + self._p.damping * (vel - v_WG)
+            nf = np.linalg.norm(f_h)
+            if nf > self._p.max_force:
+                f_h *= self._p.max_force / nf
+            tz = float(np.clip(_interp_torque(seg.yaw_torque, t), -self._p.max_torque, self._p.max_torque))
+            scale = 1.0
+            if t >= seg.t_detach:
+                scale = max(0.0, 1.0 - (t - seg.t_detach) / self._p.release_time)
+            f += scale * f_h
+            tau += scale * tz * z_W
+        for w in self._script.weights:
+            if t >= w.t_on and (w.t_off < 0 or t < w.t_off):
+                f[2] -= w.mass * GRAVITY
+        return f, tau, p_h
+
+    # ----------------------------------------------------------------- outputs
+    def _calc_forces(self, context: Context, out: AbstractValue) -> None:
+        f, tau, _ = self._hand(context)
+        force = ExternallyAppliedSpatialForce()
+        force.body_index = self._body_index
+        force.p_BoBq_B = self._p_BG
+        force.F_Bq_W = SpatialForce(tau=tau, f=f)
+        out.set_value([force])
+
+    def _calc_wrench(self, context: Context, out: BasicVector) -> None:
+        f, tau, _ = self._hand(context)
+        out.SetFromVector(np.concatenate([f, tau]))
+
+    def _calc_target(self, context: Context, out: BasicVector) -> None:
+        _, _, p_h = self._hand(context)
+        out.SetFromVector(np.full(3, np.nan) if p_h is None else p_h)
+
+    def _calc_attached(self, context: Context, out: BasicVector) -> None:
+        out.SetFromVector([1.0 if context.get_discrete_state(0).get_value()[0] > 0 else 0.0])
