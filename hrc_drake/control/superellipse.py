@@ -24,14 +24,16 @@ comparison only, as ``modified_superellipse_gradient_eq49_as_printed``.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike
 
 
 def _check(W: float, H: float, m: float) -> None:
-    if not (np.isfinite(W) and np.isfinite(H) and W > 0.0 and H > 0.0):
+    if not (math.isfinite(W) and math.isfinite(H) and W > 0.0 and H > 0.0):
         raise ValueError(f"superellipse half-sides must be finite and > 0, got W={W}, H={H}")
-    if not (np.isfinite(m) and m > 1.0):
+    if not (math.isfinite(m) and m > 1.0):
         raise ValueError(f"superellipse exponent m must be > 1, got {m}")
 
 
@@ -115,7 +117,12 @@ def modified_superellipse_constraint(
         (sigma, g_F) with g_F = R_BF^T [g_x, g_y, 0] (3,) (1/m), so that the 1 x 6 H_s1 of Eq 49
         is [g_F^T, 0_3] and the Level-1 row of Eq 48 is K_s1 g_F^T J_v.
     """
+    _check(W, H, m)
     R = np.asarray(R_BF, dtype=float)
-    p_b = boundary_plane_position(p_F, center_F, R)
-    g = modified_superellipse_gradient(p_b, W, H, m)
-    return modified_superellipse_sigma(p_b, W, H, m), R[:2].T @ g
+    p_b = (R[:2] @ (np.asarray(p_F, dtype=float) - np.asarray(center_F, dtype=float)))
+    d, sgn, s = _shifted(p_b, W, H)
+    r = d / s
+    rm1 = r ** (m - 1.0)
+    sigma = float(-1.0 + rm1 @ r)  # Eq 45
+    g = (m * sgn) * rm1 / s  # corrected Eq 49, see module doc
+    return sigma, R[:2].T @ g

@@ -20,17 +20,19 @@ of 000 Eq 18 / 003 Eq 34 is K (R_BF^T C)^T J_v = K C^T R_BF J_v, and 003's H_w1 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike
 
 
 def _axes(W: float, H: float, M: float, m: float) -> np.ndarray:
-    a = np.array([W, H, M], dtype=float)
-    if not (np.all(np.isfinite(a)) and np.all(a > 0.0)):
-        raise ValueError(f"superellipsoid axes must be finite and > 0, got {a}")
-    if not (np.isfinite(m) and m > 1.0):
+    # Scalar checks with math (cheaper than numpy reductions on the 100 Hz path).
+    if not all(math.isfinite(x) and x > 0.0 for x in (W, H, M)):
+        raise ValueError(f"superellipsoid axes must be finite and > 0, got {(W, H, M)}")
+    if not (math.isfinite(m) and m > 1.0):
         raise ValueError(f"superellipsoid exponent m must be > 1, got {m}")
-    return a
+    return np.array([W, H, M], dtype=float)
 
 
 def superellipsoid_sigma(
@@ -77,9 +79,11 @@ def superellipsoid_constraint(
         (sigma, g_F) with g_F = R_BF^T C (3,), so sigma_dot = g_F . v_F and the task row is
         K g_F^T J_v (000 Eq 18, 003 Eq 34).
     """
+    a = _axes(W, H, M, m)
     R = np.asarray(R_BF, dtype=float)
     d_B = R @ (np.asarray(p_F, dtype=float) - np.asarray(center_F, dtype=float))
-    zero = np.zeros(3)
-    sigma = superellipsoid_sigma(d_B, zero, W, H, M, m)
-    C = superellipsoid_gradient(d_B, zero, W, H, M, m)
+    r = np.abs(d_B) / a
+    rm1 = r ** (m - 1.0)
+    sigma = float(-1.0 + rm1 @ r)  # sum |d/a|^m, Eq 30
+    C = (m * np.sign(d_B)) * rm1 / a  # = m sign(d)|d|^(m-1)/a^m, Eq 33
     return sigma, R.T @ C
