@@ -21,6 +21,7 @@ from hrc_drake.control.orientation import (
     rotation_from_angles,
     tool_axis,
     tool_frame_jacobian,
+    wrap_angle,
 )
 
 RNG = np.random.default_rng(20240601)
@@ -214,3 +215,14 @@ def test_tool_frame_jacobian_against_finite_differences():
         v_W = (p_plus - p_minus) / (2 * h)
         omega_T = _vee(R.T @ (R_plus - R_minus) / (2 * h))  # body angular velocity, tool frame
         np.testing.assert_allclose(J_n @ q_dot, np.concatenate([R.T @ v_W, omega_T]), atol=1e-7)
+
+
+def test_wrap_angle():
+    assert wrap_angle(np.pi + 0.1) == pytest.approx(-np.pi + 0.1)
+    assert wrap_angle(-np.pi - 0.1) == pytest.approx(np.pi - 0.1)
+    assert wrap_angle(0.3) == pytest.approx(0.3)
+    a = RNG.uniform(-20, 20, 100)
+    w = wrap_angle(a)
+    assert np.all((-np.pi <= w) & (w < np.pi))
+    np.testing.assert_allclose(np.cos(w), np.cos(a), atol=1e-12)
+    np.testing.assert_allclose(np.sin(w), np.sin(a), atol=1e-12)

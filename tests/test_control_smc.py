@@ -123,6 +123,8 @@ def test_gain_shape_errors():
         equality_smc([1.0, 2.0], np.array([[1.0, 0.1], [0.0, 1.0]]), 1.0)  # not diagonal
     with pytest.raises(ValueError):
         one_side_smc([1.0, 2.0], np.ones((3, 4)), 1.0, 1.0)
+    with pytest.raises(ValueError):  # NaN must not read as "inactive"
+        one_side_smc([np.nan, -1.0], np.ones((2, 4)), 1.0, 1.0)
 
 
 def test_one_side_smc_is_zero_inside_allowed_region():

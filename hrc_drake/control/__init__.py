@@ -19,6 +19,7 @@ from hrc_drake.control.orientation import (
     orientation_of_vector,
     rotation_from_angles,
     tool_frame_jacobian,
+    wrap_angle,
 )
 from hrc_drake.control.smc import (
     admittance_rhs,
@@ -63,4 +64,5 @@ __all__ = [
     "superellipsoid_gradient",
     "superellipsoid_sigma",
     "tool_frame_jacobian",
+    "wrap_angle",
 ]

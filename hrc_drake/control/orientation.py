@@ -141,6 +141,13 @@ def orientation_of_vector(n_N: ArrayLike) -> tuple[float, float]:
     return alpha, beta
 
 
+def wrap_angle(a: ArrayLike) -> np.ndarray | float:
+    """Wrap angle(s) to [-π, π): use on angle errors (e.g. γ_ref - γ of 000 Eq 23) and on
+    backward differences of angles, since γ (and α far from the reference) may cross ±π."""
+    w = (np.asarray(a, dtype=float) + math.pi) % (2.0 * math.pi) - math.pi
+    return float(w) if w.ndim == 0 else w
+
+
 def tool_axis(alpha: float, beta: float) -> np.ndarray:
     """Tool z axis in the N frame, Rx(α) Ry(β) e_z = [sβ, -sα cβ, cα cβ] (independent of γ)."""
     ca, sa = math.cos(alpha), math.sin(alpha)

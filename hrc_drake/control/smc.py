@@ -105,8 +105,14 @@ def one_side_smc(
 
     Returns:
         (A, b) with A (m, n) = v2m(active) Lg and b (m,) = -W activation(phi) u+.
+
+    Raises:
+        ValueError: non-finite phi (pos would read it as "inactive").
     """
     p = np.atleast_1d(np.asarray(phi, dtype=float))
+    if not np.all(np.isfinite(p)):
+        # pos(NaN) = 0 would silently switch the constraint off; refuse instead.
+        raise ValueError(f"one_side_smc: non-finite phi {p}")
     L = np.asarray(Lg, dtype=float)
     if L.ndim == 1:
         L = L.reshape(1, -1)
