@@ -56,6 +56,7 @@ def test_model_end_frame_equals_dh_table(robots, name):
     table = DH_TABLES[name]
     plant, instance, context = robots[table.robot]
     info = robot_info(table.robot)
+    assert info.dh_end_frames[name] == table.end_frame
     assert plant.num_positions() == table.num_joints == len(info.joint_names)
     # canonical joint order = URDF joint order = plant position order for a single robot
     for i, joint_name in enumerate(info.joint_names):
@@ -118,6 +119,10 @@ def test_base_and_tool_transforms_documented_values():
     np.testing.assert_allclose(kr6_000.X_FE[:3, 3], [0.08, 0, 0], atol=1e-15)
     np.testing.assert_allclose(kr6_003.X_FE[:3, 3], [0.06, 0, 0], atol=1e-15)
     np.testing.assert_allclose(iiwa.X_FE, dh.transform(dh.rot_x(np.pi / 2), (0, 0, 0.026)), atol=1e-15)
+    # README notation T_flange = X T_dh Y: iiwa Y = Rx(-π/2) with the 0.026 m along the joint-7 axis
+    np.testing.assert_allclose(iiwa.Y[:3, :3], dh.rot_x(-np.pi / 2), atol=1e-15)
+    np.testing.assert_allclose(iiwa.Y @ iiwa.X_FE, np.eye(4), atol=1e-15)
+    assert iiwa.X is iiwa.X_BD
     # the 003 iiwa d7 exceeds the URDF flange distance by the adapter length
     assert iiwa.d[-1] == pytest.approx(0.152)
     assert iiwa.d[-1] - dh.IIWA_JOINT6_TO_FLANGE == pytest.approx(0.026, abs=1e-15)

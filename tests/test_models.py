@@ -174,7 +174,7 @@ def test_masses_and_inertias_physically_valid(robot):
         mass = M.get_mass()
         if mass == 0.0:
             assert body.name() in {"base", "flange", "tool0", "dh000_end", "dh003_end", "iiwa_link_ee_kuka",
-                                   "iiwa_link_ee", "iiwa_adapter_end", "right_hand", "controller_box",
+                                   "iiwa_link_ee", "iiwa_adapter_face", "iiwa_adapter_end", "right_hand", "controller_box",
                                    "pedestal_feet"}, body.name()
             continue
         assert mass > 0
@@ -253,6 +253,20 @@ def test_named_frames():
         context, plant.GetFrameByName(loading.IIWA_FLANGE, instance), plant.GetFrameByName(loading.IIWA_ADAPTER_END, instance)
     )
     np.testing.assert_allclose(X_FA.translation(), [0, 0, 0.026], atol=1e-15)  # along the joint-7 axis
+    X_FT = plant.CalcRelativeTransform(
+        context, plant.GetFrameByName(loading.IIWA_FLANGE, instance), plant.GetFrameByName(loading.IIWA_ADAPTER_FACE, instance)
+    )
+    np.testing.assert_allclose(X_FT.GetAsMatrix4(), RigidTransform([0, 0, 0.026]).GetAsMatrix4(), atol=1e-15)
+    # every robot's tool frame has its z axis along the flange's tool axis
+    for robot, axis in (("kr6", [1, 0, 0]), ("iiwa14", [0, 0, 1]), ("sawyer", [0, 0, 1])):
+        plant, instance, context = _single(robot)
+        info = ROBOTS[robot]
+        X = plant.CalcRelativeTransform(
+            context, plant.GetFrameByName(info.flange_frame, instance), plant.GetFrameByName(info.tool_frame, instance)
+        )
+        np.testing.assert_allclose(X.rotation().matrix()[:, 2], axis, atol=1e-6)
+        for table, frame in info.dh_end_frames.items():
+            assert plant.HasFrameNamed(frame, instance) and table.startswith(robot[:4])
 
 
 @pytest.mark.parametrize("robot", sorted(ROBOTS))

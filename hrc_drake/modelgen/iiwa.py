@@ -13,8 +13,10 @@ The adapter. 003 Table 4 has d7 = 0.152 m where the URDF's joint-6-axis-to-flang
 not have (003 mounts its workpiece with a "self developed adaptor"). It is modelled as the link
 ``iiwa_adapter`` welded to the flange: a solid cylinder of radius ``ADAPTER_RADIUS`` and length
 0.026 m along the joint-7 axis, of density ``ADAPTER_DENSITY`` (3D-printed plastic; the paper
-gives no dimensions or mass, these are chosen). Its end frame ``iiwa_adapter_end`` =
-flange · Tz(0.026) · Rx(π/2) is the end frame of the 003 DH table (``hrc_drake.robots.dh``).
+gives no dimensions or mass, these are chosen). Its face ``iiwa_adapter_face`` = flange · Tz(0.026)
+(flange orientation, z out) is where a tool or workpiece mounts, and its end frame
+``iiwa_adapter_end`` = face · Rx(π/2) is the end frame of the 003 DH table
+(``hrc_drake.robots.dh``; the DH frame's y axis is the tool axis).
 
 Chosen here: PD gains (``drake:controller_gains``, 10 Hz, critically damped about
 ``REFERENCE_INERTIA``: mass-matrix diagonal including the reflected rotor inertia, at
@@ -48,7 +50,7 @@ ADAPTER_DENSITY = 1250.0
 PD_FREQUENCY_HZ = 10.0
 PD_DAMPING_RATIO = 1.0
 
-#: Reference configuration for the PD design (rad): elbow bent, flange pointing down-forward.
+#: Reference configuration for the PD design (rad): shoulder 30°, elbow bent 90°, wrist 60°.
 REFERENCE_CONFIGURATION = (0.0, math.pi / 6, 0.0, -math.pi / 2, 0.0, math.pi / 3, 0.0)
 #: Reference payload on the adapter end: (mass kg, radius m, length m) solid cylinder.
 REFERENCE_PAYLOAD = (3.0, 0.05, 0.10)
@@ -76,7 +78,8 @@ From the data: kinematics, limits, damping, masses, inertias, rotor inertia and 
 Chosen (see hrc_drake/modelgen/iiwa.py): envelope geometry, PD gains ({freq} Hz, damping ratio {zeta}),
 and the flange adapter iiwa_adapter ({length} m along the joint-7 axis, radius {radius} m, {mass} kg):
 003 Table 4 has d7 = 0.152 m, the URDF joint-6-axis-to-flange distance is 0.126 m.
-iiwa_adapter_end = flange Tz({length}) Rx(pi/2) is the 003 Table 4 DH end frame.
+iiwa_adapter_face = flange Tz({length}) (mounting face, z out); iiwa_adapter_end = iiwa_adapter_face Rx(pi/2)
+is the 003 Table 4 DH end frame.
 """
 
 
@@ -117,7 +120,7 @@ def build() -> RobotModel:
             comment="flange adapter: the 0.026 m by which 003 Table 4's d7 (0.152) exceeds the URDF flange distance (0.126)",
         )
     )
-    links.append(Link("iiwa_adapter_end"))
+    links += [Link("iiwa_adapter_face"), Link("iiwa_adapter_end")]
 
     joints: list[Joint] = [fixed_joint(j) for j in data["fixed_joints_before_chain"]]
     joints += [revolute_joint(j, acceleration=j["limit"]["drake_acceleration"]) for j in data["joints"]]
@@ -125,12 +128,22 @@ def build() -> RobotModel:
     joints.append(Joint("iiwa_adapter_joint", "fixed", "iiwa_link_ee_kuka", "iiwa_adapter", Origin()))
     joints.append(
         Joint(
-            "iiwa_adapter_end_joint",
+            "iiwa_adapter_face_joint",
             "fixed",
             "iiwa_adapter",
+            "iiwa_adapter_face",
+            Origin((0, 0, ADAPTER_LENGTH), (0, 0, 0)),
+            comment="tool mounting face of the adapter, flange orientation (z out of the flange)",
+        )
+    )
+    joints.append(
+        Joint(
+            "iiwa_adapter_end_joint",
+            "fixed",
+            "iiwa_adapter_face",
             "iiwa_adapter_end",
-            Origin((0, 0, ADAPTER_LENGTH), (math.pi / 2, 0, 0)),
-            comment="003 Table 4 DH end frame",
+            Origin((0, 0, 0), (math.pi / 2, 0, 0)),
+            comment="003 Table 4 DH end frame = adapter face turned by pi/2 about x (its y axis is the tool axis)",
         )
     )
 

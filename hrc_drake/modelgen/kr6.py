@@ -15,9 +15,11 @@ Chosen here, because the source has no values (each is also stated in the genera
   the total stays 52 kg; see ``LINK_MASSES``. Inertias are those of the envelope primitives as
   uniform solids of these masses (centre of mass at the primitive's centre).
 * Effort limits (the source writes 0 for every joint, which would make Drake drop the
-  actuators): ``EFFORT_LIMITS``, sized from the static gravity torque of the stretched arm with
-  its 3 kg rated payload (about 150 N·m at A2, 50 N·m at A3, 5 N·m at A5) with a factor ~2
-  margin for acceleration, and similar to the rated torques of motors of this size.
+  actuators): ``EFFORT_LIMITS``. Sized from the static gravity torque of this model with the arm
+  stretched horizontally (q = 0): 123 / 35 / 4 N·m at A2 / A3 / A5 with the rated 3 kg payload,
+  152 / 51 / 8 N·m with the maximum 6 kg; the limits leave a margin of at least 2 over the 6 kg
+  case for acceleration. A1, A4, A6 carry no gravity load at q = 0 and get values of the same
+  order as their neighbours.
 * Joint damping 0.5 N·m·s/rad on every joint (the iiwa source's value; small against the PD
   gains).
 * PD gains (``drake:controller_gains``) from ``pd_actuator``: 10 Hz, critically damped, about

@@ -26,7 +26,7 @@ from hrc_drake.robots.robot_data import actuated_joint_names
 #: Robot -> (frame whose z axis is the tool axis, offset of the mounting face along it, m).
 PAYLOAD_MOUNT: dict[str, tuple[str, float]] = {
     "kr6": ("tool0", 0.0),
-    "iiwa14": ("iiwa_adapter", 0.026),
+    "iiwa14": ("iiwa_adapter_face", 0.0),
     "sawyer": ("right_hand", 0.0),
 }
 

@@ -22,8 +22,10 @@ and two constant rigid transforms (verified by ``../shared/robot-data/fk_check.p
     X_FE   pose of the DH end frame E in the URDF flange frame F (``flange_frame``),
 
 so that ``X_BE(q) = X_BD · T_dh(q_dh(q) + θ_offset)`` (``DhTable.forward``) and the URDF flange is
-``X_BF(q) = X_BE(q) · X_FE⁻¹`` (``DhTable.forward_flange``). The generated model has a frame
-named ``end_frame`` that coincides with E.
+``X_BF(q) = X_BE(q) · X_FE⁻¹`` (``DhTable.forward_flange``). In the notation of
+``../shared/robot-data/README.md`` (T_urdf = X · T_dh · Y): X = X_BD (``DhTable.X``) and
+Y = X_FE⁻¹ (``DhTable.Y``). The generated model has a frame named ``end_frame`` that coincides
+with E.
 
 Tables (see ``DH_TABLES``):
 
@@ -153,6 +155,16 @@ class DhTable:
     def num_joints(self) -> int:
         return len(self.d)
 
+    @property
+    def X(self) -> np.ndarray:
+        """Base transform X of T_flange = X · T_dh · Y (= X_BD)."""
+        return self.X_BD
+
+    @property
+    def Y(self) -> np.ndarray:
+        """Tool transform Y of T_flange = X · T_dh · Y (= X_FE⁻¹, the flange in the DH end frame)."""
+        return inverse(self.X_FE)
+
     def to_dh(self, q: np.ndarray) -> np.ndarray:
         """Paper joint variables q_dh (the table's q_i) from canonical joint values q (rad)."""
         return np.asarray(q, dtype=float) + self.joint_offset
@@ -181,7 +193,7 @@ class DhTable:
 
     def forward_flange(self, q: np.ndarray) -> np.ndarray:
         """X_BF: URDF flange frame (``flange_frame``) in the URDF base frame via this table (4x4)."""
-        return self.forward(q) @ inverse(self.X_FE)
+        return self.forward(q) @ self.Y
 
 
 

@@ -27,23 +27,38 @@ KR6_FLANGE = "flange"
 KR6_TOOL0 = "tool0"
 KR6_DH000_END = "dh000_end"  # 000 Table 2 end frame = tool0 · Tz(0.08)
 KR6_DH003_END = "dh003_end"  # 003 Table 3 end frame = tool0 · Tz(0.06) · Rz(π)
-#: iiwa: base, flange (z out of the flange), Drake's tool frame (x out), adapter, 003 DH end.
+#: iiwa: base, flange (z out of the flange), Drake's tool frame (x out), adapter body, adapter
+#: mounting face (flange · Tz(0.026), z out), 003 DH end frame (face · Rx(π/2)).
 IIWA_BASE = "base"
 IIWA_FLANGE = "iiwa_link_ee_kuka"
 IIWA_EE = "iiwa_link_ee"
 IIWA_ADAPTER = "iiwa_adapter"
+IIWA_ADAPTER_FACE = "iiwa_adapter_face"
 IIWA_ADAPTER_END = "iiwa_adapter_end"  # 003 Table 4 end frame = flange · Tz(0.026) · Rx(π/2)
-#: Sawyer: base (top of the pedestal), flange, end-effector mounting frame.
+#: Sawyer: base (top of the pedestal; the pedestal feet end at z = −0.913 m in it), flange,
+#: end-effector mounting frame (z out of the flange).
 SAWYER_BASE = "base"
 SAWYER_FLANGE = "right_l6"
 SAWYER_RIGHT_HAND = "right_hand"
-#: Generic name kept for the tool mounting frame of each robot.
+#: Name of the KR6 tool mounting frame (KUKA $TOOL, z out of the flange); the sanding tool is welded here.
 TOOL0 = KR6_TOOL0
 
 
 @dataclass(frozen=True)
 class RobotInfo:
-    """What a caller needs to know about one generated robot model."""
+    """What a caller needs to know about one generated robot model.
+
+    Attributes:
+        key: robot key ("kr6", "iiwa14", "sawyer").
+        url: package URL of the URDF.
+        model_name: default model instance name (the URDF robot name).
+        base_frame: frame welded to the world by ``add_robot``.
+        flange_frame: the manufacturer's flange frame (z out of the flange except the KR6,
+            whose URDF flange has x out).
+        tool_frame: tool/workpiece mounting frame, z out of the flange.
+        joint_names: actuated joints in canonical order (= plant position order of the instance).
+        dh_end_frames: papers' DH end frames, by ``hrc_drake.robots.dh.DH_TABLES`` key.
+    """
 
     key: str
     url: str
@@ -52,6 +67,7 @@ class RobotInfo:
     flange_frame: str
     tool_frame: str
     joint_names: tuple[str, ...]
+    dh_end_frames: dict[str, str]
 
 
 ROBOTS: dict[str, RobotInfo] = {
@@ -63,6 +79,7 @@ ROBOTS: dict[str, RobotInfo] = {
         KR6_FLANGE,
         KR6_TOOL0,
         tuple(f"joint_a{i}" for i in range(1, 7)),
+        {"kr6_000": KR6_DH000_END, "kr6_003": KR6_DH003_END},
     ),
     "iiwa14": RobotInfo(
         "iiwa14",
@@ -70,8 +87,9 @@ ROBOTS: dict[str, RobotInfo] = {
         "iiwa14_r820",
         IIWA_BASE,
         IIWA_FLANGE,
-        IIWA_ADAPTER_END,
+        IIWA_ADAPTER_FACE,
         tuple(f"iiwa_joint_{i}" for i in range(1, 8)),
+        {"iiwa_003": IIWA_ADAPTER_END},
     ),
     "sawyer": RobotInfo(
         "sawyer",
@@ -81,6 +99,7 @@ ROBOTS: dict[str, RobotInfo] = {
         SAWYER_FLANGE,
         SAWYER_RIGHT_HAND,
         tuple(f"right_j{i}" for i in range(7)),
+        {},
     ),
 }
 

@@ -8,7 +8,8 @@
   Chosen (see hrc_drake/modelgen/iiwa.py): envelope geometry, PD gains (10 Hz, damping ratio 1),
   and the flange adapter iiwa_adapter (0.026 m along the joint-7 axis, radius 0.04 m, 0.163 kg):
   003 Table 4 has d7 = 0.152 m, the URDF joint-6-axis-to-flange distance is 0.126 m.
-  iiwa_adapter_end = flange Tz(0.026) Rx(pi/2) is the 003 Table 4 DH end frame.
+  iiwa_adapter_face = flange Tz(0.026) (mounting face, z out); iiwa_adapter_end = iiwa_adapter_face Rx(pi/2)
+  is the 003 Table 4 DH end frame.
 -->
 <robot name="iiwa14_r820" xmlns:drake="http://drake.mit.edu">
   <material name="iiwa_silver">
@@ -204,6 +205,7 @@
       </geometry>
     </collision>
   </link>
+  <link name="iiwa_adapter_face" />
   <link name="iiwa_adapter_end" />
   <joint name="iiwa_base_joint" type="fixed">
     <origin xyz="0 0 0" rpy="0 0 0" />
@@ -281,10 +283,16 @@
     <parent link="iiwa_link_ee_kuka" />
     <child link="iiwa_adapter" />
   </joint>
-  <!-- 003 Table 4 DH end frame -->
-  <joint name="iiwa_adapter_end_joint" type="fixed">
-    <origin xyz="0 0 0.026" rpy="1.5707963267948966 0 0" />
+  <!-- tool mounting face of the adapter, flange orientation (z out of the flange) -->
+  <joint name="iiwa_adapter_face_joint" type="fixed">
+    <origin xyz="0 0 0.026" rpy="0 0 0" />
     <parent link="iiwa_adapter" />
+    <child link="iiwa_adapter_face" />
+  </joint>
+  <!-- 003 Table 4 DH end frame = adapter face turned by pi/2 about x (its y axis is the tool axis) -->
+  <joint name="iiwa_adapter_end_joint" type="fixed">
+    <origin xyz="0 0 0" rpy="1.5707963267948966 0 0" />
+    <parent link="iiwa_adapter_face" />
     <child link="iiwa_adapter_end" />
   </joint>
   <transmission name="iiwa_joint_1_transmission">
