@@ -26,7 +26,6 @@ Outputs: "applied_forces" (abstract list of ExternallyAppliedSpatialForce on the
 Discrete state (updated every `period`): [active segment index + 1 (0 = none), p_anchor (3)].
 """
 
-from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field

@@ -11,7 +11,6 @@ Output "desired_state" (8) = [x y z yaw, ẋ ẏ ż yaw_rate] for the stand mode
 desired-state input port; "stand_q" (4) the same positions. Pure function of time: no state.
 """
 
-from __future__ import annotations
 
 from dataclasses import dataclass, field
 

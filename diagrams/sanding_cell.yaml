@@ -1,0 +1,73 @@
+# Sanding cell of 000_a0458bdf489b65e5.txt (KR6 + guidance F/T sensor + sander + car-door panel).
+# Loaded into hrc_drake.cells.sanding_config.SandingCellConfig with yaml_load_typed.
+# Controller values: 000 §5.2. Everything marked "not in 000" is a choice of this project
+# (reasons in hrc_drake/cells/sanding_config.py).
+T_s: 0.01                 # s, §5.2 i)
+plant_dt: 0.001           # s, not in 000 (MultibodyPlant discrete step, SAP)
+level1:                   # §3.2, Eqs 10-18; §5.2 ii)
+  eps_d: 0.002            # m
+  K_d1: 2.5               # s
+  K_b1: 1.6               # s
+  u1_plus: 0.65
+  m: 4.0
+  W: 0.2                  # m, semi-axis along O x
+  H: 0.25                 # m, semi-axis along O y
+  M: 0.35                 # m, semi-axis along O z
+  center: [-0.15, -0.12, 0.05]   # m in O, not in 000
+level2:                   # §3.3, Eq 19; §5.2 iii)
+  K_p2: 1.5
+  K_d2: 1.8
+  u2_plus: 0.01
+level3:                   # §3.4, Eqs 20-23; §5.2 iv)  (M3 = 10 I, C3 = 70 I)
+  M3: 10.0
+  C3: 70.0
+  F_th: 1.0
+  u3m_plus: 0.01
+  u3a_plus: 0.01
+  K_p3: 2.0
+  K_d3: 4.2
+automatic:                # §3.4.2; no values in 000
+  enabled: true
+  points: [[-0.22, -0.02, -0.00616], [-0.08, -0.22, -0.03104]]   # m in O, on the skin
+  normals: []             # empty = from the panel mesh
+  approach_distance: 0.08 # m
+  fast_speed: 0.10        # m/s
+  slow_speed: 0.02        # m/s
+  dwell_time: 5.0         # s
+solver:
+  sv_threshold: 1.0e-6    # not in 000
+robot:                    # KR6 R900 sixx at the world origin; joint servo not in 000
+  q0: [0.0, -1.1709, 1.5903, 0.0, 1.1513, 3.1416]
+  start_tool_position_W: []
+  kp: [2.0e5, 2.0e5, 1.0e5, 2.0e4, 2.0e4, 1.0e4]   # N m/rad
+  kd: [1.4e3, 1.9e3, 5.7e2, 42.0, 30.0, 4.2]       # N m s/rad
+  qdd_max: 50.0           # rad/s^2
+  hold_decel: 5.0         # rad/s^2
+  R_WN_rpy: [3.141592653589793, 0.0, 0.0]
+tool:                     # guidance sensor, not in 000 (Axia80, footnote 4)
+  sensor_period: 0.002
+  cutoff_hz: 30.0
+  noise_std: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+  bias: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+  compensate_inertia: true
+workpiece:                # door panel on the PD-driven stand, not in 000
+  stand_xyz_yaw: [0.75, 0.0, 0.0, 0.0]
+  X_mount_O_xyz_rpy: [0.0, 0.0, 0.08, 0.0, 0.0, 0.0]
+  stand_kp: [2.0e5, 2.0e5, 2.0e5, 2.0e4]
+  stand_kd: [4.0e3, 4.0e3, 4.0e3, 4.0e2]
+  proximity_normal: smooth
+hand:                     # operator's hand, not in 000
+  stiffness: 300.0        # N/m
+  damping: 20.0           # N s/m
+  max_force: 50.0         # N
+  max_torque: 5.0         # N m
+  release_time: 0.15      # s
+  period: 0.01            # s
+vision:
+  mode: ground_truth
+faults:
+  force_nan: []
+  force_freeze: []
+visualization:
+  overlay_period: 0.05
+  recording_fps: 20.0

@@ -1,0 +1,345 @@
+"""Typed parameters of the sanding cell (000_a0458bdf489b65e5.txt); defaults = the paper's §5.2.
+
+Loaded from diagrams/sanding_cell.yaml with pydrake.common.yaml.yaml_load_typed (unknown keys
+rejected). Every value that 000 does not give is marked "not in 000" with the reason for the
+choice. Frames: W = world (robot base on the floor, z up); O = workpiece frame of the door panel
+(hrc_drake/workpieces/door_panel.py: origin at the skin crown, z = outward skin normal, x along the
+door length, y towards the window); the boundary superellipsoid is expressed in O (000 fn. 3).
+"""
+
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hrc_drake.config import ConfigError, require_finite, require_nonnegative, require_positive
+from hrc_drake.systems.hand_model import HandParameters, OperatorScript
+from hrc_drake.systems.workpiece_stand import RelocationScript
+
+
+@dataclass
+class Level1Config:
+    """Approach and boundary constraints, 000 §3.2, Eqs 10-18; §5.2 ii)."""
+
+    eps_d: float = 0.002     # m
+    K_d1: float = 2.5        # s
+    K_b1: float = 1.6        # s
+    u1_plus: float = 0.65
+    m: float = 4.0
+    W: float = 0.2           # m, semi-axis along O x (Eq 13 makes W, H, M half-lengths)
+    H: float = 0.25          # m, semi-axis along O y
+    M: float = 0.35          # m, semi-axis along O z
+    #: Centre of the superellipsoid in O (m). Not in 000: chosen so that the allowed region covers
+    #: a reachable 0.4 x 0.5 m patch of the skin below the window (it contains the crease line at
+    #: y = -0.08 but neither the window opening, y >= 0.14, nor the handle pocket at x = 0.28),
+    #: from 0.30 m below the crown (under the skin everywhere in the patch, so only the approach
+    #: constraint acts near the surface) to 0.40 m above it.
+    center: list[float] = field(default_factory=lambda: [-0.15, -0.12, 0.05])
+
+
+@dataclass
+class Level2Config:
+    """Orientation control, 000 §3.3, Eq 19; §5.2 iii)."""
+
+    K_p2: float = 1.5
+    K_d2: float = 1.8
+    u2_plus: float = 0.01
+
+
+@dataclass
+class Level3Config:
+    """Modes of operation, 000 §3.4, Eqs 20-23; §5.2 iv). M3 = 10 I, C3 = 70 I (scalars here)."""
+
+    M3: float = 10.0
+    C3: float = 70.0
+    F_th: float = 1.0
+    u3m_plus: float = 0.01
+    u3a_plus: float = 0.01
+    K_p3: float = 2.0
+    K_d3: float = 4.2
+
+
+@dataclass
+class AutomaticConfig:
+    """Automatic operation, 000 §3.4.2. None of these values is given by 000.
+
+    enabled: false = experiments 1-2 ("only the manual operation was considered", §5.3): in
+        automatic mode the position reference is the tool position latched when the mode starts.
+    points: pre-established surface points in O (m). Default: the two points of experiment 3
+        ("two pre-established points ... were cyclically used"), on the skin inside the boundary,
+        one on each side of the crease line.
+    normals: outward normals in O, one per point; empty = computed from the panel mesh.
+    approach_distance: stage-1 point at this distance from the surface point (m).
+    fast_speed, slow_speed: peak speeds of stage 1 and of stages 2/4 (m/s).
+    dwell_time: stage 3 duration (s).
+    """
+
+    enabled: bool = True
+    points: list[list[float]] = field(default_factory=lambda: [[-0.22, -0.02, -0.00616],
+                                                               [-0.08, -0.22, -0.03104]])
+    normals: list[list[float]] = field(default_factory=list)
+    approach_distance: float = 0.08
+    fast_speed: float = 0.10
+    slow_speed: float = 0.02
+    dwell_time: float = 5.0
+
+
+@dataclass
+class SolverConfig:
+    sv_threshold: float = 1e-6   # 000 §2.3 "a threshold can be used"; value not in 000
+
+
+@dataclass
+class RobotConfig:
+    """KR6 R900 sixx on the floor at the world origin and its joint-level loop (000 §3.1 d_c).
+
+    q0: initial joint values (rad, KUKA axis angles), used when start_tool_position_W is empty.
+        Default: tool point at W (0.60, 0, 0.52), tool z down, 0.25 m above the panel skin.
+    start_tool_position_W: if given, q0 is solved by IK so that the tool point is there and the
+        tool z axis lies along n of the panel (q0 is the IK's initial guess).
+    kp, kd: per-joint PD gains of the implicit joint servo (N m/rad, N m s/rad). Not in 000:
+        the stiffness of an industrial position servo (2e5 N m/rad on the main axes, 1e4-2e4 on
+        the wrist; a 50 N push on the tool deflects it by ~0.1 mm), critically damped about the
+        diagonal joint inertia at the working configuration. Every joint's bandwidth is then far
+        above the SMC frequency f_SMC = 1/(2 T_s) = 50 Hz, as 000 §4.2 (1st guideline) requires;
+        SAP integrates the PD implicitly, so the stiff wrist gains are stable at 1 ms.
+    qdd_max: optional bound on |q̈_c| in the command integrator (rad/s², ≤ 0 = none). Not in 000.
+    hold_decel: deceleration of a hold (rad/s²). Not in 000.
+    """
+
+    q0: list[float] = field(default_factory=lambda: [0.0, -1.1709, 1.5903, 0.0, 1.1513, 3.1416])
+    start_tool_position_W: list[float] = field(default_factory=list)
+    kp: list[float] = field(default_factory=lambda: [2.0e5, 2.0e5, 1.0e5, 2.0e4, 2.0e4, 1.0e4])
+    kd: list[float] = field(default_factory=lambda: [1.4e3, 1.9e3, 5.7e2, 42.0, 30.0, 4.2])
+    qdd_max: float = 50.0
+    hold_decel: float = 5.0
+    #: Orientation reference R_WN as roll-pitch-yaw (COMMON.md: Rx(π), tool z down).
+    R_WN_rpy: list[float] = field(default_factory=lambda: [math.pi, 0.0, 0.0])
+
+
+@dataclass
+class ToolConfig:
+    """Guidance F/T sensor (000 §5.1 Axia80; footnote 4: filtered, compensated). Not in 000:
+    sensor period = T_s, 30 Hz first-order filter, no noise/bias by default."""
+
+    sensor_period: float = 0.002
+    cutoff_hz: float = 30.0
+    noise_std: list[float] = field(default_factory=lambda: [0.0] * 6)
+    bias: list[float] = field(default_factory=lambda: [0.0] * 6)
+    compensate_inertia: bool = True
+
+
+@dataclass
+class WorkpieceConfig:
+    """Door panel placement. Not in 000 (a car door on a stand, Fig. 3).
+
+    stand_xyz_yaw: pose of the stand's floor frame S in W [x y z yaw] (m, rad).
+    X_mount_O_xyz_rpy: pose of the panel frame O on the stand's mount frame.
+    stand_kp, stand_kd: PD gains of the stand joints x, y, z (N/m, N s/m) and yaw (N m/rad,
+        N m s/rad): stiff enough that the hand and the pad do not move the panel noticeably.
+    proximity_normal: "smooth" or "geometric" (hrc_drake/systems/surface_proximity.py).
+    """
+
+    stand_xyz_yaw: list[float] = field(default_factory=lambda: [0.75, 0.0, 0.0, 0.0])
+    X_mount_O_xyz_rpy: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.08, 0.0, 0.0, 0.0])
+    stand_kp: list[float] = field(default_factory=lambda: [2.0e5, 2.0e5, 2.0e5, 2.0e4])
+    stand_kd: list[float] = field(default_factory=lambda: [4.0e3, 4.0e3, 4.0e3, 4.0e2])
+    proximity_normal: str = "smooth"
+
+
+@dataclass
+class VisionConfig:
+    """Where X_WO comes from. "ground_truth": the panel body pose from the plant (the camera
+    network of 000 §2.1 / §5.1 is replaced by the true pose; its reported error is ~1 mm)."""
+
+    mode: str = "ground_truth"
+
+
+@dataclass
+class FaultsConfig:
+    """Fault injection (project robustness tests; nothing in 000).
+
+    force_nan: [[t_start, t_end], ...] intervals where the guidance sensor outputs NaN.
+    force_freeze: intervals where it freezes.
+    """
+
+    force_nan: list[list[float]] = field(default_factory=list)
+    force_freeze: list[list[float]] = field(default_factory=list)
+
+
+@dataclass
+class VisualizationConfig:
+    """Meshcat overlays update period (s, >= T_s) and recording frame rate (fps)."""
+
+    overlay_period: float = 0.05
+    recording_fps: float = 20.0
+
+
+@dataclass
+class SandingCellConfig:
+    """The sanding cell of 000 (KR6, guidance sensor, sander, car-door panel on a stand)."""
+
+    T_s: float = 0.01          # s, 000 §5.2 i)
+    plant_dt: float = 0.001    # s, not in 000 (plant step, SAP)
+    level1: Level1Config = field(default_factory=Level1Config)
+    level2: Level2Config = field(default_factory=Level2Config)
+    level3: Level3Config = field(default_factory=Level3Config)
+    automatic: AutomaticConfig = field(default_factory=AutomaticConfig)
+    solver: SolverConfig = field(default_factory=SolverConfig)
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    tool: ToolConfig = field(default_factory=ToolConfig)
+    workpiece: WorkpieceConfig = field(default_factory=WorkpieceConfig)
+    hand: HandParameters = field(default_factory=HandParameters)
+    vision: VisionConfig = field(default_factory=VisionConfig)
+    faults: FaultsConfig = field(default_factory=FaultsConfig)
+    visualization: VisualizationConfig = field(default_factory=VisualizationConfig)
+
+    def validate(self) -> None:
+        """Raises ConfigError("dotted.key: message") for the first invalid value."""
+        require_positive("T_s", self.T_s)
+        require_positive("plant_dt", self.plant_dt)
+        if self.plant_dt > self.T_s + 1e-12:
+            raise ConfigError(f"plant_dt: must be <= T_s (got {self.plant_dt} > {self.T_s})")
+        ratio = self.T_s / self.plant_dt
+        if abs(ratio - round(ratio)) > 1e-6:
+            raise ConfigError(f"T_s: must be a multiple of plant_dt (got {self.T_s} / {self.plant_dt})")
+
+        l1 = self.level1
+        require_positive("level1.eps_d", l1.eps_d)
+        for k in ("K_d1", "K_b1", "u1_plus"):
+            require_nonnegative(f"level1.{k}", getattr(l1, k))
+        for k in ("W", "H", "M"):
+            require_positive(f"level1.{k}", getattr(l1, k))
+        require_finite("level1.m", l1.m)
+        if not l1.m > 1.0:
+            raise ConfigError(f"level1.m: must be > 1 (got {l1.m})")
+        _vec("level1.center", l1.center, 3)
+
+        l2 = self.level2
+        for k in ("K_p2", "K_d2", "u2_plus"):
+            require_nonnegative(f"level2.{k}", getattr(l2, k))
+        if l2.K_d2 == 0.0 and l2.K_p2 != 0.0:
+            raise ConfigError("level2.K_d2: must be > 0 when K_p2 > 0 (Eq 19 divides by it)")
+
+        l3 = self.level3
+        require_positive("level3.M3", l3.M3)
+        for k in ("C3", "F_th", "u3m_plus", "u3a_plus", "K_p3", "K_d3"):
+            require_nonnegative(f"level3.{k}", getattr(l3, k))
+        if l3.K_d3 == 0.0 and l3.K_p3 != 0.0:
+            raise ConfigError("level3.K_d3: must be > 0 when K_p3 > 0 (Eq 23 divides by it)")
+
+        a = self.automatic
+        require_nonnegative("automatic.approach_distance", a.approach_distance)
+        require_positive("automatic.fast_speed", a.fast_speed)
+        require_positive("automatic.slow_speed", a.slow_speed)
+        require_nonnegative("automatic.dwell_time", a.dwell_time)
+        if a.enabled and not a.points:
+            raise ConfigError("automatic.points: at least one point is needed when automatic.enabled")
+        for i, p in enumerate(a.points):
+            _vec(f"automatic.points[{i}]", p, 3)
+        if a.normals and len(a.normals) != len(a.points):
+            raise ConfigError(f"automatic.normals: need one normal per point ({len(a.points)}), "
+                              f"got {len(a.normals)}")
+        for i, nrm in enumerate(a.normals):
+            v = _vec(f"automatic.normals[{i}]", nrm, 3)
+            if np.linalg.norm(v) < 1e-9:
+                raise ConfigError(f"automatic.normals[{i}]: must be non-zero")
+        for i, p in enumerate(a.points):
+            # Every automatic point and its approach point must be inside the allowed region,
+            # otherwise Level 1 (higher priority) would make the cycle unreachable.
+            nrm = np.asarray(a.normals[i], float) if a.normals else np.array([0.0, 0.0, 1.0])
+            nrm = nrm / np.linalg.norm(nrm)
+            for what, q in (("", np.asarray(p, float)),
+                            (" (its approach point)", np.asarray(p, float) + a.approach_distance * nrm)):
+                s = _sigma(q, l1)
+                if s >= 0.0:
+                    raise ConfigError(
+                        f"automatic.points[{i}]: {list(map(float, p))}{what} is outside the boundary "
+                        f"superellipsoid of level1 (sigma_b = {s:.3f} >= 0)")
+
+        self.solver.sv_threshold = float(self.solver.sv_threshold)
+        require_positive("solver.sv_threshold", self.solver.sv_threshold)
+
+        r = self.robot
+        _vec("robot.q0", r.q0, 6)
+        if r.start_tool_position_W:
+            _vec("robot.start_tool_position_W", r.start_tool_position_W, 3)
+        for k in ("kp", "kd"):
+            v = _vec(f"robot.{k}", getattr(r, k), 6)
+            if np.any(v < 0):
+                raise ConfigError(f"robot.{k}: gains must be >= 0 (got {getattr(r, k)})")
+        require_finite("robot.qdd_max", r.qdd_max)
+        require_positive("robot.hold_decel", r.hold_decel)
+        _vec("robot.R_WN_rpy", r.R_WN_rpy, 3)
+
+        t = self.tool
+        require_positive("tool.sensor_period", t.sensor_period)
+        require_positive("tool.cutoff_hz", t.cutoff_hz)
+        nz = _vec("tool.noise_std", t.noise_std, 6)
+        if np.any(nz < 0):
+            raise ConfigError(f"tool.noise_std: must be >= 0 (got {t.noise_std})")
+        _vec("tool.bias", t.bias, 6)
+
+        w = self.workpiece
+        _vec("workpiece.stand_xyz_yaw", w.stand_xyz_yaw, 4)
+        _vec("workpiece.X_mount_O_xyz_rpy", w.X_mount_O_xyz_rpy, 6)
+        for k in ("stand_kp", "stand_kd"):
+            v = _vec(f"workpiece.{k}", getattr(w, k), 4)
+            if np.any(v < 0):
+                raise ConfigError(f"workpiece.{k}: gains must be >= 0 (got {getattr(w, k)})")
+        if w.proximity_normal not in ("smooth", "geometric"):
+            raise ConfigError(f"workpiece.proximity_normal: must be 'smooth' or 'geometric' "
+                              f"(got {w.proximity_normal!r})")
+
+        h = self.hand
+        for k in ("stiffness", "damping", "max_force", "max_torque"):
+            require_nonnegative(f"hand.{k}", getattr(h, k))
+        require_positive("hand.release_time", h.release_time)
+        require_positive("hand.period", h.period)
+
+        if self.vision.mode not in VISION_MODES:
+            raise ConfigError(f"vision.mode: must be one of {', '.join(VISION_MODES)} "
+                              f"(got {self.vision.mode!r})")
+
+        for key in ("force_nan", "force_freeze"):
+            for i, iv in enumerate(getattr(self.faults, key)):
+                v = _vec(f"faults.{key}[{i}]", iv, 2)
+                if not v[1] >= v[0]:
+                    raise ConfigError(f"faults.{key}[{i}]: need t_start <= t_end (got {iv})")
+
+        vz = self.visualization
+        require_positive("visualization.overlay_period", vz.overlay_period)
+        if vz.overlay_period < self.T_s - 1e-12:
+            raise ConfigError(f"visualization.overlay_period: must be >= T_s (got {vz.overlay_period})")
+        require_positive("visualization.recording_fps", vz.recording_fps)
+
+
+#: Sources of the workpiece pose. The camera-network estimator adds "cameras".
+VISION_MODES: tuple[str, ...] = ("ground_truth",)
+
+
+def _vec(key: str, v, n: int) -> np.ndarray:
+    try:
+        a = np.asarray(v, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{key}: must be {n} numbers (got {v!r})") from None
+    if a.shape != (n,):
+        raise ConfigError(f"{key}: must be {n} numbers (got {v!r})")
+    if not np.all(np.isfinite(a)):
+        raise ConfigError(f"{key}: must be finite (got {v!r})")
+    return a
+
+
+def _sigma(p_O: np.ndarray, l1: Level1Config) -> float:
+    c = np.asarray(l1.center, float)
+    a = np.array([l1.W, l1.H, l1.M], float)
+    return float(-1.0 + np.sum(np.abs((p_O - c) / a) ** l1.m))
+
+
+__all__ = [
+    "SandingCellConfig", "Level1Config", "Level2Config", "Level3Config", "AutomaticConfig",
+    "SolverConfig", "RobotConfig", "ToolConfig", "WorkpieceConfig", "VisionConfig",
+    "FaultsConfig", "VisualizationConfig", "HandParameters", "OperatorScript", "RelocationScript",
+    "VISION_MODES",
+]

@@ -1,0 +1,148 @@
+"""SandingOverlays: Meshcat overlays of the sanding cell's controller quantities.
+
+Shows what 000's figures show (Fig. 2: d and n; Fig. 13: the boundary superellipsoid mesh):
+  /overlays/boundary/{idle,active}  the allowed region of 000 Eq. 13 (σ_b = 0) as a translucent
+                                    mesh in the workpiece frame O, moved with "X_WO"; pink while
+                                    the boundary constraint is inactive, green while it is active;
+  /overlays/n_arrow                 the vector n from the tool point (length 0.1 m);
+  /overlays/nearest/{idle,active}   the nearest surface point; green while the approach
+                                    constraint (000 Eq. 10) is active;
+  /overlays/tool_ref                the automatic-mode position reference p̄_ref (sphere),
+                                    hidden in manual mode.
+Updated by a periodic publish event at `period` (≥ the controller period; never every plant step).
+Every update is also written into the Meshcat recording (time_in_recording = sim time), so the
+replay.html of a run shows the overlays.
+
+Inputs (all vector ports optional except X_WO and tool_p_W): "X_WO" (abstract RigidTransform),
+"tool_p_W" (3), "n_W" (3), "closest_p_W" (3), "p_ref" (6), "mode" (1), "diagnostics" (8: the
+ApproachAndBoundaryLevel diagnostics, approach_active at 1, boundary_active at 4).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.geometry import Cylinder, Meshcat, Rgba, Sphere
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.systems.framework import Context, EventStatus, LeafSystem
+
+PINK = Rgba(1.0, 0.41, 0.71, 0.22)
+GREEN = Rgba(0.1, 0.85, 0.2, 0.30)
+GREEN_SOLID = Rgba(0.1, 0.85, 0.2, 1.0)
+GREY = Rgba(0.6, 0.6, 0.6, 0.8)
+ARROW = Rgba(0.1, 0.3, 1.0, 1.0)
+REF = Rgba(1.0, 0.55, 0.0, 0.9)
+
+
+def superellipsoid_mesh(center: np.ndarray, W: float, H: float, M: float, m: float,
+                        n_lat: int = 48, n_lon: int = 96) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (3, V) and faces (3, F) of the surface σ_b = 0 of 000 Eq. 13 (in its frame).
+
+    Radial parametrization: each unit direction u of a UV sphere is scaled to the point
+    c + [W H M] ⊙ u / (|u_x|^m + |u_y|^m + |u_z|^m)^(1/m).
+    """
+    th = np.linspace(0.0, np.pi, n_lat + 1)
+    ph = np.linspace(0.0, 2.0 * np.pi, n_lon, endpoint=False)
+    T, P = np.meshgrid(th, ph, indexing="ij")
+    u = np.stack([np.sin(T) * np.cos(P), np.sin(T) * np.sin(P), np.cos(T)], axis=-1).reshape(-1, 3)
+    s = (np.abs(u) ** m).sum(axis=1) ** (1.0 / m)
+    pts = np.asarray(center, float) + np.array([W, H, M]) * (u / s[:, None])
+    faces = []
+    for i in range(n_lat):
+        for j in range(n_lon):
+            a = i * n_lon + j
+            b = i * n_lon + (j + 1) % n_lon
+            c = (i + 1) * n_lon + j
+            d = (i + 1) * n_lon + (j + 1) % n_lon
+            faces.append([a, c, b])
+            faces.append([b, c, d])
+    return pts.T.copy(), np.asarray(faces, dtype=np.int32).T.copy()
+
+
+def _rotation_z_to(v: np.ndarray) -> RotationMatrix:
+    """A rotation whose z axis is along v (unit)."""
+    z = v / np.linalg.norm(v)
+    return RotationMatrix.MakeFromOneVector(z, 2)
+
+
+class SandingOverlays(LeafSystem):
+    """Meshcat overlays of boundary, n, nearest point and tool reference (see module docstring).
+
+    Args:
+        meshcat: the Meshcat instance.
+        boundary: (center_O (3), W, H, M, m) of the superellipsoid (000 Eq. 13).
+        period: update period (s).
+        prefix: Meshcat path prefix.
+    """
+
+    def __init__(self, meshcat: Meshcat, center_O, W: float, H: float, M: float, m: float,
+                 period: float = 0.05, prefix: str = "/overlays") -> None:
+        super().__init__()
+        if not period > 0:
+            raise ValueError(f"period must be > 0, got {period}")
+        self._meshcat = meshcat
+        self._prefix = prefix.rstrip("/")
+        self._X = self.DeclareAbstractInputPort("X_WO", AbstractValue.Make(RigidTransform()))
+        self._tool = self.DeclareVectorInputPort("tool_p_W", 3)
+        self._n = self.DeclareVectorInputPort("n_W", 3)
+        self._closest = self.DeclareVectorInputPort("closest_p_W", 3)
+        self._pref = self.DeclareVectorInputPort("p_ref", 6)
+        self._mode = self.DeclareVectorInputPort("mode", 1)
+        self._diag = self.DeclareVectorInputPort("diagnostics", 8)
+        self.DeclarePeriodicPublishEvent(period, 0.0, self._publish)
+        self.DeclareForcedPublishEvent(self._publish)
+
+        V, F = superellipsoid_mesh(np.asarray(center_O, float), W, H, M, m)
+        p = self._prefix
+        meshcat.SetTriangleMesh(f"{p}/boundary/idle", V, F, PINK)
+        meshcat.SetTriangleMesh(f"{p}/boundary/active", V, F, GREEN)
+        meshcat.SetProperty(f"{p}/boundary/active", "visible", False)
+        L = 0.1
+        meshcat.SetObject(f"{p}/n_arrow/shaft", Cylinder(0.003, L * 0.8), ARROW)
+        meshcat.SetTransform(f"{p}/n_arrow/shaft", RigidTransform([0, 0, 0.4 * L]))
+        meshcat.SetObject(f"{p}/n_arrow/head", Cylinder(0.008, L * 0.2), ARROW)
+        meshcat.SetTransform(f"{p}/n_arrow/head", RigidTransform([0, 0, 0.9 * L]))
+        meshcat.SetObject(f"{p}/nearest/idle", Sphere(0.006), GREY)
+        meshcat.SetObject(f"{p}/nearest/active", Sphere(0.008), GREEN_SOLID)
+        meshcat.SetProperty(f"{p}/nearest/active", "visible", False)
+        meshcat.SetObject(f"{p}/tool_ref", Sphere(0.008), REF)
+
+    def _vec(self, port, context: Context) -> np.ndarray | None:
+        if not port.HasValue(context):
+            return None
+        v = np.asarray(port.Eval(context), float)
+        return v if np.all(np.isfinite(v)) else None
+
+    def _set_visible(self, path: str, on: bool, t: float) -> None:
+        self._meshcat.SetProperty(path, "visible", bool(on), t)
+
+    def _publish(self, context: Context) -> EventStatus:
+        t = context.get_time()
+        mc, p = self._meshcat, self._prefix
+        X_WO: RigidTransform = self._X.Eval(context)
+        if np.all(np.isfinite(X_WO.GetAsMatrix4())):
+            mc.SetTransform(f"{p}/boundary", X_WO, t)
+        diag = self._vec(self._diag, context)
+        approach_on = bool(diag is not None and diag[1] > 0.5)
+        boundary_on = bool(diag is not None and diag[4] > 0.5)
+        self._set_visible(f"{p}/boundary/idle", not boundary_on, t)
+        self._set_visible(f"{p}/boundary/active", boundary_on, t)
+        tool = self._vec(self._tool, context)
+        n = self._vec(self._n, context)
+        if tool is not None and n is not None and np.linalg.norm(n) > 1e-9:
+            mc.SetTransform(f"{p}/n_arrow", RigidTransform(_rotation_z_to(n), tool), t)
+            self._set_visible(f"{p}/n_arrow", True, t)
+        else:
+            self._set_visible(f"{p}/n_arrow", False, t)
+        c = self._vec(self._closest, context)
+        if c is not None:
+            mc.SetTransform(f"{p}/nearest", RigidTransform(c), t)
+        self._set_visible(f"{p}/nearest/idle", not approach_on, t)
+        self._set_visible(f"{p}/nearest/active", approach_on, t)
+        pref = self._vec(self._pref, context)
+        mode = self._vec(self._mode, context)
+        auto = mode is not None and mode[0] < 0.5
+        if pref is not None:
+            mc.SetTransform(f"{p}/tool_ref", RigidTransform(pref[:3]), t)
+        self._set_visible(f"{p}/tool_ref", bool(auto and pref is not None), t)
+        return EventStatus.Succeeded()
