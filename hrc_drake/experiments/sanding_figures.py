@@ -126,9 +126,9 @@ def control_signals_figure(signals: dict[str, np.ndarray], fig_dir: Path, name: 
     """Figs. 8 / 14: q̈_c of each level, q̈_c, q̇_c, q_c (one colour per joint)."""
     t = _s(signals, "time")
     levels = sorted(k for k in signals if k.startswith("robot/qdd_level"))
-    rows = [(_s(signals, k), f"q̈ level {k[-1]}\n[rad/s²]") for k in levels]
-    rows += [(_s(signals, "qdd_cmd"), "q̈_c [rad/s²]"), (_s(signals, "qd_cmd"), "q̇_c [rad/s]"),
-             (_s(signals, "q_cmd"), "q_c [rad]")]
+    rows = [(_s(signals, k), f"$\\ddot q_c$ level {k[-1]}\n[rad/s²]") for k in levels]
+    rows += [(_s(signals, "qdd_cmd"), "$\\ddot q_c$ [rad/s²]"),
+             (_s(signals, "qd_cmd"), "$\\dot q_c$ [rad/s]"), (_s(signals, "q_cmd"), "$q_c$ [rad]")]
     fig, ax = _new(len(rows), 1, (8.0, 1.6 * len(rows) + 0.8))
     _plot_joint_rows(ax, t, rows)
     fig.suptitle(title, fontsize=10)
@@ -149,6 +149,7 @@ def orientation_figure(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path, 
         ax[i, 0].plot(t, ang[:, i], color=DARK_BLUE, lw=1.6, label="actual")
         ax[i, 0].set_ylabel(f"{lab} [deg]", fontsize=9)
         ax[i, 0].grid(alpha=0.3)
+        ax[i, 0].ticklabel_format(axis="y", useOffset=False)
     ax[0, 0].legend(fontsize=8, loc="best")
     ax[-1, 0].set_xlabel("time [s]")
     fig.suptitle(title, fontsize=10)
@@ -225,12 +226,12 @@ def approach_figures(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path) ->
     d_dot = -np.einsum("ni,ni->n", n_W, _tool_v_W(signals))
     fig, ax = _new(1, 1, (7.0, 5.0), sharex=False)
     a = ax[0, 0]
-    a.plot(d * 1e3, d_dot * 1e3, color=DARK_BLUE, lw=0.6, label="ḋ(d)")
+    a.plot(d * 1e3, d_dot * 1e3, color=DARK_BLUE, lw=0.6, label="$\\dot d(d)$")
     dd = np.linspace(min(float(np.nanmin(d)), cfg.level1.eps_d), float(np.nanmax(d)), 200)
     a.plot(dd * 1e3, -(dd - cfg.level1.eps_d) / cfg.level1.K_d1 * 1e3, color="tab:red", lw=2.5,
-           label="ḋ = −(d − ε_d)/K_d1")
+           label="$\\dot d = -(d - \\epsilon_d)/K_{d1}$")
     a.set_xlabel("d [mm]")
-    a.set_ylabel("ḋ [mm/s]")
+    a.set_ylabel("$\\dot d$ [mm/s]")
     a.legend(fontsize=8)
     a.grid(alpha=0.3)
     a.set_title("Distance reduction rate vs distance (000 Fig. 5b)", fontsize=10)
