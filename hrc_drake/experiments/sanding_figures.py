@@ -10,7 +10,7 @@ Each is `(signals, cfg, fig_dir) -> list[Path]` and reads only the logged signal
 shared/spec/outputs.md) and the cell config. Matplotlib's Agg canvas is used directly (no pyplot
 global state, no display). Orientation angles α, β, γ are the controller's parametrization
 R_WT = R_WN Rx(α) Ry(β) Rz(γ), recovered from the logged Drake RollPitchYaw `tool_rpy_W` with the
-cell's R_WN (config `R_WN_rpy` if present, else Rx(π), the project default).
+cell's R_WN (config `robot.R_WN_rpy` if present, else Rx(π), the project default).
 """
 
 from __future__ import annotations
@@ -63,7 +63,9 @@ def _has(signals: dict[str, np.ndarray], key: str) -> bool:
 
 
 def _R_WN(cfg: Any) -> np.ndarray:
-    rpy = getattr(cfg, "R_WN_rpy", None)
+    rpy = getattr(getattr(cfg, "robot", None), "R_WN_rpy", None)
+    if rpy is None:
+        rpy = getattr(cfg, "R_WN_rpy", None)
     if rpy is None:
         return rot_x(np.pi)
     return rpy_to_rotation(np.asarray(rpy, dtype=float))[0]
