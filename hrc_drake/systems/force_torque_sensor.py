@@ -134,15 +134,16 @@ class ForceTorqueSensor(LeafSystem):
         p_BP = np.asarray(tool_point_in_tool_body, dtype=float).reshape(3)
         R_TB = R_BT.T
         self._R_TB = R_TB
-        self._R_TJc = R_TB @ X_BJc.rotation().matrix()
-        self._p_PJc_T = R_TB @ (X_BJc.translation() - p_BP)
+        self._sR_TJc = self._sign * (R_TB @ X_BJc.rotation().matrix())
+        self._S_PJc = _skew(R_TB @ (X_BJc.translation() - p_BP))
         M = B.default_spatial_inertia()  # about Bo, in B
         self._mass = float(M.get_mass())
         p_BBcm = M.get_com()
         self._p_BBcm = p_BBcm.copy()
-        self._p_PBcm_T = R_TB @ (p_BBcm - p_BP)
+        self._S_PBcm = _skew(R_TB @ (p_BBcm - p_BP))
         self._I_cm_B = M.Shift(p_BBcm).CalcRotationalInertia().CopyToFullMatrix3()
         self._g_W = plant.gravity_field().gravity_vector().copy()
+        self._mg_W = self._mass * self._g_W
         self._dt = float(plant.time_step())
 
         self._alpha = 1.0 if (cutoff_hz is None or math.isinf(cutoff_hz)) else \
@@ -201,39 +202,36 @@ class ForceTorqueSensor(LeafSystem):
                         V_WB: SpatialVelocity | None = None,
                         A_WB: SpatialAcceleration | None = None) -> np.ndarray:
         """F_ext (6,) on the tool about P in T from the weld reaction (pure function)."""
-        s = self._sign
-        R_TJc = self._R_TJc
-        f_Jc = F_reaction.translational()
-        t_Jc = F_reaction.rotational()
-        f_r = s * (R_TJc @ f_Jc)
-        t_r = s * (R_TJc @ t_Jc) + np.cross(self._p_PJc_T, f_r)   # shift Jc -> P
+        # Reaction on the tool, shifted from Jc to P, in T: f_r, t_r = R f + p_PJc x R f.
+        f_r = self._sR_TJc @ F_reaction.translational()
+        t_r = self._sR_TJc @ F_reaction.rotational() + self._S_PJc @ f_r
         R_WB = X_WB.rotation().matrix()
-        if self._dt > 0.0 and V_WB is not None and A_WB is not None:
-            # Back to the pre-step state the reaction was computed at (O(dt^2) accurate):
-            # v0 = v1 - dt a, R0 = exp(-dt [ω_mid]x) R1.
-            w1 = V_WB.rotational()
-            V_WB = SpatialVelocity(w1 - self._dt * A_WB.rotational(),
-                                   V_WB.translational() - self._dt * A_WB.translational())
-            w_mid = w1 - 0.5 * self._dt * A_WB.rotational()
-            R_WB = _rotation_exp(-self._dt * w_mid) @ R_WB
-        R_TW = self._R_TB @ R_WB.T
-        f_g = R_TW @ (self._mass * self._g_W)
-        t_g = np.cross(self._p_PBcm_T, f_g)
-        f = -f_r - f_g
-        t = -t_r - t_g
-        if V_WB is not None and A_WB is not None:
-            R_BW = R_WB.T
-            w = R_BW @ V_WB.rotational()
-            al = R_BW @ A_WB.rotational()
+        inertia = V_WB is not None and A_WB is not None
+        if inertia:
+            dt = self._dt
+            w_W = V_WB.rotational()
+            al_W = A_WB.rotational()
+            if dt > 0.0:
+                # Back to the pre-step state the reaction was computed at (O(dt^2) accurate):
+                # v0 = v1 - dt a, R0 = exp(-dt ω_mid) R1.
+                R_WB = _rotation_exp(-dt * (w_W - 0.5 * dt * al_W)) @ R_WB
+                w_W = w_W - dt * al_W
+        R_BW = R_WB.T
+        f_g = self._R_TB @ (R_BW @ self._mg_W)
+        out = np.empty(6)
+        out[:3] = -f_r - f_g
+        out[3:] = -t_r - self._S_PBcm @ f_g
+        if inertia:
+            w = R_BW @ w_W
+            al = R_BW @ al_W
             a_Bo = R_BW @ A_WB.translational()
             c = self._p_BBcm
-            a_cm = a_Bo + np.cross(al, c) + np.cross(w, np.cross(w, c))
+            a_cm = a_Bo + _cross(al, c) + _cross(w, _cross(w, c))
             I = self._I_cm_B
             f_in = self._R_TB @ (self._mass * a_cm)
-            t_in = self._R_TB @ (I @ al + np.cross(w, I @ w)) + np.cross(self._p_PBcm_T, f_in)
-            f = f + f_in
-            t = t + t_in
-        return np.concatenate([f, t])
+            out[:3] += f_in
+            out[3:] += self._R_TB @ (I @ al + _cross(w, I @ w)) + self._S_PBcm @ f_in
+        return out
 
     def _noise(self, k: int) -> np.ndarray:
         bg = self._bitgen
@@ -291,6 +289,18 @@ class ForceTorqueSensor(LeafSystem):
         def calc(context: Context, output: BasicVector) -> None:
             output.SetFromVector(context.get_discrete_state(self._xi).get_value()[sl])
         return calc
+
+
+def _skew(p: np.ndarray) -> np.ndarray:
+    """[p]x, so that [p]x f = p x f."""
+    return np.array([[0.0, -p[2], p[1]], [p[2], 0.0, -p[0]], [-p[1], p[0], 0.0]])
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b for 3-vectors (np.cross is ~10x slower on 3-vectors)."""
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
 def _rotation_exp(theta: np.ndarray) -> np.ndarray:

@@ -11,21 +11,29 @@ Two inner loops are offered (``mode``):
 
 * ``"pd"`` (default): the plant's own joint-actuator PD controllers, which SAP integrates
   *implicitly* (unconditionally stable even with stiff gains on the light wrist joints, like a
-  stiff industrial position servo), plus gravity compensation u_ff = -τ_g(q) computed on the
-  control plant (robot + tool) by Drake's InverseDynamics (gravity-compensation mode):
+  stiff industrial position servo), plus the model feed-forward at the reference computed on
+  the control plant (robot + tool) by Drake's InverseDynamics:
+      u_ff = C(q_ref, q̇_ref) q̇_ref - τ_g(q_ref) - τ_app(q_ref, q̇_ref)   (gravity, Coriolis and
+             the joint damping of the model; reference acceleration taken as 0)
       u = clamp(-Kp (q - q_ref) - Kd (q̇ - q̇_ref) + u_ff, ±effort limit)   (per joint, N·m)
   Kp, Kd in N·m/rad, N·m·s/rad (``pd_gains_for_bandwidth`` gives them for a bandwidth).
 * ``"inverse_dynamics"``: Drake's InverseDynamicsController on the control plant,
       τ = M(q) (Kp (q_ref - q) + Kd (q̇_ref - q̇)) + C(q, q̇) q̇ - τ_g(q),
-  Kp, Kd in 1/s², 1/s (computed explicitly once per plant step, so Kp is limited by the 1 ms
-  step; its stiffness against the hand/contact forces is M Kp, small on the wrist).
+  Kp, Kd in 1/s², 1/s (computed explicitly once per plant step, so the bandwidth is limited by
+  the 1 ms step to about 100 Hz; stiffness against hand/contact forces M(q) Kp). The plant's
+  actuator PD gains of the robot instance are removed in this mode (see add_joint_tracking).
 
-Why "pd" is the default: both track the smooth command to well under a milliradian (see
-tests/test_systems_generic.py), but the industrial arm of 000 is a stiff position-controlled
-robot, and only the implicit PD can give the wrist joints that stiffness at a 1 ms step; with
-inverse dynamics a 10 N push on the tool deflects the wrist by about ten times more (measured in
-the test). The PD loop has no inertia feed-forward, which the interpolated reference makes
-unnecessary (the command is a ramp within each period).
+Why "pd" is the default (measured on the KR6 + sanding tool, 1 ms SAP plant, smooth 0.5 Hz joint
+motion, then a 10 N push on the tool; tests/test_systems_generic.py asserts the PD numbers):
+at the same per-joint bandwidth both loops have the same stiffness (Kp_pd = M_ii ω² vs M Kp_id)
+and both track to about 0.05 mrad at 50 Hz and 0.01 mrad at 100 Hz, with about 0.9 / 0.23 mrad
+of wrist deflection under the push. But the explicit inverse-dynamics loop stops working above
+about 100 Hz at a 1 ms step (at 150 Hz the error is already 1.6 mrad and grows), whereas the
+implicit PD loop stays exact at 200 Hz and beyond (0.001 mrad free motion, 0.06 mrad under the
+push), i.e. the stiff position-controlled industrial arm of 000, whose joint loops must be much
+faster than f_SMC = 50 Hz (000 §4.2). The PD loop costs about 40 % more plant time (SAP solves
+the PD terms with the contact problem). Its reference is taken one plant step ahead: without
+that lookahead the same test gives 0.2-0.8 mrad instead of 0.001-0.01 mrad.
 
 The command reference. The integrator holds (q_c, q̇_c) for the period T_s, where q_c is the
 target for the *end* of the period (000 Table 1 lines 32-34: q_c = q_c,prev + q̇_c T_s is sent
@@ -52,6 +60,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JointIndex, ModelInstanceIndex, PdControllerGains
 from pydrake.systems.controllers import InverseDynamics, InverseDynamicsController
 from pydrake.systems.framework import BasicVector, Context, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import ConstantVectorSource
 
 PD = "pd"
 INVERSE_DYNAMICS = "inverse_dynamics"
@@ -186,15 +195,24 @@ def add_joint_tracking(
             raise ValueError(f"mode 'pd': actuators without PD gains: {missing}")
         builder.Connect(ref.GetOutputPort("reference_state"),
                         plant.get_desired_state_input_port(robot_instance))
-        gravity = builder.AddNamedSystem(
-            f"{name}_gravity_compensation",
-            InverseDynamics(control_plant, InverseDynamics.InverseDynamicsMode.kGravityCompensation))
-        builder.Connect(state_port, gravity.get_input_port_estimated_state())
-        builder.Connect(gravity.get_output_port_generalized_force(),
+        # Model feed-forward at the reference (no feedthrough from the measured state):
+        # u_ff = C(q_ref, q̇_ref) q̇_ref - τ_g(q_ref) - τ_damping(q̇_ref), reference acceleration 0.
+        feedforward = builder.AddNamedSystem(
+            f"{name}_feedforward",
+            InverseDynamics(control_plant, InverseDynamics.InverseDynamicsMode.kInverseDynamics))
+        zero_acc = builder.AddNamedSystem(f"{name}_zero_acceleration", ConstantVectorSource(np.zeros(n)))
+        builder.Connect(ref.GetOutputPort("reference_state"), feedforward.get_input_port_estimated_state())
+        builder.Connect(zero_acc.get_output_port(), feedforward.get_input_port_desired_acceleration())
+        builder.Connect(feedforward.get_output_port_generalized_force(),
                         plant.get_actuation_input_port(robot_instance))
     else:
         if kp is None or kd is None:
             raise ValueError("mode 'inverse_dynamics' needs kp and kd (1/s², 1/s)")
+        # The plant's PD actuators must be off: with PD gains declared (even disarmed by an
+        # unconnected desired-state port) the plant did not apply the actuation input in a
+        # test (Drake 1.51, SAP), so the gains are removed.
+        for i in plant.GetJointActuatorIndices(robot_instance):
+            plant.get_joint_actuator(i).set_controller_gains(PdControllerGains(p=0.0, d=0.0))
         idc = builder.AddNamedSystem(
             f"{name}_inverse_dynamics",
             InverseDynamicsController(control_plant, _gains(kp, n, "kp"), np.zeros(n),

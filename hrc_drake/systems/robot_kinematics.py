@@ -95,6 +95,8 @@ class RobotKinematics(LeafSystem):
         # calculation; no simulation state lives here).
         self._plant_context = control_plant.CreateDefaultContext()
         self._origin = np.zeros(3)
+        self._P = np.zeros((12, 6))  # scratch, see compute()
+        self._P[0:3, 3:6] = np.eye(3)
 
         self._state_port = self.DeclareVectorInputPort("state", 2 * n)
         self._kin_port = self.DeclareAbstractOutputPort(
@@ -122,11 +124,11 @@ class RobotKinematics(LeafSystem):
     def compute(self, q: np.ndarray, qd: np.ndarray) -> Kinematics:
         """The kinematics at (q, q̇) (the same calculation as the output port, usable directly)."""
         n = self._n
-        q = np.asarray(q, dtype=float).reshape(n)
-        qd = np.asarray(qd, dtype=float).reshape(n)
-        if not (math.isfinite(q.sum()) and math.isfinite(qd.sum())):
+        q = np.array(q, dtype=float).reshape(n)
+        qd = np.array(qd, dtype=float).reshape(n)
+        if not math.isfinite(float(q.sum() + qd.sum())):
             k = Kinematics.empty(n)
-            k.q, k.qd = q.copy(), qd.copy()
+            k.q, k.qd = q, qd
             return k
         plant, ctx = self._plant, self._plant_context
         plant.SetPositions(ctx, q)
@@ -135,19 +137,19 @@ class RobotKinematics(LeafSystem):
             ctx, JacobianWrtVariable.kV, self._frame, self._origin, self._world, self._world)
         R_WT = X_WT.rotation().matrix()
         p_WT = X_WT.translation()
-        J_w = J_W[:3]
-        J_v = J_W[3:]
         alpha, beta, gamma = angles_from_rotation(self._R_NW @ R_WT)
         Einv, singular = angular_rate_matrix_inverse(alpha, beta, self._min_cos)
-        J = np.empty((6, n))
-        J[:3] = J_v
-        J[3:] = Einv @ (self._R_NW @ J_w)
+        # One product for both Jacobians: [J; J_n] = P [J_ω; J_v] with
+        # P = [[0, I], [E^-1 R_WN^T, 0], [0, R_WT^T], [R_WT^T, 0]]   (12 x 6).
+        P = self._P
         R_TW = R_WT.T
-        J_n = np.empty((6, n))
-        J_n[:3] = R_TW @ J_v
-        J_n[3:] = R_TW @ J_w
+        P[3:6, 0:3] = Einv @ self._R_NW
+        P[6:9, 3:6] = R_TW
+        P[9:12, 0:3] = R_TW
+        JJ = P @ J_W
+        J = JJ[:6]
         p = np.array([p_WT[0], p_WT[1], p_WT[2], alpha, beta, gamma])
-        return Kinematics(q=q, qd=qd, p=p, pd=J @ qd, J=J, J_n=J_n, R_WT=R_WT, p_WT=p_WT.copy(),
+        return Kinematics(q=q, qd=qd, p=p, pd=J @ qd, J=J, J_n=JJ[6:], R_WT=R_WT, p_WT=p_WT,
                           valid=not singular)
 
     def _calc_kinematics(self, context: Context, output: AbstractValue) -> None:
