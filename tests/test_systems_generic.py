@@ -378,6 +378,27 @@ def test_kinematic_closed_loop_reaches_pose_target():
     assert s["integrator"].GetOutputPort("fault").Eval(ictx)[0] == 0.0
 
 
+def test_near_wrist_singularity_the_applied_acceleration_stays_bounded():
+    """Start 0.6° from the KR6 wrist singularity (A5 = 0) and ask for a roll (about the axis normal to A5 and A4 = A6) + position change: the
+    priority solution grows large (small singular values), the integrator's bound keeps the
+    applied q̈ within qdd_max and every command finite."""
+    q0 = np.array([0.0, -1.0, 2.57, 0.0, 0.01, 0.0])
+    plant, tcp = kr6_control_plant()
+    p0 = RobotKinematics(plant, tcp, R_WN_DOWN).compute(q0, np.zeros(6)).p
+    p_ref = p0 + np.array([0.05, 0.05, 0.0, 0.3, 0.0, 0.0])  # roll about x: the lost direction
+    qdd_max = 10.0
+    diagram, s = build_kinematic_loop(p_ref, T_s=0.01, q0=q0, qdd_max=qdd_max, log_period=0.01)
+    sim = Simulator(diagram)
+    sim.AdvanceTo(3.0)
+    ctx = sim.get_context()
+    raw = s["log_qdd_cmd"].FindLog(ctx).data()
+    applied = s["log_qdd_applied"].FindLog(ctx).data()
+    xd = s["log_desired_state"].FindLog(ctx).data()
+    assert np.all(np.isfinite(raw)) and np.all(np.isfinite(xd))
+    assert np.max(np.abs(raw)) > 3 * qdd_max         # the singular direction is really excited
+    assert np.max(np.abs(applied)) == pytest.approx(qdd_max)  # the bound was active and held
+
+
 # ------------------------------------------------------------------ ForceTorqueSensor
 class _WrenchOnTool(LeafSystem):
     """Applies a constant wrench F_T (tool frame, about p_BP) to the tool, optionally from t_on."""

@@ -25,6 +25,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, ModelInstanceIndex
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import Context, Diagram, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import VectorLogSink
 
 from hrc_drake.benchmarks.base import BenchCase
 from hrc_drake.robots.loading import KR6_TOOL0, add_package, add_robot
@@ -106,10 +107,12 @@ def build_kinematic_loop(
     kp: float = 2.0,
     kd: float = 4.2,
     qdd_max: float | None = None,
+    log_period: float | None = None,
 ) -> tuple[Diagram, dict[str, LeafSystem]]:
     """Kinematics -> pose levels -> solver -> integrator, the command fed back as the robot state
     (perfect joint tracking). Default stack: rows (z, γ), (α, β), full pose, the 000 2+2+6 shape;
-    Kp, Kd = 000 §5.2 K_p3, K_d3."""
+    Kp, Kd = 000 §5.2 K_p3, K_d3. With ``log_period``, VectorLogSinks of q̈_cmd, q̈_applied, the
+    pose and the desired state are added (keys "log_...")."""
     control_plant, tcp = kr6_control_plant()
     n = control_plant.num_velocities()
     b = DiagramBuilder()
@@ -122,9 +125,17 @@ def build_kinematic_loop(
         b.Connect(lvl.GetOutputPort("task"), solver.GetInputPort(f"task_{i}"))
     b.Connect(solver.GetOutputPort("qdd_cmd"), integ.GetInputPort("qdd_cmd"))
     b.Connect(integ.GetOutputPort("desired_state"), kin.GetInputPort("state"))
+    systems = {"kinematics": kin, "solver": solver, "integrator": integ}
+    if log_period is not None:
+        for key, port in (("log_qdd_cmd", solver.GetOutputPort("qdd_cmd")),
+                          ("log_qdd_applied", integ.GetOutputPort("qdd_applied")),
+                          ("log_pose", kin.GetOutputPort("pose")),
+                          ("log_desired_state", integ.GetOutputPort("desired_state"))):
+            systems[key] = b.AddSystem(VectorLogSink(port.size(), log_period))
+            b.Connect(port, systems[key].get_input_port())
     diagram = b.Build()
-    return diagram, {"kinematics": kin, "solver": solver, "integrator": integ,
-                     "control_plant": control_plant}
+    systems["control_plant"] = control_plant
+    return diagram, systems
 
 
 # ---------------------------------------------------------------------------------------------

@@ -31,7 +31,7 @@ of wrist deflection under the push. But the explicit inverse-dynamics loop stops
 about 100 Hz at a 1 ms step (at 150 Hz the error is already 1.6 mrad and grows), whereas the
 implicit PD loop stays exact at 200 Hz and beyond (0.001 mrad free motion, 0.06 mrad under the
 push), i.e. the stiff position-controlled industrial arm of 000, whose joint loops must be much
-faster than f_SMC = 50 Hz (000 §4.2). The PD loop costs about 40 % more plant time (SAP solves
+faster than f_SMC = 50 Hz (000 §4.2). The PD loop costs about 50 % more plant time (SAP solves
 the PD terms with the contact problem). Its reference is taken one plant step ahead: without
 that lookahead the same test gives 0.2-0.8 mrad instead of 0.001-0.01 mrad.
 
