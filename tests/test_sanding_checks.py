@@ -389,9 +389,9 @@ def test_figures_are_written(tmp_path, manual_auto):
     s, cfg = make_approach()
     paths = approach_figures(s, cfg, tmp_path / "a")
     s, cfg = make_boundary()
-    paths += boundary_figures(s, cfg, tmp_path / "b")
+    paths += boundary_figures(s, cfg, tmp_path / "b", relocation_time=20.0)
     s, cfg = manual_auto
-    paths += manual_auto_figures(s, cfg, tmp_path / "c")
+    paths += manual_auto_figures(s, cfg, tmp_path / "c", relocation_time=25.0)
     names = [p.name for p in paths]
     assert names == ["fig5a_approach.png", "fig5b_approach_phase.png", "fig6_orientation.png",
                      "fig7_trajectory.png", "fig8_control.png", "fig10_boundary.png",

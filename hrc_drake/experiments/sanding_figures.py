@@ -247,8 +247,18 @@ def approach_figures(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path) ->
     return out
 
 
-def boundary_figures(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path) -> list[Path]:
-    """Figs. 10-14 of the boundary experiment."""
+def _mark_time(axes: np.ndarray, t_mark: float | None, label: str = "relocation") -> None:
+    if t_mark is None:
+        return
+    for a in axes[:, 0]:
+        a.axvline(t_mark, color="tab:gray", ls=":", lw=1.0)
+    axes[0, 0].annotate(label, (t_mark, 1.0), xycoords=("data", "axes fraction"),
+                        fontsize=7, color="tab:gray", ha="left", va="top")
+
+
+def boundary_figures(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path,
+                     relocation_time: float | None = None) -> list[Path]:
+    """Figs. 10-14 of the boundary experiment (`relocation_time`, if given, is marked)."""
     t = _s(signals, "time")
     out: list[Path] = []
     l1 = cfg.level1
@@ -265,6 +275,7 @@ def boundary_figures(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path) ->
     ax[1, 0].set_xlabel("time [s]")
     for a in ax[:, 0]:
         a.grid(alpha=0.3)
+    _mark_time(ax, relocation_time)
     fig.suptitle("Boundary constraint (000 Fig. 10)", fontsize=10)
     out.append(_save(fig, fig_dir, "fig10_boundary.png"))
     out.append(orientation_figure(signals, cfg, fig_dir, "fig11_orientation.png",
@@ -282,6 +293,7 @@ def boundary_figures(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path) ->
         a.grid(alpha=0.3)
     ax[0, 0].legend(fontsize=8)
     ax[-1, 0].set_xlabel("time [s]")
+    _mark_time(ax, relocation_time)
     fig.suptitle("Tool guidance, tool frame (000 Fig. 12)", fontsize=10)
     out.append(_save(fig, fig_dir, "fig12_guidance.png"))
     # Fig. 13: path in the boundary (workpiece) frame with the superellipsoid.
@@ -294,8 +306,12 @@ def boundary_figures(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path) ->
     return out
 
 
-def manual_auto_figures(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path) -> list[Path]:
-    """Fig. 15-like timeline and the tool path with the automatic points (third experiment)."""
+def manual_auto_figures(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path,
+                        relocation_time: float | None = None) -> list[Path]:
+    """Fig. 15-like timeline and the tool path with the automatic points (third experiment).
+
+    The relocation is shaded from the logged workpiece motion; `relocation_time`, if given,
+    is marked as well."""
     t = _s(signals, "time")
     out: list[Path] = []
     fig, ax = _new(4, 1, (8.0, 7.5))
@@ -324,6 +340,7 @@ def manual_auto_figures(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path)
                 a.axvspan(tw[moving][0], tw[moving][-1], color="0.85", zorder=0)
     for a in ax[:, 0]:
         a.grid(alpha=0.3)
+    _mark_time(ax, relocation_time)
     fig.suptitle("Manual / automatic operation (000 Fig. 15 timeline; grey: relocation)",
                  fontsize=10)
     out.append(_save(fig, fig_dir, "fig15_timeline.png"))
