@@ -188,6 +188,13 @@ def test_level1_holds_on_bad_input(bad):
     assert math.isnan(diag[0])
 
 
+def test_level1_rejects_bad_superellipsoid():
+    with pytest.raises(ValueError):
+        ApproachAndBoundaryLevel(N, center_O=[0, 0, 0], **{**L1, "m": 1.0})
+    with pytest.raises(ValueError):
+        ApproachAndBoundaryLevel(N, center_O=[0, 0, 0], **{**L1, "H": 0.0})
+
+
 def test_level1_invalid_kinematics_gives_joint_space_hold():
     kin = random_kinematics(5)
     kin.valid = False

@@ -101,6 +101,11 @@ class ApproachAndBoundaryLevel(LeafSystem):
                  W: float, H: float, M: float, m: float, center_O: Sequence[float],
                  hold_gain: float = DEFAULT_HOLD_GAIN) -> None:
         super().__init__()
+        for name, val in (("W", W), ("H", H), ("M", M)):
+            if not (np.isfinite(val) and val > 0.0):
+                raise ValueError(f"{name} must be > 0, got {val!r}")
+        if not (np.isfinite(m) and m > 1.0):
+            raise ValueError(f"m must be > 1, got {m!r}")
         self._n = int(n)
         self._params = dict(eps_d=float(eps_d), K_d1=float(K_d1), K_b1=float(K_b1),
                             u1_plus=float(u1_plus), W=float(W), H=float(H), M=float(M),
