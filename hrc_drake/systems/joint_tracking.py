@@ -40,10 +40,13 @@ target for the *end* of the period (000 Table 1 lines 32-34: q_c = q_c,prev + q�
 "for next iteration"). With ``command_period`` = T_s the reference is the ramp that reaches it:
     q_ref(t) = q_c - q̇_c (t_end - t),  q̇_ref = q̇_c,   t_end = end of the current period,
 which is continuous in time (it starts at q_c,prev) and consistent with q̇_c, like the
-interpolation of a real robot controller. (At a tick instant t_k the plant and the loggers still
-see the command issued at t_{k-1}, Drake's discrete-update order, so t_end(t_k) = t_k.) The PD
-reference is taken one plant step ahead, because SAP's implicit PD compares the *end-of-step*
-position with it. Without ``command_period`` the held q_c itself is the reference (staircase).
+interpolation of a real robot controller. Timing at a tick instant t_k (measured, Drake 1.51):
+the periodic publishes (loggers) at t_k see the plant state x(t_k) and the command issued at
+t_{k-1}; the discrete plant then takes its step from t_k with that same command, *before* the
+controllers' discrete updates at t_k, which therefore read the plant state x(t_k + dt). Hence
+t_end(t_k) = t_k: at t_k the reference is the end point of the previous ramp. The PD reference
+is taken one plant step ahead, because SAP's implicit PD compares the *end-of-step* position with
+it. Without ``command_period`` the held q_c itself is the reference (staircase).
 
 "tracking_error" = d_c = q_ref(t) - q(t): the commanded position for this instant minus the
 measured one (at the ticks, where it is logged: q_c,prev - q).
