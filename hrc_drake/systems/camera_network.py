@@ -1,0 +1,291 @@
+"""CameraNetwork: three eye-to-hand RGB-D cameras -> one merged world point cloud (000 §1.3.2,
+§2.1, §5.1), and `add_vision`, which wires cameras + network + WorkpiecePoseEstimator.
+
+000 uses "a network of three 3D sensors (Kinect cameras) with eye-to-hand configuration"
+(§2.1); the redundancy means that "when the robot or human operator occlude the field of view of
+a camera, the remaining cameras are able to properly locate the workpiece" (§1.3.2).
+
+Each camera is a Drake `RgbdSensor` rendering the SceneGraph's perception geometry with the VTK
+render engine (headless, no display needed). The sensors render only when their depth port is
+evaluated, and only `CameraNetwork` evaluates them, in its periodic unrestricted update at the
+camera rate (30 Hz): the images are never rendered at the plant or controller rate. On each
+update the network, for every camera not blocked by an injected fault: reads the depth image,
+back-projects it with the camera's calibrated pose, crops to the work volume, applies the depth
+noise model (hrc_drake/systems/depth_noise.py), and then merges all cameras and voxel-downsamples
+(hrc_drake/vision/cloud.py). The resulting `PointCloudFrame` is the system's abstract state; the
+"cloud" output returns it.
+
+Ports of CameraNetwork: inputs "depth_<camera name>" (ImageDepth32F, one per camera); outputs
+"cloud" (abstract PointCloudFrame), "num_points" (1 + K: merged points, then per camera before
+downsampling), "camera_ok" (K: 1 while the camera delivers points), "wall_ms" (2: render, total
+update wall time in ms; diagnostic only).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from pydrake.common.value import AbstractValue, Value
+from pydrake.geometry import (ClippingRange, DepthRange, DepthRenderCamera, MakeRenderEngineVtk,
+                              RenderCameraCore, RenderEngineVtkParams, SceneGraph)
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import RigidBody
+from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem, OutputPort
+from pydrake.systems.sensors import CameraInfo, ImageDepth32F, RgbdSensor
+
+from hrc_drake.systems.depth_noise import DepthNoiseConfig, frame_rng
+from hrc_drake.systems.vision_config import CameraFaultConfig, VisionConfig
+from hrc_drake.systems.workpiece_pose_estimator import PoseErrorMonitor, WorkpiecePoseEstimator
+from hrc_drake.vision.cloud import CameraProjector, PointCloudFrame, voxel_downsample
+from hrc_drake.vision.icp import IcpStage, so3_exp
+from hrc_drake.vision.perception_proxies import replace_round_primitives
+from hrc_drake.vision.pinhole import PinholeIntrinsics, look_at
+from hrc_drake.vision.tracker import TrackerParams
+from hrc_drake.vision.global_registration import GlobalParams
+from hrc_drake.vision.workpiece_model import ModelParams, cached_model
+
+
+@dataclass(frozen=True)
+class CameraSpec:
+    """A camera of the network: name, true pose X_WC (where the sensor renders from) and the
+    calibrated pose used to back-project its images (differs by the calibration error)."""
+
+    name: str
+    X_WC: np.ndarray
+    X_WC_calibrated: np.ndarray
+
+
+class CameraNetwork(LeafSystem):
+    """See module docstring.
+
+    Args:
+        cameras: the cameras (order = port order = camera index of the noise seeds).
+        intr: depth intrinsics and range.
+        noise: depth noise model (seeded per camera and frame).
+        work_volume: (lo, hi) crop box in world, m.
+        voxel: merged-cloud voxel, m.
+        period: camera period, s; offset: phase of the updates, s.
+        stride: pixel stride of the back-projection.
+        faults: blocked / masked camera intervals.
+    """
+
+    def __init__(self, cameras: list[CameraSpec], intr: PinholeIntrinsics, noise: DepthNoiseConfig,
+                 work_volume: tuple[np.ndarray, np.ndarray], voxel: float, period: float,
+                 stride: int = 1, faults: list[CameraFaultConfig] = (), offset: float = 0.0) -> None:
+        super().__init__()
+        self._cams = list(cameras)
+        self._intr = intr
+        self._noise = noise
+        self._lo = np.asarray(work_volume[0], float)
+        self._hi = np.asarray(work_volume[1], float)
+        self._voxel = float(voxel)
+        self._period = float(period)
+        self._stride = int(stride)
+        self._faults = list(faults)
+        self._masks = {}
+        # Constants of the configuration (pixel rays in world, work-box pixels), not state.
+        self._projectors = [CameraProjector(intr, c.X_WC_calibrated, self._lo, self._hi, stride) for c in self._cams]
+        self._ports = [self.DeclareAbstractInputPort(f"depth_{c.name}", Value(ImageDepth32F(intr.width, intr.height)))
+                       for c in self._cams]
+        self._state_index = self.DeclareAbstractState(Value(PointCloudFrame(
+            camera_points=[0] * len(self._cams), camera_ok=[False] * len(self._cams),
+            camera_positions=np.array([c.X_WC_calibrated[:3, 3] for c in self._cams]))))
+        self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, float(offset), self._update)
+        k = len(self._cams)
+        st = {self.all_state_ticket()}
+        self.DeclareAbstractOutputPort("cloud", lambda: AbstractValue.Make(PointCloudFrame()),
+                                       lambda c, o: o.set_value(self._st(c)), prerequisites_of_calc=st)
+        self.DeclareVectorOutputPort("num_points", 1 + k, lambda c, o: o.SetFromVector(
+            np.r_[self._st(c).num_points, self._st(c).camera_points].astype(float)), prerequisites_of_calc=st)
+        self.DeclareVectorOutputPort("camera_ok", k, lambda c, o: o.SetFromVector(
+            np.asarray(self._st(c).camera_ok, float)), prerequisites_of_calc=st)
+        self.DeclareVectorOutputPort("wall_ms", 2, lambda c, o: o.SetFromVector(
+            1e3 * np.array([self._st(c).render_wall_time, self._st(c).wall_time])), prerequisites_of_calc=st)
+
+    @property
+    def cameras(self) -> list[CameraSpec]:
+        return list(self._cams)
+
+    def depth_input_port(self, i: int):
+        return self._ports[i]
+
+    def _st(self, context) -> PointCloudFrame:
+        return context.get_abstract_state(self._state_index).get_value()
+
+    def _fault_state(self, i: int, t: float) -> tuple[bool, np.ndarray | None]:
+        """(blocked, mask) of camera i at time t."""
+        name = self._cams[i].name
+        blocked = False
+        mask = None
+        for f in self._faults:
+            if (f.camera == "all" or f.camera == name) and f.t_start <= t < f.t_end:
+                if f.kind == "block":
+                    blocked = True
+                else:
+                    key = tuple(f.region)
+                    m = self._masks.get(key)
+                    if m is None:
+                        m = np.zeros((self._intr.height, self._intr.width), bool)
+                        u0, v0, u1, v1 = f.region
+                        m[int(v0 * self._intr.height):int(np.ceil(v1 * self._intr.height)),
+                          int(u0 * self._intr.width):int(np.ceil(u1 * self._intr.width))] = True
+                        self._masks[key] = m  # a constant of the configuration, not state
+                    mask = m if mask is None else (mask | m)
+        return blocked, mask
+
+    def _update(self, context, state) -> None:
+        t = context.get_time()
+        t0 = time.perf_counter()
+        frame = int(round(t / self._period))
+        images = []
+        for i, port in enumerate(self._ports):
+            blocked, mask = self._fault_state(i, t)
+            if blocked:
+                images.append((None, None))
+                continue
+            img = port.Eval(context)  # renders now (only at the camera rate)
+            images.append((np.asarray(img.data).reshape(img.height(), img.width()), mask))
+        t1 = time.perf_counter()
+        pts, counts, ok = [], [], []
+        for i, (depth, mask) in enumerate(images):
+            if depth is None:
+                counts.append(0)
+                ok.append(False)
+                continue
+            p = self._projectors[i].points(depth, self._noise, frame_rng(self._noise.seed, i, frame), mask)
+            pts.append(p)
+            counts.append(len(p))
+            ok.append(len(p) > 0)
+        P = voxel_downsample(np.vstack(pts), self._voxel) if pts else np.zeros((0, 3))
+        out = PointCloudFrame(points=P, t_capture=t, camera_points=counts, camera_ok=ok,
+                              camera_positions=np.array([c.X_WC_calibrated[:3, 3] for c in self._cams]),
+                              frame=frame, wall_time=time.perf_counter() - t0, render_wall_time=t1 - t0)
+        state.get_mutable_abstract_state(self._state_index).set_value(out)
+
+
+# --------------------------------------------------------------------------- wiring
+def camera_specs(cfg: VisionConfig) -> list[CameraSpec]:
+    """True and calibrated poses of the configured cameras (calibration error seeded)."""
+    rng = np.random.default_rng(cfg.calibration_error.seed)
+    out = []
+    for c in cfg.camera_list():
+        X = look_at(c.position, c.target)
+        Xc = X.copy()
+        ce = cfg.calibration_error
+        if ce.position_std > 0 or ce.rotation_std_deg > 0:
+            dR = so3_exp(np.deg2rad(ce.rotation_std_deg) * rng.standard_normal(3))
+            Xc[:3, :3] = dR @ X[:3, :3]
+            Xc[:3, 3] = X[:3, 3] + ce.position_std * rng.standard_normal(3)
+        out.append(CameraSpec(c.name, X, Xc))
+    return out
+
+
+def intrinsics(cfg: VisionConfig) -> PinholeIntrinsics:
+    d = cfg.depth_camera
+    return PinholeIntrinsics(width=d.width, height=d.height, fx=d.fx, fy=d.fy, cx=d.width / 2.0,
+                             cy=d.height / 2.0, z_min=d.z_min, z_max=d.z_max)
+
+
+def tracker_params(cfg: VisionConfig) -> TrackerParams:
+    r = cfg.registration
+    stages = tuple(s for s in (IcpStage(r.coarse_gate, r.coarse_kernel, r.coarse_iterations),
+                               IcpStage(r.fine_gate, r.fine_kernel, r.fine_iterations)) if s.iterations > 0)
+    refine = (IcpStage(r.coarse_gate, r.coarse_kernel, 10), IcpStage(r.fine_gate, r.fine_kernel, 15))
+    return TrackerParams(stages=stages, tolerance=r.tolerance, fitness_min=r.fitness_min, rmse_max=r.rmse_max,
+                         min_inliers=r.min_inliers, min_coverage=r.min_coverage,
+                         min_eigenvalue=r.min_eigenvalue, scene_voxel=r.voxel, min_points=r.min_points,
+                         lost_after=r.lost_after,
+                         global_retry_period=r.global_retry_period, predict=r.predict,
+                         global_params=GlobalParams(ransac_iterations=r.ransac_iterations, trials=r.ransac_trials,
+                                                    refine_stages=refine),
+                         seed=r.seed)
+
+
+def model_params(cfg: VisionConfig) -> ModelParams:
+    r = cfg.registration
+    return ModelParams(grid_spacing=r.grid_spacing, grid_margin=r.grid_margin, global_voxel=r.global_voxel)
+
+
+def add_camera_network(builder: DiagramBuilder, scene_graph: SceneGraph, cfg: VisionConfig,
+                       name: str = "camera_network") -> tuple[CameraNetwork, list[RgbdSensor]]:
+    """Adds the VTK renderer (if missing), one RgbdSensor per camera and the CameraNetwork."""
+    if not scene_graph.HasRenderer(cfg.renderer):
+        scene_graph.AddRenderer(cfg.renderer, MakeRenderEngineVtk(RenderEngineVtkParams()))
+    intr = intrinsics(cfg)
+    info = CameraInfo(intr.width, intr.height, intr.fx, intr.fy, intr.cx, intr.cy)
+    near = min(0.1, 0.5 * intr.z_min)
+    core = RenderCameraCore(cfg.renderer, info, ClippingRange(near, intr.z_max + 0.5), RigidTransform())
+    depth_camera = DepthRenderCamera(core, DepthRange(intr.z_min, intr.z_max))
+    specs = camera_specs(cfg)
+    sensors = []
+    for spec in specs:
+        s = builder.AddSystem(RgbdSensor(scene_graph.world_frame_id(), RigidTransform(spec.X_WC), depth_camera,
+                                         show_window=False))
+        s.set_name(f"rgbd_{spec.name}")
+        builder.Connect(scene_graph.get_query_output_port(), s.query_object_input_port())
+        sensors.append(s)
+    net = builder.AddSystem(CameraNetwork(specs, intr, cfg.noise, cfg.work_volume(), cfg.registration.voxel,
+                                          cfg.period, cfg.depth_camera.pixel_stride, cfg.faults))
+    net.set_name(name)
+    for i, s in enumerate(sensors):
+        builder.Connect(s.depth_image_32F_output_port(), net.depth_input_port(i))
+    return net, sensors
+
+
+def mesh_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices, triangles) of a mesh given as an object with .vertices/.triangles (e.g.
+    DoorPanelMesh, open3d TriangleMesh) or a (vertices, triangles) pair."""
+    if isinstance(mesh, tuple):
+        v, t = mesh
+    else:
+        v, t = mesh.vertices, mesh.triangles
+    return np.asarray(v, float), np.asarray(t, np.int64)
+
+
+def nominal_pose(plant: MultibodyPlant, body: RigidBody, cfg: VisionConfig) -> RigidTransform:
+    if cfg.nominal_pose:
+        p = np.asarray(cfg.nominal_pose, float)
+        return RigidTransform(RollPitchYaw(p[3:]), p[:3])
+    ctx = plant.CreateDefaultContext()
+    return plant.EvalBodyPoseInWorld(ctx, body)
+
+
+def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: SceneGraph, workpiece_body: RigidBody,
+               mesh: Any, cfg: VisionConfig) -> dict[str, OutputPort]:
+    """Camera network + pose estimator for `workpiece_body` (plant finalized).
+
+    `mesh` is the workpiece mesh in the body frame (= frame O). Returns the output ports:
+    "X_WO" (abstract RigidTransform), "valid", "fitness", "inlier_rmse", "age", "stale",
+    "usable" (= 1 − stale), "pose" (6), "diagnostics" (see workpiece_pose_estimator.DIAGNOSTICS),
+    "cloud" (abstract PointCloudFrame), "num_points", "camera_ok", "camera_wall_ms", and, from
+    the ground truth for logging only, "pose_error" (5) and "X_true" (6).
+    """
+    cfg.validate()
+    if not plant.is_finalized():
+        raise ValueError("add_vision: finalize the plant first (the nominal pose comes from its default context)")
+    V, T = mesh_arrays(mesh)
+    if cfg.perception_proxies:
+        replace_round_primitives(scene_graph, plant.get_source_id(), cfg.proxy_segments)
+    net, _ = add_camera_network(builder, scene_graph, cfg)
+    X_WO_nom = nominal_pose(plant, workpiece_body, cfg)
+    X_OW = X_WO_nom.inverse()
+    view_points_O = np.array([X_OW.multiply(c.X_WC_calibrated[:3, 3]) for c in net.cameras])
+    model = cached_model(V, T, view_points_O, model_params(cfg))
+    est = builder.AddSystem(WorkpiecePoseEstimator(model, tracker_params(cfg), cfg.period, cfg.stale_time,
+                                                   X_WO_nom, cfg.extrapolate))
+    est.set_name("workpiece_pose_estimator")
+    builder.Connect(net.GetOutputPort("cloud"), est.GetInputPort("cloud"))
+    mon = builder.AddSystem(PoseErrorMonitor(workpiece_body.index()))
+    mon.set_name("workpiece_pose_error")
+    builder.Connect(est.GetOutputPort("X_WO"), mon.GetInputPort("X_WO"))
+    builder.Connect(plant.get_body_poses_output_port(), mon.GetInputPort("body_poses"))
+    ports = {n: est.GetOutputPort(n) for n in ("X_WO", "valid", "fitness", "inlier_rmse", "age", "stale", "usable",
+                                               "pose", "diagnostics")}
+    ports.update(cloud=net.GetOutputPort("cloud"), num_points=net.GetOutputPort("num_points"),
+                 camera_ok=net.GetOutputPort("camera_ok"), camera_wall_ms=net.GetOutputPort("wall_ms"),
+                 pose_error=mon.GetOutputPort("error"), X_true=mon.GetOutputPort("X_true"))
+    return ports

@@ -1,0 +1,275 @@
+"""Typed configuration of the camera network and the workpiece pose estimator (000 §1.3.2,
+§2.1, §5.1: three Kinect RGB-D cameras, eye-to-hand, ICP against the known workpiece model).
+
+The paper gives the sensor type and count and the resulting accuracy ("maximum workpiece position
+error ... around 1 mm", §5.1) but no placement, rates or algorithm settings; every value below is
+chosen here and says so. Loadable with pydrake.common.yaml.yaml_load_typed (a `vision:` section
+of a cell's YAML); `validate()` raises ConfigError("vision.key: message").
+"""
+
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hrc_drake.config import ConfigError
+from hrc_drake.systems.depth_noise import DepthNoiseConfig
+
+
+@dataclass
+class CameraConfig:
+    """One eye-to-hand camera: world position and the point its optical axis looks at (m)."""
+
+    name: str = "camera"
+    position: list[float] = field(default_factory=lambda: [2.0, 0.0, 1.5])
+    target: list[float] = field(default_factory=lambda: [0.75, 0.0, 0.25])
+
+
+@dataclass
+class CameraRingConfig:
+    """Cameras on a horizontal ring around `center`, `height` above it, looking at it.
+
+    Used when `VisionConfig.cameras` is empty. Default (chosen; 000 Fig. 3 shows three cameras
+    around the door): centred on the door panel of the sanding cell (stand at x = 0.75 m, skin
+    crown 0.28 m above the floor), 1.4 m out, 1.1 m up (≈1.8 m range, well inside the 0.5-4.5 m of a
+    Kinect v2), one camera facing the robot across the workpiece (azimuth 0° = +x of the centre)
+    and one on each side (±100°), so that the robot arm or the operator never hides the panel
+    from all three at once.
+    """
+
+    center: list[float] = field(default_factory=lambda: [0.75, 0.0, 0.25])
+    radius: float = 1.4
+    height: float = 1.1
+    azimuths_deg: list[float] = field(default_factory=lambda: [0.0, 100.0, -100.0])
+
+
+@dataclass
+class DepthCameraConfig:
+    """Depth camera model: Kinect v2 depth stream (512 × 424 px, f = 365.5 px → 70.0° × 60.2°
+    field of view, 0.5-4.5 m), rendered at full resolution.
+
+    pixel_stride: the cloud uses every n-th pixel in u and v. Default 2 (chosen from the
+    measurements in hrc_drake/benchmarks/vision.py): at ~1.8 m a Kinect pixel covers ~5 mm, so
+    stride 2 still puts about one pixel in each 1 cm voxel of the merged cloud; it is 4× cheaper
+    and its pose error was lower than stride 1 (0.08 vs 0.32 mm mean on the door panel), since
+    the voxel centroids of several pixels straddling the panel's rim corners lie inside the
+    solid and bias the fit."""
+
+    width: int = 512
+    height: int = 424
+    fx: float = 365.5
+    fy: float = 365.5
+    z_min: float = 0.5
+    z_max: float = 4.5
+    pixel_stride: int = 2
+
+
+@dataclass
+class CalibrationErrorConfig:
+    """Extrinsic calibration error: the network back-projects with X_WC ⊕ error (Gaussian, seeded;
+    default 0: perfectly calibrated cameras). Sets how far the estimate can be from the truth
+    independently of the registration: a real multi-camera cell has ~1 mm / 0.1° residuals."""
+
+    position_std: float = 0.0
+    rotation_std_deg: float = 0.0
+    seed: int = 0
+
+
+@dataclass
+class CameraFaultConfig:
+    """Fault injection: during [t_start, t_end) camera `camera` (a name, or "all") is
+    kind="block": fully blocked (no depth at all, e.g. covered), or
+    kind="mask": the image region `region` = [u0, v0, u1, v1] (fractions of width/height) gives
+    no depth (a partial occlusion)."""
+
+    camera: str = "all"
+    t_start: float = 0.0
+    t_end: float = 0.0
+    kind: str = "block"
+    region: list[float] = field(default_factory=lambda: [0.0, 0.0, 1.0, 1.0])
+
+
+@dataclass
+class RegistrationConfig:
+    """Registration settings (all chosen).
+
+    voxel: scene voxel after merging (m). grid_spacing / grid_margin: closest-point grid of the
+    model. global_voxel: FPFH/RANSAC voxel. ICP: a coarse then a fine stage, each a correspondence
+    gate (m), a Tukey kernel width on the point-to-plane residual (m) and an iteration cap;
+    a stage stops when the pose increment is below `tolerance` (m and rad).
+    Acceptance (hrc_drake/vision/tracker.py): fitness_min (inlier fraction of the points near
+    the model), rmse_max (m), inliers >= max(min_inliers, min_coverage · visible model area /
+    voxel²), smallest normalised information eigenvalue >= min_eigenvalue. min_points: fewer points in a frame = no data. lost_after: consecutive failed
+    frames before global registration; global_retry_period (s); ransac_iterations, ransac_trials.
+    predict: constant-velocity warm start. ransac_trials: at most this many RANSAC runs per
+    global registration; it stops at the first two that agree (see global_registration.py).
+    """
+
+    voxel: float = 0.01
+    grid_spacing: float = 0.005
+    grid_margin: float = 0.03
+    global_voxel: float = 0.02
+    coarse_gate: float = 0.03
+    coarse_kernel: float = 0.02
+    coarse_iterations: int = 3
+    fine_gate: float = 0.015
+    fine_kernel: float = 0.008
+    fine_iterations: int = 8
+    tolerance: float = 1e-5
+    fitness_min: float = 0.5
+    rmse_max: float = 0.006
+    min_inliers: int = 300
+    min_coverage: float = 0.15
+    min_eigenvalue: float = 0.005
+    min_points: int = 100
+    lost_after: int = 3
+    global_retry_period: float = 0.5
+    ransac_iterations: int = 60000
+    ransac_trials: int = 4
+    predict: bool = True
+    seed: int = 0
+
+
+@dataclass
+class VisionConfig:
+    """Camera network + workpiece pose estimator.
+
+    rate_hz: camera frame rate (Kinect v2: 30 Hz); the estimator runs at the same rate on the
+        previous frame, so its output lags the images by one frame (as a real pipeline).
+    cameras: explicit cameras; empty = `ring` layout.
+    renderer: name of the SceneGraph render engine (VTK) the cameras use (added if missing).
+    work_volume_center / half_extent: the crop box in world (empty centre = ring centre).
+        Default: z from 0.05 to 0.55 m (above the floor and the stand's rails, below the table
+        top) and ±1.0 m around the stand in x, y (the panel relocated by ±0.3 m and ±0.8 rad of
+        yaw stays inside).
+    stale_time: the estimate is "stale" when its image is older than this (s): the cell
+        decelerates to a stop (chosen: 0.2 s = 6 frames).
+    extrapolate: output X_WO extrapolated to the current time with the estimated velocity
+        (latency compensation); off by default (the held estimate is what was measured).
+    perception_proxies: render the plant's spheres, capsules, cylinders with `proxy_segments`
+        facets in the perception role (hrc_drake/vision/perception_proxies.py): 5× cheaper
+        depth images of a capsule robot, silhouettes within 0.5 mm; contact and Meshcat untouched.
+    nominal_pose: [x y z roll pitch yaw] of the workpiece used only to choose the model's
+        visible faces and as the X_WO output before the first acquisition; empty = the
+        workpiece body's pose in the plant's default context.
+    """
+
+    rate_hz: float = 30.0
+    cameras: list[CameraConfig] = field(default_factory=list)
+    ring: CameraRingConfig = field(default_factory=CameraRingConfig)
+    depth_camera: DepthCameraConfig = field(default_factory=DepthCameraConfig)
+    renderer: str = "vtk_vision"
+    noise: DepthNoiseConfig = field(default_factory=DepthNoiseConfig)
+    calibration_error: CalibrationErrorConfig = field(default_factory=CalibrationErrorConfig)
+    work_volume_center: list[float] = field(default_factory=lambda: [0.75, 0.0, 0.30])
+    work_volume_half_extent: list[float] = field(default_factory=lambda: [1.0, 1.0, 0.25])
+    registration: RegistrationConfig = field(default_factory=RegistrationConfig)
+    stale_time: float = 0.2
+    extrapolate: bool = False
+    nominal_pose: list[float] = field(default_factory=list)
+    faults: list[CameraFaultConfig] = field(default_factory=list)
+    perception_proxies: bool = True
+    proxy_segments: int = 32
+
+    # ------------------------------------------------------------------ derived
+    @property
+    def period(self) -> float:
+        return 1.0 / self.rate_hz
+
+    def camera_list(self) -> list[CameraConfig]:
+        """The cameras (explicit, or generated on the ring as cam0, cam1, ...)."""
+        if self.cameras:
+            return list(self.cameras)
+        c = np.asarray(self.ring.center, float)
+        out = []
+        for i, a in enumerate(np.deg2rad(np.asarray(self.ring.azimuths_deg, float))):
+            p = c + np.array([self.ring.radius * math.cos(a), self.ring.radius * math.sin(a), self.ring.height])
+            out.append(CameraConfig(name=f"cam{i}", position=p.tolist(), target=c.tolist()))
+        return out
+
+    def work_volume(self) -> tuple[np.ndarray, np.ndarray]:
+        c = np.asarray(self.work_volume_center or self.ring.center, float)
+        h = np.asarray(self.work_volume_half_extent, float)
+        return c - h, c + h
+
+    # --------------------------------------------------------------- validation
+    def validate(self, prefix: str = "vision") -> None:
+        def finite_vec(name: str, v, n: int) -> None:
+            if len(v) != n or not np.all(np.isfinite(np.asarray(v, float))):
+                raise ConfigError(f"{prefix}.{name}: expected {n} finite numbers (got {v})")
+
+        if not (math.isfinite(self.rate_hz) and 0.0 < self.rate_hz <= 1000.0):
+            raise ConfigError(f"{prefix}.rate_hz: must be in (0, 1000] Hz (got {self.rate_hz})")
+        cams = self.camera_list()
+        if not cams:
+            raise ConfigError(f"{prefix}.cameras: at least one camera (cameras or ring.azimuths_deg)")
+        names = [c.name for c in cams]
+        if len(set(names)) != len(names) or "all" in names:
+            raise ConfigError(f"{prefix}.cameras: names must be unique and not 'all' (got {names})")
+        for i, c in enumerate(cams):
+            finite_vec(f"cameras[{i}].position", c.position, 3)
+            finite_vec(f"cameras[{i}].target", c.target, 3)
+            d = np.asarray(c.target, float) - np.asarray(c.position, float)
+            if np.linalg.norm(d) < 1e-6:
+                raise ConfigError(f"{prefix}.cameras[{i}]: target equals position")
+            if np.linalg.norm(np.cross(d / np.linalg.norm(d), [0, 0, 1])) < 1e-3:
+                raise ConfigError(f"{prefix}.cameras[{i}] ({c.name}): optical axis vertical; tilt it slightly")
+        if not self.cameras:
+            finite_vec("ring.center", self.ring.center, 3)
+            if not (self.ring.radius > 0 and math.isfinite(self.ring.radius) and math.isfinite(self.ring.height)):
+                raise ConfigError(f"{prefix}.ring.radius: must be > 0 and finite (got {self.ring.radius})")
+        dc = self.depth_camera
+        if dc.width < 8 or dc.height < 8:
+            raise ConfigError(f"{prefix}.depth_camera.width/height: at least 8 px")
+        if not (dc.fx > 0 and dc.fy > 0):
+            raise ConfigError(f"{prefix}.depth_camera.fx/fy: must be > 0")
+        if not (0.0 < dc.z_min < dc.z_max):
+            raise ConfigError(f"{prefix}.depth_camera.z_min/z_max: need 0 < z_min < z_max")
+        if dc.pixel_stride < 1:
+            raise ConfigError(f"{prefix}.depth_camera.pixel_stride: must be >= 1")
+        self.noise.validate(f"{prefix}.noise")
+        ce = self.calibration_error
+        if not (ce.position_std >= 0 and ce.rotation_std_deg >= 0):
+            raise ConfigError(f"{prefix}.calibration_error: standard deviations must be >= 0")
+        if self.work_volume_center:
+            finite_vec("work_volume_center", self.work_volume_center, 3)
+        finite_vec("work_volume_half_extent", self.work_volume_half_extent, 3)
+        if min(self.work_volume_half_extent) <= 0:
+            raise ConfigError(f"{prefix}.work_volume_half_extent: must be > 0")
+        r = self.registration
+        for name in ("voxel", "grid_spacing", "grid_margin", "global_voxel", "coarse_gate", "coarse_kernel",
+                     "fine_gate", "fine_kernel", "rmse_max", "tolerance"):
+            v = getattr(r, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ConfigError(f"{prefix}.registration.{name}: must be > 0 (got {v})")
+        if r.fine_gate > r.grid_margin or r.coarse_gate > r.grid_margin:
+            raise ConfigError(f"{prefix}.registration.coarse_gate/fine_gate: must not exceed grid_margin "
+                              f"({r.grid_margin}); the grid has no correspondences beyond it")
+        for name in ("fitness_min", "min_coverage", "min_eigenvalue"):
+            if not (0.0 <= getattr(r, name) <= 1.0):
+                raise ConfigError(f"{prefix}.registration.{name}: in [0, 1] (got {getattr(r, name)})")
+        for name in ("coarse_iterations", "fine_iterations", "min_inliers", "min_points", "lost_after",
+                     "ransac_iterations", "ransac_trials"):
+            if getattr(r, name) < (0 if name == "coarse_iterations" else 1):
+                raise ConfigError(f"{prefix}.registration.{name}: must be >= 1")
+        if not r.global_retry_period >= 0:
+            raise ConfigError(f"{prefix}.registration.global_retry_period: must be >= 0")
+        if not (math.isfinite(self.stale_time) and self.stale_time >= self.period):
+            raise ConfigError(f"{prefix}.stale_time: must be >= one camera period ({self.period:.4f} s)")
+        if self.nominal_pose:
+            finite_vec("nominal_pose", self.nominal_pose, 6)
+        if self.proxy_segments < 8:
+            raise ConfigError(f"{prefix}.proxy_segments: at least 8 (got {self.proxy_segments})")
+        for i, f in enumerate(self.faults):
+            if f.camera != "all" and f.camera not in names:
+                raise ConfigError(f"{prefix}.faults[{i}].camera: unknown camera {f.camera!r} (cameras: {names})")
+            if f.kind not in ("block", "mask"):
+                raise ConfigError(f"{prefix}.faults[{i}].kind: 'block' or 'mask' (got {f.kind!r})")
+            if not (math.isfinite(f.t_start) and f.t_end >= f.t_start):
+                raise ConfigError(f"{prefix}.faults[{i}]: need finite t_start <= t_end")
+            if f.kind == "mask":
+                u0, v0, u1, v1 = (list(f.region) + [None] * 4)[:4] if len(f.region) == 4 else (None,) * 4
+                if u0 is None or not (0 <= u0 < u1 <= 1 and 0 <= v0 < v1 <= 1):
+                    raise ConfigError(f"{prefix}.faults[{i}].region: [u0, v0, u1, v1] with 0 <= u0 < u1 <= 1, "
+                                      f"0 <= v0 < v1 <= 1 (got {f.region})")

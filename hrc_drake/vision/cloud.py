@@ -1,0 +1,139 @@
+"""From depth images to the merged, cropped, downsampled world cloud of the camera network.
+
+Per camera (`CameraProjector`, precomputed once): the pixels whose rays can reach the work
+volume, valid depths (finite, in range), optional pixel stride, back-projection with the
+camera's *calibrated* pose X_WC, crop to the work volume (an axis-aligned box in world), then the
+depth noise model on the kept pixels only (crop first: the noise is per pixel and independent of
+the crop, and most pixels of a cell camera see the floor, so this saves most of the noise cost).
+Merge all cameras, voxel-downsample with open3d (centroid per voxel).
+
+`PointCloudFrame` is the value the camera network stores in its state and outputs on its
+abstract "cloud" port.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hrc_drake.systems.depth_noise import DepthNoiseConfig, apply_depth_noise
+from hrc_drake.vision.pinhole import PinholeIntrinsics
+
+
+@dataclass
+class PointCloudFrame:
+    """One merged camera-network frame.
+
+    points: (N, 3) world points (m) after merge, crop and voxel downsampling.
+    t_capture: simulation time at which the images were taken (s); -inf before the first frame.
+    camera_points: points per camera before downsampling (0 for a blocked camera).
+    camera_ok: per camera, False while it is blocked (fault injection) or gives no point.
+    camera_positions: (K, 3) calibrated camera positions in world (for normal orientation).
+    frame: index of the frame (0, 1, ...); -1 before the first frame.
+    wall_time: wall-clock seconds spent rendering and building the cloud (diagnostic only).
+    """
+
+    points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    t_capture: float = float("-inf")
+    camera_points: list[int] = field(default_factory=list)
+    camera_ok: list[bool] = field(default_factory=list)
+    camera_positions: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    frame: int = -1
+    wall_time: float = 0.0
+    render_wall_time: float = 0.0
+
+    @property
+    def num_points(self) -> int:
+        return int(len(self.points))
+
+
+class CameraProjector:
+    """Back-projection of one camera's depth images into the work volume, precomputed.
+
+    For the calibrated pose, every pixel ray p(z) = p_WC + z · r_W (z = depth, r_W = R_WC ray_C
+    with unit z in C) meets the work box for z in an interval [z_in, z_out] (slab test), computed
+    once. A pixel's point is inside the box exactly when its depth is in that interval
+    intersected with the sensor range, so a frame only compares depths against two stored
+    bounds and back-projects the pixels that pass; rays that miss the box are never looked at.
+
+    Args:
+        intr: intrinsics (valid range [z_min, z_max] applied here).
+        X_WC: 4×4 calibrated camera pose used for back-projection.
+        box_lo, box_hi: work volume corners in world (±inf allowed: no crop on that axis).
+        stride: use every stride-th pixel in u and v.
+    """
+
+    def __init__(self, intr: PinholeIntrinsics, X_WC: np.ndarray, box_lo: np.ndarray, box_hi: np.ndarray,
+                 stride: int = 1) -> None:
+        self.intr = intr
+        self.X_WC = np.asarray(X_WC, float)
+        self.lo = np.asarray(box_lo, float)
+        self.hi = np.asarray(box_hi, float)
+        self.origin = self.X_WC[:3, 3].copy()
+        H, W = intr.height, intr.width
+        lattice = np.zeros((H, W), bool)
+        lattice[::stride, ::stride] = True  # stride lattice anchored at pixel (0, 0)
+        pix = np.flatnonzero(lattice)
+        rays = intr.rays.reshape(-1, 3)[pix] @ self.X_WC[:3, :3].T
+        z_in = np.full(len(pix), intr.z_min)
+        z_out = np.full(len(pix), intr.z_max)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for ax in range(3):
+                r = rays[:, ax]
+                o = self.origin[ax]
+                t1 = (self.lo[ax] - o) / r
+                t2 = (self.hi[ax] - o) / r
+                tmin = np.where(r != 0, np.minimum(t1, t2), np.where((o >= self.lo[ax]) & (o <= self.hi[ax]), -np.inf, np.inf))
+                tmax = np.where(r != 0, np.maximum(t1, t2), np.where((o >= self.lo[ax]) & (o <= self.hi[ax]), np.inf, -np.inf))
+                z_in = np.maximum(z_in, np.nan_to_num(tmin, nan=-np.inf))
+                z_out = np.minimum(z_out, np.nan_to_num(tmax, nan=np.inf))
+        hit = z_in <= z_out
+        self.pixels = pix[hit]
+        self.rays_W = rays[hit]
+        self.z_in = z_in[hit].astype(np.float32)
+        self.z_out = z_out[hit].astype(np.float32)
+
+    @property
+    def num_pixels(self) -> int:
+        """Pixels whose ray crosses the work box (the most points a frame can give)."""
+        return len(self.pixels)
+
+    def points(self, depth: np.ndarray, noise: DepthNoiseConfig | None, rng: np.random.Generator | None,
+               mask: np.ndarray | None = None) -> np.ndarray:
+        """World points (M, 3) of `depth` (H, W) inside the work box, with depth noise applied.
+
+        `mask`: optional (H, W) bool of pixels that give no depth (occlusion fault injection).
+        The crop uses the true depth; the noise is then applied along each kept pixel's ray.
+        """
+        d = depth.reshape(-1)[self.pixels]
+        valid = (d >= self.z_in) & (d <= self.z_out)  # false for inf, nan and 0 ("too close")
+        if mask is not None:
+            valid &= ~mask.reshape(-1)[self.pixels]
+        k = np.flatnonzero(valid)
+        if len(k) == 0:
+            return np.zeros((0, 3))
+        z = d[k].astype(np.float64)
+        rays = self.rays_W[k]
+        if noise is not None and noise.enabled and rng is not None:
+            keep, z = apply_depth_noise(z, self.pixels[k], depth, noise, rng)
+            rays, z = rays[keep], z[keep]
+        return rays * z[:, None] + self.origin
+
+
+def depth_to_world_points(depth: np.ndarray, intr: PinholeIntrinsics, X_WC: np.ndarray,
+                          box_lo: np.ndarray, box_hi: np.ndarray, noise: DepthNoiseConfig | None,
+                          rng: np.random.Generator | None, stride: int = 1,
+                          mask: np.ndarray | None = None) -> np.ndarray:
+    """One-off `CameraProjector(intr, X_WC, box_lo, box_hi, stride).points(depth, noise, rng, mask)`."""
+    return CameraProjector(intr, X_WC, box_lo, box_hi, stride).points(depth, noise, rng, mask)
+
+
+def voxel_downsample(points: np.ndarray, voxel: float) -> np.ndarray:
+    """Centroid per occupied voxel (open3d `voxel_down_sample`); voxel <= 0 returns the input."""
+    if voxel <= 0 or len(points) == 0:
+        return np.asarray(points, float)
+    import open3d as o3d
+
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.asarray(points, float)))
+    return np.asarray(pcd.voxel_down_sample(voxel).points)

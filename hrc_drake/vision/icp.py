@@ -1,0 +1,199 @@
+"""Robust point-to-plane ICP of a scene cloud against a `WorkpieceModel` (000 §2.1).
+
+000 §2.1 obtains the workpiece pose with the Iterative Closest Point method (Besl & McKay) but
+gives no variant. Chosen here: point-to-plane ICP (Chen & Medioni), Gauss-Newton on the pose with
+iteratively reweighted Tukey biweights on the point-to-plane residuals (robust to points of the
+robot, the hand or the stand next to the panel), correspondences from the model's closest-point
+grid (one array lookup per point), coarse-to-fine in the correspondence gate and kernel width.
+
+Direction: the scene points p_W are moved onto the model: T = X_OW (world -> workpiece frame O),
+so every correspondence uses the exact triangle normal of the model (scene normals are never
+estimated in the tracking loop). Residual r_i = n_i · (T p_i − c_i); with the increment
+ξ = [ω, v] applied about the model centroid g (q' = g + Exp(ω)(q − g) + v), the Jacobian row is
+J_i = [ (q_i − g) × n_i , n_i ] (rotation first).
+
+The Gauss-Newton matrix H = Σ w_i J_i J_iᵀ at the solution is the information matrix of the
+registration: `conditioning` normalises it (rotation scaled by the rms lever arm) so that its
+eigenvalues show which motions the visible geometry constrains (a flat plate has three zero
+eigenvalues: the two in-plane translations and the rotation about its normal).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hrc_drake.vision.workpiece_model import WorkpieceModel
+
+
+@dataclass(frozen=True)
+class IcpStage:
+    """One coarse-to-fine stage: correspondence gate (|T p − c| ≤ gate, m), Tukey scale (m), iterations."""
+
+    gate: float
+    kernel: float
+    iterations: int
+
+
+TRACKING_STAGES: tuple[IcpStage, ...] = (IcpStage(0.03, 0.02, 3), IcpStage(0.015, 0.008, 8))
+
+
+@dataclass
+class IcpResult:
+    """Outcome of `icp`.
+
+    T_OW: 4×4 registration (world -> O); the workpiece pose is X_WO = T_OW⁻¹.
+    fitness: inliers / scene points inside the model's grid box at the final pose.
+    inlier_rmse: rms point-to-plane residual of the inliers (m).
+    num_points: scene points given; num_near: inside the grid box; num_inliers.
+    iterations: Gauss-Newton iterations run; converged: last increment below tolerance.
+    hessian: 6×6 Σ w J Jᵀ at the final pose (rotation rows first, about the model centroid).
+    lever: rms distance of the inliers from the model centroid (m), used to normalise rotations.
+    """
+
+    T_OW: np.ndarray
+    fitness: float
+    inlier_rmse: float
+    num_points: int
+    num_near: int
+    num_inliers: int
+    iterations: int
+    converged: bool
+    hessian: np.ndarray = field(default_factory=lambda: np.zeros((6, 6)))
+    lever: float = 1.0
+
+
+def so3_exp(w: np.ndarray) -> np.ndarray:
+    """Rotation matrix of the rotation vector w (Rodrigues)."""
+    th = float(np.linalg.norm(w))
+    K = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+    if th < 1e-12:
+        return np.eye(3) + K
+    return np.eye(3) + np.sin(th) / th * K + (1.0 - np.cos(th)) / th ** 2 * (K @ K)
+
+
+def tukey_weights(r: np.ndarray, k: float) -> np.ndarray:
+    """Tukey biweight w = (1 − (r/k)²)² for |r| < k, else 0."""
+    u = r / k
+    return np.where(np.abs(u) < 1.0, (1.0 - u * u) ** 2, 0.0)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise a × b for (N, 3) arrays (faster than np.cross for this shape)."""
+    out = np.empty_like(a)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
+def icp(model: WorkpieceModel, points_W: np.ndarray, T_OW0: np.ndarray,
+        stages: tuple[IcpStage, ...] = TRACKING_STAGES, tol: float = 1e-5,
+        min_points: int = 30) -> IcpResult:
+    """Point-to-plane ICP of `points_W` (N, 3) against `model`, starting from T_OW0 (4×4)."""
+    P = np.asarray(points_W, float)
+    T = np.array(T_OW0, float)
+    g = model.centroid
+    grid = model.grid
+    iters = 0
+    converged = False
+    H = np.zeros((6, 6))
+    for st in stages:
+        for _ in range(st.iterations):
+            q = P @ T[:3, :3].T + T[:3, 3]
+            c, n, ok = grid.lookup(q)
+            d = q - c
+            r = np.einsum("ij,ij->i", d, n)
+            w = tukey_weights(r, st.kernel)
+            w *= ok & (np.einsum("ij,ij->i", d, d) <= st.gate * st.gate)
+            if np.count_nonzero(w) < min_points:
+                break
+            J = np.empty((len(q), 6))
+            J[:, :3] = _cross(q - g, n)
+            J[:, 3:] = n
+            Jw = J * w[:, None]
+            H = Jw.T @ J
+            b = -(Jw.T @ r)
+            lam = 1e-9 * np.trace(H) + 1e-12
+            xi = np.linalg.solve(H + lam * np.eye(6), b)
+            R = so3_exp(xi[:3])
+            T_inc = np.eye(4)
+            T_inc[:3, :3] = R
+            T_inc[:3, 3] = g - R @ g + xi[3:]
+            T = T_inc @ T
+            iters += 1
+            converged = bool(np.linalg.norm(xi[:3]) < tol and np.linalg.norm(xi[3:]) < tol)
+            if converged:
+                break
+    return evaluate(model, P, T, stages[-1], iterations=iters, converged=converged)
+
+
+def evaluate(model: WorkpieceModel, points_W: np.ndarray, T_OW: np.ndarray, stage: IcpStage,
+             iterations: int = 0, converged: bool = False) -> IcpResult:
+    """Fitness, inlier rmse and Gauss-Newton matrix of the registration T_OW (inlier: |r| < kernel, within gate)."""
+    P = np.asarray(points_W, float)
+    q = P @ T_OW[:3, :3].T + T_OW[:3, 3]
+    lo, hi = model.grid.origin, model.grid.upper
+    near = np.all((q >= lo) & (q <= hi), axis=1)
+    c, n, ok = model.grid.lookup(q)
+    d = q - c
+    r = np.einsum("ij,ij->i", d, n)
+    inl = ok & (np.einsum("ij,ij->i", d, d) <= stage.gate ** 2) & (np.abs(r) < stage.kernel)
+    n_near = int(near.sum())
+    n_in = int(inl.sum())
+    g = model.centroid
+    H = np.zeros((6, 6))
+    lever = 1.0
+    if n_in > 0:
+        qs, ns = q[inl], n[inl]
+        w = tukey_weights(r[inl], stage.kernel)
+        J = np.hstack([_cross(qs - g, ns), ns])
+        H = (J * w[:, None]).T @ J
+        lever = float(np.sqrt(np.mean(np.sum((qs - g) ** 2, axis=1))))
+    return IcpResult(
+        T_OW=T_OW, fitness=n_in / n_near if n_near else 0.0,
+        inlier_rmse=float(np.sqrt(np.mean(r[inl] ** 2))) if n_in else float("inf"),
+        num_points=len(P), num_near=n_near, num_inliers=n_in, iterations=iterations,
+        converged=converged, hessian=H, lever=lever)
+
+
+@dataclass
+class Conditioning:
+    """Eigen-analysis of the normalised point-to-plane information matrix.
+
+    eigenvalues: ascending, of Hn = S H S / Σw with S = diag(1/L, 1/L, 1/L, 1, 1, 1), L = lever
+        (a dimensionless 6×6 whose trace is 1 for unit weights: each point contributes
+        |[(q−g)×n / L, n]|² ≈ 1 on average).
+    eigenvectors: columns, same order (rotation part first, in the scaled coordinates).
+    condition: λ_max / λ_min.
+    std_translation: predicted 1-σ translation error (m) along O's x, y, z from the residual
+        rmse σ: sqrt(diag(σ² H⁻¹)) (independent noise; systematic errors are not included).
+    std_rotation: same for the rotation vector (rad).
+    """
+
+    eigenvalues: np.ndarray
+    eigenvectors: np.ndarray
+    condition: float
+    std_translation: np.ndarray
+    std_rotation: np.ndarray
+
+
+def conditioning(res: IcpResult) -> Conditioning:
+    """`Conditioning` of an ICP result (see the class docstring)."""
+    H = res.hessian
+    wsum = res.num_inliers if res.num_inliers else 1
+    L = res.lever
+    S = np.diag([1 / L, 1 / L, 1 / L, 1.0, 1.0, 1.0])
+    # H is in (ω, v); in scaled rotation coordinates θ = L ω the matrix is S H S.
+    Hn = S @ H @ S / wsum
+    ev, V = np.linalg.eigh(0.5 * (Hn + Hn.T))
+    cond = float(ev[-1] / ev[0]) if ev[0] > 0 else float("inf")
+    sigma = res.inlier_rmse if np.isfinite(res.inlier_rmse) else 0.0
+    try:
+        cov = sigma ** 2 * np.linalg.inv(H)
+        std = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    except np.linalg.LinAlgError:
+        std = np.full(6, np.inf)
+    return Conditioning(eigenvalues=ev, eigenvectors=V, condition=cond,
+                        std_translation=std[3:], std_rotation=std[:3])

@@ -1,0 +1,207 @@
+"""Workpiece pose tracking logic (pure; wrapped by hrc_drake.systems.workpiece_pose_estimator).
+
+Per camera frame (000 §1.3.2: "the workpiece location is updated in real-time and, hence, the
+workpiece can be moved"; "no previous phase is required"):
+
+1. no estimate yet, or tracking lost (`lost_after` consecutive failed frames): global
+   registration (FPFH + RANSAC + ICP, hrc_drake.vision.global_registration) on the whole cloud,
+   at most every `global_retry_period` s of simulated time while it keeps failing;
+2. otherwise: ICP warm-started from the last estimate, extrapolated to the new capture time
+   with the velocity of the last two estimates (`predict`; constant-velocity model);
+3. a registration is accepted when
+   - fitness >= fitness_min (inlier fraction of the scene points near the model) and inlier
+     rmse <= rmse_max,
+   - enough of the workpiece is seen: inliers >= max(min_inliers, min_coverage · A / voxel²),
+     A = area of the model's visible surface, voxel = scene voxel (a fully seen door panel gives
+     ~0.9 · A / voxel²); this rejects a fit to a small piece of something else (the stand),
+   - the fit constrains all six degrees of freedom: smallest normalised eigenvalue of the
+     point-to-plane information matrix >= min_eigenvalue (hrc_drake.vision.icp.conditioning);
+   a frame with fewer than `min_points` points (all cameras blocked) fails without trying.
+   A failed frame keeps the last estimate (its age then grows).
+
+All of the tracker's memory is the `TrackerState` value (stored in the estimator's context).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from hrc_drake.vision.cloud import PointCloudFrame
+from hrc_drake.vision.global_registration import GlobalParams, global_register
+from hrc_drake.vision.icp import TRACKING_STAGES, IcpResult, IcpStage, conditioning, icp, so3_exp
+from hrc_drake.vision.workpiece_model import WorkpieceModel
+
+MODE_NONE = 0      # no frame processed yet / frame without points
+MODE_TRACK = 1     # accepted by warm-started ICP
+MODE_GLOBAL = 2    # accepted after global registration
+MODE_FAILED = 3    # registration tried and rejected
+
+
+@dataclass(frozen=True)
+class TrackerParams:
+    """Acceptance and re-acquisition settings (chosen; 000 gives none)."""
+
+    stages: tuple[IcpStage, ...] = TRACKING_STAGES
+    tolerance: float = 1e-5
+    fitness_min: float = 0.5
+    rmse_max: float = 0.006
+    min_inliers: int = 300
+    min_coverage: float = 0.15
+    min_eigenvalue: float = 0.005
+    scene_voxel: float = 0.01
+    min_points: int = 100
+    lost_after: int = 3
+    global_retry_period: float = 0.5
+    predict: bool = True
+    max_predict_gap: float = 0.1
+    global_params: GlobalParams = GlobalParams()
+    seed: int = 0
+
+
+@dataclass
+class TrackerState:
+    """Memory of the tracker (abstract state of the estimator).
+
+    X_WO: 4×4 held estimate of the workpiece pose; has_estimate: False until the first success.
+    t_estimate: capture time of the frame the held estimate comes from (-inf if none).
+    valid: the last processed frame was registered and accepted.
+    fitness, inlier_rmse, num_inliers, iterations: of the last registration tried.
+    failures: consecutive frames not accepted; mode: MODE_* of the last frame.
+    X_WO_prev, t_prev: the estimate before the held one (for the velocity), -inf if none.
+    frame: index of the last processed camera frame.
+    num_global: global registrations run so far.
+    eig_min, condition: conditioning of the last accepted registration (normalised eigenvalue).
+    wall_time: wall-clock seconds of the last update (diagnostic only).
+    t_global_failed: simulated time of the last global attempt that failed (-inf after a success);
+        while lost, global registration is retried at most every global_retry_period.
+    num_points: points in the last processed frame.
+    """
+
+    X_WO: np.ndarray = field(default_factory=lambda: np.eye(4))
+    has_estimate: bool = False
+    t_estimate: float = float("-inf")
+    valid: bool = False
+    fitness: float = 0.0
+    inlier_rmse: float = float("inf")
+    num_inliers: int = 0
+    iterations: int = 0
+    failures: int = 0
+    mode: int = MODE_NONE
+    X_WO_prev: np.ndarray = field(default_factory=lambda: np.eye(4))
+    t_prev: float = float("-inf")
+    frame: int = -1
+    num_global: int = 0
+    eig_min: float = 0.0
+    condition: float = float("inf")
+    wall_time: float = 0.0
+    t_global_failed: float = float("-inf")
+    num_points: int = 0
+
+
+def so3_log(R: np.ndarray) -> np.ndarray:
+    """Rotation vector of a rotation matrix."""
+    c = np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)
+    th = float(np.arccos(c))
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    if th < 1e-9:
+        return 0.5 * w
+    if np.pi - th < 1e-6:
+        # Near π: axis from the symmetric part.
+        A = 0.5 * (R + np.eye(3))
+        axis = np.sqrt(np.clip(np.diag(A), 0.0, None))
+        k = int(np.argmax(axis))
+        axis = A[:, k] / max(np.sqrt(A[k, k]), 1e-12)
+        return th * axis / np.linalg.norm(axis)
+    return th / (2.0 * np.sin(th)) * w
+
+
+def velocity(X0: np.ndarray, t0: float, X1: np.ndarray, t1: float) -> tuple[np.ndarray, np.ndarray]:
+    """(angular velocity ω_W, velocity v_W of the frame origin) from two poses, finite difference."""
+    dt = t1 - t0
+    w = so3_log(X1[:3, :3] @ X0[:3, :3].T) / dt
+    v = (X1[:3, 3] - X0[:3, 3]) / dt
+    return w, v
+
+
+def extrapolate(X1: np.ndarray, w: np.ndarray, v: np.ndarray, dt: float) -> np.ndarray:
+    """Pose X1 moved for dt with constant (ω_W, v_W of the origin)."""
+    X = np.eye(4)
+    X[:3, :3] = so3_exp(w * dt) @ X1[:3, :3]
+    X[:3, 3] = X1[:3, 3] + v * dt
+    return X
+
+
+def predicted_pose(state: TrackerState, t: float, params: TrackerParams) -> np.ndarray:
+    """Warm start for a frame captured at t: constant-velocity extrapolation when possible."""
+    if (params.predict and np.isfinite(state.t_prev) and state.t_estimate > state.t_prev
+            and state.t_estimate - state.t_prev <= params.max_predict_gap
+            and t - state.t_estimate <= params.max_predict_gap):
+        w, v = velocity(state.X_WO_prev, state.t_prev, state.X_WO, state.t_estimate)
+        return extrapolate(state.X_WO, w, v, t - state.t_estimate)
+    return state.X_WO
+
+
+def required_inliers(model: WorkpieceModel, params: TrackerParams) -> int:
+    return int(max(params.min_inliers, params.min_coverage * model.visible_area / params.scene_voxel ** 2))
+
+
+def accepted(model: WorkpieceModel, res: IcpResult | None, params: TrackerParams) -> bool:
+    if res is None or not (res.fitness >= params.fitness_min and res.inlier_rmse <= params.rmse_max
+                           and res.num_inliers >= required_inliers(model, params)):
+        return False
+    return bool(conditioning(res).eigenvalues[0] >= params.min_eigenvalue)
+
+
+def _success(state: TrackerState, res: IcpResult, frame: PointCloudFrame, mode: int) -> TrackerState:
+    X_WO = np.linalg.inv(res.T_OW)
+    c = conditioning(res)
+    return replace(state, X_WO=X_WO, has_estimate=True, t_estimate=frame.t_capture, valid=True,
+                   fitness=res.fitness, inlier_rmse=res.inlier_rmse, num_inliers=res.num_inliers,
+                   iterations=res.iterations, failures=0, mode=mode,
+                   X_WO_prev=state.X_WO if state.has_estimate else X_WO,
+                   t_prev=state.t_estimate if state.has_estimate else float("-inf"),
+                   frame=frame.frame, eig_min=float(c.eigenvalues[0]), condition=c.condition)
+
+
+def tracker_step(model: WorkpieceModel, params: TrackerParams, state: TrackerState,
+                 frame: PointCloudFrame, t_now: float) -> TrackerState:
+    """Processes one camera frame; returns the new state (the input state is not modified)."""
+    if frame.frame < 0 or frame.frame == state.frame:
+        return state
+    t0 = time.perf_counter()
+    new = _step(model, params, state, frame, t_now)
+    return replace(new, wall_time=time.perf_counter() - t0, num_points=frame.num_points)
+
+
+def _step(model: WorkpieceModel, params: TrackerParams, state: TrackerState,
+          frame: PointCloudFrame, t_now: float) -> TrackerState:
+    pts = frame.points
+    failed = replace(state, valid=False, failures=state.failures + 1, frame=frame.frame)
+    if len(pts) < params.min_points:
+        return replace(failed, mode=MODE_NONE, fitness=0.0, inlier_rmse=float("inf"), num_inliers=0)
+    lost = (not state.has_estimate) or state.failures >= params.lost_after
+    res_local: IcpResult | None = None
+    if state.has_estimate:
+        X0 = predicted_pose(state, frame.t_capture, params) if not lost else state.X_WO
+        res_local = icp(model, pts, np.linalg.inv(X0), params.stages, params.tolerance)
+        if not lost and accepted(model, res_local, params):
+            return _success(state, res_local, frame, MODE_TRACK)
+    if lost and t_now - state.t_global_failed >= params.global_retry_period - 1e-9:
+        res_g = global_register(model, pts, frame.camera_positions, params.global_params,
+                                seed=params.seed + state.num_global)
+        failed = replace(failed, num_global=state.num_global + 1, t_global_failed=t_now)
+        cands = [r for r in (res_g, res_local) if accepted(model, r, params)]
+        if cands:
+            best = max(cands, key=lambda r: r.num_inliers * r.fitness)
+            out = _success(replace(state, num_global=failed.num_global, t_global_failed=float("-inf")), best,
+                           frame, MODE_GLOBAL)
+            # A re-acquired pose does not continue the old motion: no velocity across the gap.
+            return replace(out, X_WO_prev=out.X_WO, t_prev=float("-inf"))
+        res_local = res_g if res_g is not None else res_local
+    r = res_local
+    return replace(failed, mode=MODE_FAILED,
+                   fitness=r.fitness if r else 0.0, inlier_rmse=r.inlier_rmse if r else float("inf"),
+                   num_inliers=r.num_inliers if r else 0, iterations=r.iterations if r else 0)
