@@ -11,12 +11,11 @@ import pytest
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
 
 from hrc_drake.control.orientation import (
     angular_rate_matrix,
-    angles_from_rotation,
     orientation_of_vector,
     rot_x,
     rotation_from_angles,
@@ -186,6 +185,20 @@ def test_level1_holds_on_bad_input(bad):
     assert np.all(np.isfinite(task.A)) and np.all(np.isfinite(task.b))
     assert diag[1] == 0.0 and diag[4] == 0.0
     assert math.isnan(diag[0])
+
+
+def test_level1_switching_weights_scale_b_only():
+    kin = random_kinematics(1)
+    n_W = np.array([0.0, 0.0, -1.0])
+    v = kin.J[:3] @ kin.qd
+    d = L1["eps_d"] + L1["K_d1"] * (n_W @ v) - 0.01          # approach active
+    sys = ApproachAndBoundaryLevel(N, center_O=[0, 0, 0.1], switching_weights=(3.0, 5.0), **L1)
+    task, _, _ = eval_level1(sys, kin, d, n_W, RigidTransform([0.5, 0.0, 0.2]))
+    ref, _, _ = eval_level1(level1(), kin, d, n_W, RigidTransform([0.5, 0.0, 0.2]))
+    np.testing.assert_allclose(task.A, ref.A)
+    assert task.b[0] == pytest.approx(-3.0 * L1["u1_plus"])
+    with pytest.raises(ValueError):
+        ApproachAndBoundaryLevel(N, center_O=[0, 0, 0], switching_weights=(1.0, 0.0), **L1)
 
 
 def test_level1_rejects_bad_superellipsoid():

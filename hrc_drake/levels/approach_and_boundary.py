@@ -31,9 +31,10 @@ from __future__ import annotations
 from typing import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import BasicVector, Context, LeafSystem, ValueProducer
+from pydrake.systems.framework import Context, LeafSystem, ValueProducer
 
 from hrc_drake.control.smc import one_side_smc
 from hrc_drake.control.superellipsoid import superellipsoid_constraint
@@ -49,7 +50,8 @@ DIAGNOSTICS = ("approach_phi", "approach_active", "boundary_sigma", "boundary_ph
 def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO: RigidTransform,
                                eps_d: float, K_d1: float, K_b1: float, u1_plus: float,
                                W: float, H: float, M: float, m: float,
-                               center_O: np.ndarray) -> tuple[TaskEquation, np.ndarray]:
+                               center_O: np.ndarray, weights: ArrayLike = 1.0
+                               ) -> tuple[TaskEquation, np.ndarray]:
     """(A_1, b_1) of 000 Eq 17 and the 8 diagnostics, for valid, finite inputs.
 
     Args:
@@ -59,6 +61,8 @@ def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO:
         eps_d (m), K_d1 (s), K_b1 (s): Eqs 10, 12. u1_plus: switching gain of Eq 17 (units of
             φ̇: m/s for φ_d, 1/s for the dimensionless φ_b; the paper uses one value, 0.65).
         W, H, M (m), m: superellipsoid semi-axes and exponent (Eq 13). center_O: its centre in O.
+        weights: switching-gain weights W_in of 001 Eq 13 for the (approach, boundary) rows;
+            1 reproduces 000 Eq 17, which has none.
     """
     J_v = np.asarray(kin.J, dtype=float)[:3]
     v_W = J_v @ np.asarray(kin.qd, dtype=float)
@@ -75,7 +79,7 @@ def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO:
     # Eq 18: L_g φ_1 = [K_d1 nᵀ ; K_b1 Cᵀ R_wᵀ] J_v ; Eq 17 / Table 1 lines 16-17.
     Lg = np.vstack([K_d1 * (n @ J_v), K_b1 * (g_W @ J_v)])
     phi = np.array([phi_d, phi_b])
-    A, b = one_side_smc(phi, Lg, 1.0, u1_plus)
+    A, b = one_side_smc(phi, Lg, weights, u1_plus)
     p_w = R_WO.T @ (np.asarray(kin.p_WT, dtype=float) - p_WO)
     active = pos(phi)
     diag = np.array([phi_d, float(active[0]), sigma_b, phi_b, float(active[1]), *p_w])
@@ -95,11 +99,17 @@ class ApproachAndBoundaryLevel(LeafSystem):
              output because an input was non-finite or invalid).
     No state: Level 1 has no backward differences (Table 1 lines 5-7 use ṗ = J q̇). The output
     is evaluated by the command integrator at its period T_s, which samples the whole chain.
+
+    `switching_weights` (approach, boundary): the W_in of 001 Eq 13, b_1 = −W pos(φ) u_1⁺.
+    The default (1, 1) is 000 Eq 17 exactly. The sliding mode on φ_b needs
+    W u_1⁺ > L_f φ_b ≈ σ̇_b + K_b1 vᵀ∇²σ_b v (001 Eq 14), which with 000's u_1⁺ = 0.65,
+    K_b1 = 1.6, m = 4 only holds for slow outward motion near the boundary (a few cm/s).
     """
 
     def __init__(self, n: int, eps_d: float, K_d1: float, K_b1: float, u1_plus: float,
                  W: float, H: float, M: float, m: float, center_O: Sequence[float],
-                 hold_gain: float = DEFAULT_HOLD_GAIN) -> None:
+                 hold_gain: float = DEFAULT_HOLD_GAIN,
+                 switching_weights: Sequence[float] = (1.0, 1.0)) -> None:
         super().__init__()
         for name, val in (("W", W), ("H", H), ("M", M)):
             if not (np.isfinite(val) and val > 0.0):
@@ -111,6 +121,10 @@ class ApproachAndBoundaryLevel(LeafSystem):
                             u1_plus=float(u1_plus), W=float(W), H=float(H), M=float(M),
                             m=float(m), center_O=np.asarray(center_O, dtype=float).reshape(3))
         self._hold_gain = float(hold_gain)
+        w = np.asarray(switching_weights, dtype=float).reshape(2)
+        if not np.all(np.isfinite(w) & (w > 0.0)):
+            raise ValueError(f"switching_weights must be two values > 0, got {switching_weights!r}")
+        self._params["weights"] = w
         self._kin = self.DeclareAbstractInputPort("kinematics",
                                                   AbstractValue.Make(Kinematics.empty(self._n)))
         self._d = self.DeclareVectorInputPort("d", 1)
