@@ -17,8 +17,8 @@ noise model (hrc_drake/systems/depth_noise.py), and then merges all cameras and 
 
 Ports of CameraNetwork: inputs "depth_<camera name>" (ImageDepth32F, one per camera); outputs
 "cloud" (abstract PointCloudFrame), "num_points" (1 + K: merged points, then per camera before
-downsampling), "camera_ok" (K: 1 while the camera delivers points), "wall_ms" (2: render, total
-update wall time in ms; diagnostic only).
+downsampling), "camera_ok" (K: 1 while the camera delivers points), "wall_ms" (4: render and total update
+wall time, then render and total process CPU time, ms; diagnostic only).
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ from hrc_drake.systems.vision_config import CameraFaultConfig, VisionConfig
 from hrc_drake.systems.workpiece_pose_estimator import PoseErrorMonitor, WorkpiecePoseEstimator
 from hrc_drake.vision.cloud import CameraProjector, PointCloudFrame, voxel_downsample
 from hrc_drake.vision.icp import IcpStage, so3_exp
-from hrc_drake.vision.perception_proxies import replace_round_primitives
+from hrc_drake.vision.perception_proxies import replace_body_mesh, replace_round_primitives
 from hrc_drake.vision.pinhole import PinholeIntrinsics, look_at
 from hrc_drake.vision.tracker import TrackerParams
 from hrc_drake.vision.global_registration import GlobalParams
@@ -103,8 +103,9 @@ class CameraNetwork(LeafSystem):
             np.r_[self._st(c).num_points, self._st(c).camera_points].astype(float)), prerequisites_of_calc=st)
         self.DeclareVectorOutputPort("camera_ok", k, lambda c, o: o.SetFromVector(
             np.asarray(self._st(c).camera_ok, float)), prerequisites_of_calc=st)
-        self.DeclareVectorOutputPort("wall_ms", 2, lambda c, o: o.SetFromVector(
-            1e3 * np.array([self._st(c).render_wall_time, self._st(c).wall_time])), prerequisites_of_calc=st)
+        self.DeclareVectorOutputPort("wall_ms", 4, lambda c, o: o.SetFromVector(1e3 * np.array(
+            [self._st(c).render_wall_time, self._st(c).wall_time, self._st(c).render_cpu_time, self._st(c).cpu_time])),
+            prerequisites_of_calc=st)
 
     @property
     def cameras(self) -> list[CameraSpec]:
@@ -140,6 +141,7 @@ class CameraNetwork(LeafSystem):
     def _update(self, context, state) -> None:
         t = context.get_time()
         t0 = time.perf_counter()
+        c0 = time.process_time()
         frame = int(round(t / self._period))
         images = []
         for i, port in enumerate(self._ports):
@@ -150,6 +152,7 @@ class CameraNetwork(LeafSystem):
             img = port.Eval(context)  # renders now (only at the camera rate)
             images.append((np.asarray(img.data).reshape(img.height(), img.width()), mask))
         t1 = time.perf_counter()
+        c1 = time.process_time()
         pts, counts, ok = [], [], []
         for i, (depth, mask) in enumerate(images):
             if depth is None:
@@ -163,7 +166,8 @@ class CameraNetwork(LeafSystem):
         P = voxel_downsample(np.vstack(pts), self._voxel) if pts else np.zeros((0, 3))
         out = PointCloudFrame(points=P, t_capture=t, camera_points=counts, camera_ok=ok,
                               camera_positions=np.array([c.X_WC_calibrated[:3, 3] for c in self._cams]),
-                              frame=frame, wall_time=time.perf_counter() - t0, render_wall_time=t1 - t0)
+                              frame=frame, wall_time=time.perf_counter() - t0, render_wall_time=t1 - t0,
+                              cpu_time=time.process_time() - c0, render_cpu_time=c1 - c0)
         state.get_mutable_abstract_state(self._state_index).set_value(out)
 
 
@@ -270,6 +274,8 @@ def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
     V, T = mesh_arrays(mesh)
     if cfg.perception_proxies:
         replace_round_primitives(scene_graph, plant.get_source_id(), cfg.proxy_segments)
+    if cfg.workpiece_render_triangles > 0:
+        replace_body_mesh(scene_graph, plant, workpiece_body, V, T, cfg.workpiece_render_triangles)
     net, _ = add_camera_network(builder, scene_graph, cfg)
     X_WO_nom = nominal_pose(plant, workpiece_body, cfg)
     X_OW = X_WO_nom.inverse()

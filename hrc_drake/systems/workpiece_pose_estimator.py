@@ -43,12 +43,13 @@ from hrc_drake.vision.tracker import TrackerParams, TrackerState, extrapolate, t
 from hrc_drake.vision.workpiece_model import WorkpieceModel
 
 DIAGNOSTICS = ("mode", "failures", "num_inliers", "iterations", "num_global", "eig_min", "condition",
-               "update_wall_ms", "frame", "t_estimate", "num_points")
+               "update_wall_ms", "frame", "t_estimate", "num_points", "update_cpu_ms")
 """diagnostics vector: mode (0 no data, 1 tracked, 2 global registration, 3 failed), consecutive
 failures, inliers, ICP iterations, global registrations so far, smallest normalised eigenvalue
 of the point-to-plane information matrix and its condition number (hrc_drake.vision.icp
 .conditioning), wall time of the last update (ms, diagnostic only), index of the last processed
-frame, capture time of the held estimate, points in the last processed cloud."""
+frame, capture time of the held estimate, points in the last processed cloud, process CPU time
+of the last update (ms)."""
 
 
 def _pose_vector(X: RigidTransform) -> np.ndarray:
@@ -155,7 +156,8 @@ class WorkpiecePoseEstimator(LeafSystem):
         cond = s.condition if np.isfinite(s.condition) else 0.0
         t_est = s.t_estimate if np.isfinite(s.t_estimate) else -1.0
         output.SetFromVector(np.array([s.mode, s.failures, s.num_inliers, s.iterations, s.num_global,
-                                       s.eig_min, cond, 1e3 * s.wall_time, s.frame, t_est, s.num_points],
+                                       s.eig_min, cond, 1e3 * s.wall_time, s.frame, t_est, s.num_points,
+                                       1e3 * s.cpu_time],
                                       float))
 
 

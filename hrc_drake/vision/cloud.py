@@ -31,7 +31,9 @@ class PointCloudFrame:
     camera_ok: per camera, False while it is blocked (fault injection) or gives no point.
     camera_positions: (K, 3) calibrated camera positions in world (for normal orientation).
     frame: index of the frame (0, 1, ...); -1 before the first frame.
-    wall_time: wall-clock seconds spent rendering and building the cloud (diagnostic only).
+    wall_time: wall-clock seconds spent rendering and building the cloud (diagnostic only);
+    render_wall_time: the rendering part of it; cpu_time, render_cpu_time: the same in CPU
+    seconds of this process (all threads; insensitive to other processes on the machine).
     """
 
     points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
@@ -42,6 +44,8 @@ class PointCloudFrame:
     frame: int = -1
     wall_time: float = 0.0
     render_wall_time: float = 0.0
+    cpu_time: float = 0.0
+    render_cpu_time: float = 0.0
 
     @property
     def num_points(self) -> int:

@@ -90,16 +90,29 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def icp(model: WorkpieceModel, points_W: np.ndarray, T_OW0: np.ndarray,
         stages: tuple[IcpStage, ...] = TRACKING_STAGES, tol: float = 1e-5,
-        min_points: int = 30) -> IcpResult:
-    """Point-to-plane ICP of `points_W` (N, 3) against `model`, starting from T_OW0 (4×4)."""
-    P = np.asarray(points_W, float)
+        min_points: int = 30, coarse_points: int = 3000, fine_points: int = 0) -> IcpResult:
+    """Point-to-plane ICP of `points_W` (N, 3) against `model`, starting from T_OW0 (4×4).
+
+    Points that start farther than the largest gate outside the model's grid box cannot get a
+    correspondence and are dropped first; stages before the last one use an evenly strided
+    subset of at most `coarse_points` points, the last one at most `fine_points` (0: all; a cap
+    of 6000 on the door panel saved ~1 ms and raised the worst error from 0.24 to 0.31 mm, so
+    none by default); the evaluation uses all.
+    """
+    P_all = np.asarray(points_W, float)
     T = np.array(T_OW0, float)
     g = model.centroid
     grid = model.grid
+    m = max(st.gate for st in stages) if stages else 0.0
+    q0 = P_all @ T[:3, :3].T + T[:3, 3]
+    P_all = P_all[np.all((q0 >= grid.origin - m) & (q0 <= grid.upper + m), axis=1)]
     iters = 0
     converged = False
     H = np.zeros((6, 6))
-    for st in stages:
+    for i_st, st in enumerate(stages):
+        last = i_st == len(stages) - 1
+        cap = fine_points if last else coarse_points
+        P = P_all if cap <= 0 or len(P_all) <= cap else P_all[::int(np.ceil(len(P_all) / cap))]
         for _ in range(st.iterations):
             q = P @ T[:3, :3].T + T[:3, 3]
             c, n, ok = grid.lookup(q)
@@ -126,7 +139,9 @@ def icp(model: WorkpieceModel, points_W: np.ndarray, T_OW0: np.ndarray,
             converged = bool(np.linalg.norm(xi[:3]) < tol and np.linalg.norm(xi[3:]) < tol)
             if converged:
                 break
-    return evaluate(model, P, T, stages[-1], iterations=iters, converged=converged)
+    res = evaluate(model, P_all, T, stages[-1], iterations=iters, converged=converged)
+    res.num_points = len(points_W)
+    return res
 
 
 def evaluate(model: WorkpieceModel, points_W: np.ndarray, T_OW: np.ndarray, stage: IcpStage,

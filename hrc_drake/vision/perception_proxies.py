@@ -1,4 +1,5 @@
-"""Low-polygon stand-ins for round primitives in the *perception* role only (rendering cost).
+"""Cheaper perception (depth-rendering) geometry: low-polygon stand-ins for round primitives, and
+a decimated copy of the workpiece mesh. Only the perception role changes.
 
 Drake's VTK render engine tessellates spheres, capsules and cylinders finely (measured here:
 ~1.3 ms per sphere and ~2.2 ms per capsule per 512 × 424 depth image, against ~0.05 ms per box),
@@ -113,3 +114,50 @@ def replace_round_primitives(scene_graph, source_id, segments: int = 32) -> int:
         scene_graph.AssignRole(source_id, new_id, props)
         count += 1
     return count
+
+
+def decimated(vertices: np.ndarray, triangles: np.ndarray, target_triangles: int) -> tuple[np.ndarray, np.ndarray]:
+    """open3d quadric decimation of a mesh to about `target_triangles` (the door panel at 5000
+    triangles deviates from the 27 000-triangle original by 0.11 mm at most, 0.04 mm on average)."""
+    import open3d as o3d
+
+    m = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(np.asarray(vertices, float)),
+                                  o3d.utility.Vector3iVector(np.asarray(triangles, np.int32)))
+    d = m.simplify_quadric_decimation(target_number_of_triangles=int(target_triangles))
+    return np.asarray(d.vertices), np.asarray(d.triangles, np.int64)
+
+
+def replace_body_mesh(scene_graph, plant, body, vertices: np.ndarray, triangles: np.ndarray,
+                      target_triangles: int) -> bool:
+    """Renders `body`'s single perception Mesh as a decimated copy of (vertices, triangles), the
+    same mesh in the body frame. Returns False (nothing changed) unless the body has exactly one
+    perception geometry and it is a Mesh with more triangles than the target.
+
+    The workpiece itself is what the cameras look at, so this changes the rendered surface by the
+    decimation error (0.1 mm for the door panel at 5000 triangles, against 2-3 mm of depth noise);
+    the estimator still registers against the full mesh.
+    """
+    from pydrake.common import MemoryFile
+    from pydrake.geometry import GeometryInstance, InMemoryMesh, Mesh, Role
+    from pydrake.math import RigidTransform
+
+    if target_triangles <= 0 or len(triangles) <= target_triangles:
+        return False
+    insp = scene_graph.model_inspector()
+    frame = plant.GetBodyFrameIdOrThrow(body.index())
+    gids = insp.GetGeometries(frame, Role.kPerception)
+    if len(gids) != 1 or not isinstance(insp.GetShape(gids[0]), Mesh):
+        return False
+    gid = gids[0]
+    if not insp.GetPoseInFrame(gid).IsNearlyIdentity(1e-9):
+        return False  # the given mesh is in the body frame; an offset visual would not match
+    props = insp.GetPerceptionProperties(gid)
+    name = insp.GetName(gid)
+    v, t = decimated(vertices, triangles, target_triangles)
+    source = plant.get_source_id()
+    scene_graph.RemoveRole(source, gid, Role.kPerception)
+    data = InMemoryMesh(mesh_file=MemoryFile(_obj_text(v, t), ".obj", f"{name}_perception"))
+    new_id = scene_graph.RegisterGeometry(source, frame, GeometryInstance(RigidTransform(), Mesh(data),
+                                                                          f"{name}_perception"))
+    scene_graph.AssignRole(source, new_id, props)
+    return True

@@ -74,7 +74,7 @@ class TrackerState:
     frame: index of the last processed camera frame.
     num_global: global registrations run so far.
     eig_min, condition: conditioning of the last accepted registration (normalised eigenvalue).
-    wall_time: wall-clock seconds of the last update (diagnostic only).
+    wall_time, cpu_time: wall-clock and process CPU seconds of the last update (diagnostic only).
     t_global_failed: simulated time of the last global attempt that failed (-inf after a success);
         while lost, global registration is retried at most every global_retry_period.
     num_points: points in the last processed frame.
@@ -97,6 +97,7 @@ class TrackerState:
     eig_min: float = 0.0
     condition: float = float("inf")
     wall_time: float = 0.0
+    cpu_time: float = 0.0
     t_global_failed: float = float("-inf")
     num_points: int = 0
 
@@ -172,8 +173,10 @@ def tracker_step(model: WorkpieceModel, params: TrackerParams, state: TrackerSta
     if frame.frame < 0 or frame.frame == state.frame:
         return state
     t0 = time.perf_counter()
+    c0 = time.process_time()
     new = _step(model, params, state, frame, t_now)
-    return replace(new, wall_time=time.perf_counter() - t0, num_points=frame.num_points)
+    return replace(new, wall_time=time.perf_counter() - t0, cpu_time=time.process_time() - c0,
+                   num_points=frame.num_points)
 
 
 def _step(model: WorkpieceModel, params: TrackerParams, state: TrackerState,

@@ -1,0 +1,348 @@
+"""Bench cases and measurements of the camera network and the pose estimator (000 §2.1, §5.1).
+
+Scene (`build_scene`): the KR6 with the sanding tool at the world origin (capsule/cylinder
+visuals, the arm over the panel), the door panel as a free body at the sanding cell's pose
+(x = 0.75 m, skin crown 0.28 m), a stand column and the floor; the three default cameras
+(hrc_drake/systems/vision_config.py) and `add_vision`. Gravity is off so that the panel stays
+put or keeps a velocity that is set.
+
+Cases (`cases`, timed per call by `hrc-drake bench`, group "vision"):
+  render 3 Kinect depth images (VTK), with and without perception proxies;
+  cloud from 3 images (back-projection + crop + noise + merge + 1 cm voxel), stride 2 and 1;
+  ICP tracking update (warm start 4 mm / 0.3° off); tracker step (ICP + acceptance);
+  one whole camera frame in the diagram (render + cloud + ICP + 33 plant steps);
+  global registration (FPFH + RANSAC + ICP; not in --quick).
+
+`python -m hrc_drake.benchmarks.vision [--quick]` runs `measure`: a static, a moving and a
+faulted run, and prints pose errors (vs the truth at the image's capture time, and vs the
+current truth), conditioning, and wall times per camera frame (median / p95) against the goals
+(≤ 1 mm, ≤ 0.5°, ≤ 33 ms per update).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+from pydrake.geometry import Box, Mesh
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.multibody.math import SpatialVelocity
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+from pydrake.multibody.tree import SpatialInertia
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
+
+from hrc_drake.benchmarks.base import BenchCase
+from hrc_drake.systems.camera_network import add_vision, tracker_params
+from hrc_drake.systems.depth_noise import frame_rng
+from hrc_drake.systems.vision_config import CameraFaultConfig, VisionConfig
+from hrc_drake.systems.workpiece_pose_estimator import DIAGNOSTICS
+from hrc_drake.vision.cloud import CameraProjector, voxel_downsample
+from hrc_drake.vision.global_registration import global_register
+from hrc_drake.vision.icp import conditioning, icp, so3_exp
+from hrc_drake.vision.synthetic import write_obj_with_normals
+from hrc_drake.vision.tracker import TrackerState, tracker_step
+from hrc_drake.workpieces.door_panel import door_panel
+
+GROUP = "vision"
+X_PANEL = RigidTransform([0.75, 0.0, 0.28])
+#: KR6 joints placing the sander ~0.2 m above the panel's near half (an occluder for the cameras).
+KR6_Q_OVER_PANEL = np.array([0.0, -1.2, 1.9, 0.0, 0.9, 0.0])
+_D = {n: i for i, n in enumerate(DIAGNOSTICS)}
+
+
+@dataclass
+class Scene:
+    diagram: object
+    plant: object
+    panel: object
+    ports: dict
+    sensors: list
+    network: object
+    estimator: object
+    cfg: VisionConfig
+
+
+_TMP = tempfile.TemporaryDirectory(prefix="hrc_vision_bench_")
+
+
+def _panel_obj() -> Path:
+    path = Path(_TMP.name) / "door_panel.obj"
+    if not path.exists():
+        m = door_panel()
+        write_obj_with_normals(m.vertices, m.triangles, path)
+    return path
+
+
+def build_scene(cfg: VisionConfig | None = None, with_robot: bool = True, log_period: float | None = None) -> Scene:
+    """The bench scene (module docstring); `log_period` adds loggers of the vision outputs."""
+    cfg = cfg or VisionConfig()
+    b = DiagramBuilder()
+    plant, sg = AddMultibodyPlantSceneGraph(b, 0.001)
+    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
+    robot = None
+    if with_robot:
+        from hrc_drake.benchmarks.systems import add_kr6_with_sanding_tool
+
+        robot, _ = add_kr6_with_sanding_tool(plant)   # base welded at the world origin
+    panel = plant.AddRigidBody("panel", plant.AddModelInstance("panel"),
+                               SpatialInertia.SolidBoxWithMass(12.0, 1.0, 0.8, 0.05))
+    plant.RegisterVisualGeometry(panel, RigidTransform(), Mesh(str(_panel_obj())), "panel", np.array([.6, .6, .7, 1]))
+    w = plant.world_body()
+    plant.RegisterVisualGeometry(w, RigidTransform([0.3, 0, -0.01]), Box(3, 3, 0.02), "floor", np.array([.5, .5, .5, 1]))
+    plant.RegisterVisualGeometry(w, RigidTransform([0.75, 0, 0.1]), Box(0.08, 0.08, 0.16), "column",
+                                 np.array([.5, .5, .5, 1]))
+    plant.Finalize()
+    plant.SetDefaultFloatingBaseBodyPose(panel, X_PANEL)
+    if robot is not None:
+        plant.SetDefaultPositions(robot, KR6_Q_OVER_PANEL)
+    ports = add_vision(b, plant, sg, panel, door_panel(), cfg)
+    if log_period:
+        names = ["pose", "diagnostics", "valid", "stale", "age", "fitness", "X_true", "pose_error", "camera_wall_ms",
+                 "num_points", "camera_ok"]
+        ports = dict(ports, logs={n: LogVectorOutput(ports[n], b, log_period) for n in names})
+    d = b.Build()
+    net = ports["cloud"].get_system()
+    sensors = [d.GetSubsystemByName(f"rgbd_{c.name}") for c in cfg.camera_list()]
+    return Scene(d, plant, panel, ports, sensors, net, ports["X_WO"].get_system(), cfg)
+
+
+# ----------------------------------------------------------------------------- bench cases
+def _render_case(proxies: bool) -> BenchCase:
+    sc = build_scene(replace(VisionConfig(), perception_proxies=proxies))
+    ctx = sc.diagram.CreateDefaultContext()
+    pc = sc.plant.GetMyContextFromRoot(ctx)
+    sctx = [s.GetMyContextFromRoot(ctx) for s in sc.sensors]
+    k = [0]
+
+    def fn():
+        k[0] += 1
+        sc.plant.SetFreeBodyPose(pc, sc.panel, RigidTransform([0.75 + 1e-4 * (k[0] % 7), 0.0, 0.28]))
+        for s, c in zip(sc.sensors, sctx):
+            s.depth_image_32F_output_port().Eval(c)
+
+    return BenchCase(f"render 3 Kinect depth images 512x424 (VTK; KR6 + panel; proxies {'on' if proxies else 'off'})",
+                     fn, calls=60, group=GROUP)
+
+
+def _images(sc: Scene) -> tuple[list[np.ndarray], object]:
+    ctx = sc.diagram.CreateDefaultContext()
+    return [np.asarray(s.depth_image_32F_output_port().Eval(s.GetMyContextFromRoot(ctx)).data).reshape(
+        s.depth_image_32F_output_port().Eval(s.GetMyContextFromRoot(ctx)).height(), -1).copy()
+        for s in sc.sensors], ctx
+
+
+def _cloud_case(sc: Scene, images: list[np.ndarray], stride: int) -> BenchCase:
+    cfg = sc.cfg
+    lo, hi = cfg.work_volume()
+    projs = [CameraProjector(sc.network._intr, c.X_WC_calibrated, lo, hi, stride) for c in sc.network.cameras]
+    k = [0]
+
+    def fn():
+        k[0] += 1
+        pts = [p.points(im, cfg.noise, frame_rng(cfg.noise.seed, i, k[0])) for i, (p, im) in enumerate(zip(projs, images))]
+        return voxel_downsample(np.vstack(pts), cfg.registration.voxel)
+
+    return BenchCase(f"cloud from 3 images (crop, noise, merge, 1 cm voxel), pixel stride {stride}", fn, calls=100,
+                     group=GROUP)
+
+
+def _cloud(sc: Scene, images: list[np.ndarray], frame: int = 0) -> np.ndarray:
+    cfg = sc.cfg
+    lo, hi = cfg.work_volume()
+    projs = [CameraProjector(sc.network._intr, c.X_WC_calibrated, lo, hi, cfg.depth_camera.pixel_stride)
+             for c in sc.network.cameras]
+    pts = [p.points(im, cfg.noise, frame_rng(cfg.noise.seed, i, frame)) for i, (p, im) in enumerate(zip(projs, images))]
+    return voxel_downsample(np.vstack(pts), cfg.registration.voxel)
+
+
+def _perturbed(X: np.ndarray, trans: float, rot_deg: float, rng: np.random.Generator) -> np.ndarray:
+    a, d = rng.standard_normal(3), rng.standard_normal(3)
+    P = np.eye(4)
+    P[:3, :3] = so3_exp(np.deg2rad(rot_deg) * a / np.linalg.norm(a))
+    P[:3, 3] = trans * d / np.linalg.norm(d)
+    return P @ X
+
+
+def cases(quick: bool) -> list[BenchCase]:
+    out = [_render_case(True), _render_case(False)]
+    sc = build_scene()
+    images, _ = _images(sc)
+    out += [_cloud_case(sc, images, 2), _cloud_case(sc, images, 1)]
+    P = _cloud(sc, images)
+    model = sc.estimator.model
+    params = tracker_params(sc.cfg)
+    X = X_PANEL.GetAsMatrix4()
+    rng = np.random.default_rng(0)
+    starts = [np.linalg.inv(_perturbed(X, 0.004, 0.3, rng)) for _ in range(16)]
+    k = [0]
+
+    def icp_fn():
+        k[0] += 1
+        return icp(model, P, starts[k[0] % 16], params.stages, params.tolerance)
+
+    out.append(BenchCase(f"ICP tracking update ({len(P)} points, warm start 4 mm / 0.3 deg off)", icp_fn, calls=200,
+                         group=GROUP))
+    from hrc_drake.vision.cloud import PointCloudFrame
+
+    cams = np.array([c.X_WC_calibrated[:3, 3] for c in sc.network.cameras])
+    s0 = TrackerState(X_WO=np.linalg.inv(starts[0]), has_estimate=True, t_estimate=0.0)
+
+    def step_fn():
+        k[0] += 1
+        return tracker_step(model, params, s0, PointCloudFrame(points=P, t_capture=sc.cfg.period, frame=k[0],
+                                                               camera_positions=cams), t_now=2 * sc.cfg.period)
+
+    out.append(BenchCase("tracker step (ICP + acceptance + conditioning)", step_fn, calls=200, group=GROUP))
+
+    sim = Simulator(sc.diagram)
+    sim.Initialize()
+    sim.AdvanceTo(2 * sc.cfg.period)   # acquired (global registration) before timing
+
+    def frame_fn():
+        sim.AdvanceTo(sim.get_context().get_time() + sc.cfg.period)
+
+    out.append(BenchCase("one camera frame in the diagram (render + cloud + ICP + 33 plant steps)", frame_fn,
+                         calls=60, group=GROUP))
+    if not quick:
+        def global_fn():
+            k[0] += 1
+            return global_register(model, P, cams, params.global_params, seed=k[0])
+
+        out.append(BenchCase("global registration (FPFH + RANSAC + ICP; start-up / lost)", global_fn, calls=10,
+                             group=GROUP))
+    return out
+
+
+# ----------------------------------------------------------------------------- measurements
+def _R(rpy) -> np.ndarray:
+    return RotationMatrix(RollPitchYaw(rpy)).matrix()
+
+
+def _angle_deg(Ra: np.ndarray, Rb: np.ndarray) -> float:
+    return float(np.degrees(np.arccos(np.clip((np.trace(Ra @ Rb.T) - 1) / 2, -1, 1))))
+
+
+def _run(cfg: VisionConfig, duration: float, velocity: tuple[np.ndarray, float] | None = None,
+         t_move: float = 0.5) -> dict:
+    sc = build_scene(cfg, log_period=cfg.period)
+    sim = Simulator(sc.diagram)
+    ctx = sim.get_mutable_context()
+    pc = sc.plant.GetMyContextFromRoot(ctx)
+    t0 = time.perf_counter()
+    if velocity is not None:
+        sim.AdvanceTo(t_move)
+        v, w = velocity
+        sc.plant.SetFreeBodySpatialVelocity(context=pc, body=sc.panel, V_JpJc=SpatialVelocity([0, 0, w], v))
+    sim.AdvanceTo(duration)
+    wall = time.perf_counter() - t0
+    logs = {n: lg.FindLog(ctx) for n, lg in sc.ports["logs"].items()}
+    out = {n: lg.data().T for n, lg in logs.items()}
+    out["t"] = logs["pose"].sample_times()
+    out["wall"] = wall
+    out["duration"] = duration
+    return out
+
+
+def _errors(run: dict, mask: np.ndarray) -> dict:
+    """Registration error (vs the truth at capture time) and total error (vs the current truth)."""
+    T = run["t"][1] - run["t"][0]
+    reg, tot = [], []
+    for k in np.flatnonzero(mask):
+        t_est = run["diagnostics"][k, _D["t_estimate"]]
+        m = int(round(t_est / T))
+        p, q = run["pose"][k], run["X_true"][m]
+        reg.append((1e3 * np.linalg.norm(p[:3] - q[:3]), _angle_deg(_R(p[3:]), _R(q[3:]))))
+        tot.append((1e3 * run["pose_error"][k, 0], np.degrees(run["pose_error"][k, 1])))
+    return {"registration": np.array(reg), "total": np.array(tot)}
+
+
+def measure(quick: bool = False, stream=sys.stdout) -> dict:
+    """Static, moving and faulted runs; prints a report and returns the numbers."""
+    def say(*a):
+        print(*a, file=stream)
+
+    cfg = VisionConfig()
+    res: dict = {}
+    dur = 1.5 if quick else 4.0
+    static = _run(cfg, dur)
+    t = static["t"]
+    ok = (t > 0.2) & (static["valid"][:, 0] > 0.5)
+    e = _errors(static, ok)["registration"]
+    dg = static["diagnostics"][ok]
+    cam_ms = static["camera_wall_ms"][ok]
+    cam_cpu = static["camera_wall_ms"][ok][:, 2:]
+    icp_cpu = dg[:, _D["update_cpu_ms"]]
+    icp_ms = dg[:, _D["update_wall_ms"]]
+    tot_ms = cam_ms[:, 1] + icp_ms
+    res["static"] = dict(max_mm=e[:, 0].max(), mean_mm=e[:, 0].mean(), max_deg=e[:, 1].max(),
+                         eig_min=np.median(dg[:, _D["eig_min"]]), condition=np.median(dg[:, _D["condition"]]),
+                         render_ms=np.percentile(cam_ms[:, 0], [50, 95]),
+                         cloud_ms=np.percentile(cam_ms[:, 1] - cam_ms[:, 0], [50, 95]),
+                         icp_ms=np.percentile(icp_ms, [50, 95]), total_ms=np.percentile(tot_ms, [50, 95]),
+                         pipeline_ms=np.percentile(tot_ms - cam_ms[:, 0], [50, 95]),
+                         render_cpu_ms=np.percentile(cam_cpu[:, 0], [50, 95]),
+                         pipeline_cpu_ms=np.percentile(cam_cpu[:, 1] - cam_cpu[:, 0] + icp_cpu, [50, 95]),
+                         total_cpu_ms=np.percentile(cam_cpu[:, 1] + icp_cpu, [50, 95]),
+                         realtime_factor=static["duration"] / static["wall"])
+    speed = np.array([0.10, 0.05, 0.0])
+    moving = _run(cfg, dur, velocity=(speed, 0.2), t_move=0.5)
+    mm = (moving["t"] > 0.6) & (moving["valid"][:, 0] > 0.5)
+    em = _errors(moving, mm)
+    moving_x = _run(replace(cfg, extrapolate=True), dur, velocity=(speed, 0.2), t_move=0.5)
+    emx = _errors(moving_x, (moving_x["t"] > 0.6) & (moving_x["valid"][:, 0] > 0.5))
+    res["moving"] = dict(speed=np.linalg.norm(speed), omega=0.2,
+                         reg_max_mm=em["registration"][:, 0].max(), reg_max_deg=em["registration"][:, 1].max(),
+                         lag_median_mm=np.median(em["total"][:, 0]), lag_max_mm=em["total"][:, 0].max(),
+                         extrapolated_median_mm=np.median(emx["total"][:, 0]),
+                         extrapolated_max_mm=emx["total"][:, 0].max(),
+                         tracked_fraction=float(np.mean(moving["valid"][moving["t"] > 0.6, 0])),
+                         globals=int(moving["diagnostics"][-1, _D["num_global"]]))
+    faults = [CameraFaultConfig(camera="cam0", t_start=0.5, t_end=0.9), CameraFaultConfig(camera="all", t_start=0.9, t_end=1.3)]
+    fr = _run(replace(cfg, faults=faults), 1.8)
+    t = fr["t"]
+    one = (t > 0.55) & (t < 0.9)
+    e1 = _errors(fr, one)["registration"]
+    back = np.flatnonzero((t > 1.3) & (fr["valid"][:, 0] > 0.5))
+    dgf = fr["diagnostics"]
+    g_ms = dgf[back[0], _D["update_wall_ms"]] if len(back) else float("nan")
+    res["faults"] = dict(one_blocked_max_mm=e1[:, 0].max(), one_blocked_max_deg=e1[:, 1].max(),
+                         stale_from=float(t[np.argmax((t > 0.9) & (fr["stale"][:, 0] > 0.5))]),
+                         reacquired_at=float(t[back[0]]) if len(back) else float("nan"),
+                         global_update_ms=g_ms)
+    s, m, f = res["static"], res["moving"], res["faults"]
+    say("vision measurements (door panel, 3 Kinect-v2-like cameras, defaults of VisionConfig)")
+    say(f"  static : max {s['max_mm']:.3f} mm (mean {s['mean_mm']:.3f}), max {s['max_deg']:.3f} deg   goal <= 1 mm, 0.5 deg")
+    say(f"           conditioning: smallest normalised eigenvalue {s['eig_min']:.3f}, condition {s['condition']:.1f}")
+    say(f"  moving : {m['speed']:.3f} m/s + {m['omega']} rad/s: registration max {m['reg_max_mm']:.3f} mm, "
+        f"{m['reg_max_deg']:.3f} deg; vs current truth median {m['lag_median_mm']:.2f} / max {m['lag_max_mm']:.2f} mm "
+        f"(held), {m['extrapolated_median_mm']:.2f} / {m['extrapolated_max_mm']:.2f} mm (extrapolated); "
+        f"tracked {100 * m['tracked_fraction']:.0f} %, global registrations {m['globals']}")
+    say(f"  faults : one camera blocked max {f['one_blocked_max_mm']:.3f} mm / {f['one_blocked_max_deg']:.3f} deg; all "
+        f"blocked at 0.9 s -> stale at {f['stale_from']:.3f} s; re-acquired at {f['reacquired_at']:.3f} s "
+        f"(global registration update {f['global_update_ms']:.0f} ms)")
+    for key, label in (("render_ms", "render 3 depth images"), ("cloud_ms", "cloud (crop/noise/merge/voxel)"),
+                       ("icp_ms", "estimator update (ICP)"), ("pipeline_ms", "pipeline = cloud + ICP"),
+                       ("total_ms", "total = render + cloud + ICP"), ("render_cpu_ms", "render, process CPU time"),
+                       ("pipeline_cpu_ms", "pipeline, process CPU time"), ("total_cpu_ms", "total, process CPU time")):
+        say(f"  {label:32s} median {s[key][0]:6.1f} ms  p95 {s[key][1]:6.1f} ms   goal <= 33 ms")
+    say(f"  static run realtime factor {s['realtime_factor']:.2f} (1 ms plant, KR6 + panel)")
+    return res
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true")
+    a = ap.parse_args(argv)
+    measure(a.quick)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
