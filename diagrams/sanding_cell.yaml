@@ -45,7 +45,7 @@ robot:                    # KR6 R900 sixx at the world origin; joint servo not i
   hold_decel: 5.0         # rad/s^2
   R_WN_rpy: [3.141592653589793, 0.0, 0.0]
 tool:                     # guidance sensor, not in 000 (Axia80, footnote 4)
-  sensor_period: 0.002
+  sensor_period: 0.005   # s
   cutoff_hz: 30.0
   noise_std: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
   bias: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]

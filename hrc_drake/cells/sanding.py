@@ -367,10 +367,12 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     (panel,) = parser.AddModels(str(PANEL_SDF))
     plant.WeldFrames(plant.GetFrameByName("mount", stand), plant.GetFrameByName("O", panel),
                      _rt(cfg.workpiece.X_mount_O_xyz_rpy))
-    for a_idx, kp, kd in zip(plant.GetJointActuatorIndices(stand), cfg.workpiece.stand_kp,
-                             cfg.workpiece.stand_kd):
-        plant.get_joint_actuator(a_idx).set_controller_gains(PdControllerGains(p=kp, d=kd))
     plant.Finalize()
+    stand_actuators = list(plant.GetJointActuatorIndices(stand))
+    if len(stand_actuators) != 4:
+        raise RuntimeError(f"the workpiece stand must have 4 actuators, found {len(stand_actuators)}")
+    for a_idx, kp, kd in zip(stand_actuators, cfg.workpiece.stand_kp, cfg.workpiece.stand_kd):
+        plant.get_joint_actuator(a_idx).set_controller_gains(PdControllerGains(p=kp, d=kd))
     _filter_collisions(plant, scene_graph, robot, stand, panel, env)
 
     mesh = door_panel()

@@ -121,9 +121,10 @@ class RobotConfig:
 @dataclass
 class ToolConfig:
     """Guidance F/T sensor (000 §5.1 Axia80; footnote 4: filtered, compensated). Not in 000:
-    sensor period = T_s, 30 Hz first-order filter, no noise/bias by default."""
+    sample period 5 ms (200 Hz, twice the controller rate), 30 Hz first-order filter, no
+    noise or bias by default."""
 
-    sensor_period: float = 0.002
+    sensor_period: float = 0.005
     cutoff_hz: float = 30.0
     noise_std: list[float] = field(default_factory=lambda: [0.0] * 6)
     bias: list[float] = field(default_factory=lambda: [0.0] * 6)

@@ -8,11 +8,10 @@ ExternallyAppliedSpatialForce, so the guidance sensor (the reaction of the senso
 it physically, together with contact and inertia.
 
 Model (not in 000; chosen to resemble a person's hand, values in the cell config):
-- While a hand segment is attached, the hand moves along a scripted path
-      p_h(t) = p_anchor + Δ(t),
-  where p_anchor is the grip point's position when the hand grabbed the tool (t_attach) and Δ(t)
-  is a minimum-jerk blend through the segment's waypoints (displacements in world, m; people move
-  point to point with bell-shaped speed profiles).
+- While a hand segment is attached, the hand moves along a scripted path p_h(t) that starts at
+  p_anchor, the grip point's position when the hand grabbed the tool (t_attach), and blends with
+  minimum-jerk legs through the segment's waypoints (displacements from p_anchor or absolute
+  world positions, m; people move point to point with bell-shaped speed profiles).
 - The hand pulls the grip point with a spring-damper F = K (p_h − p_g) + D (ṗ_h − ṗ_g), saturated
   in norm at max_force (≈ 50 N, what a person comfortably pushes with one hand), plus a scripted
   torque about the tool z axis (yaw guidance, saturated at max_torque).
@@ -43,10 +42,12 @@ GRAVITY = 9.81
 
 @dataclass
 class HandWaypoint:
-    """Hand displacement p (m, world frame) from the grip position at attach, reached at time t."""
+    """Where the hand is at time t: p (m, world frame) is the displacement from the grip position
+    at attach, or, with absolute = True, a world position."""
 
     t: float = 0.0
     p: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    absolute: bool = False
 
 
 @dataclass
@@ -54,12 +55,15 @@ class HandSegment:
     """One grasp of the tool: attached over [t_attach, t_detach), following the waypoints.
 
     yaw_torque: [[t, τ_z], ...] piecewise-linear torque about the tool z axis (N m), 0 if empty.
+    interpolation: "min_jerk" (the hand stops at every waypoint) or "linear" (constant speed
+        along each leg: a continuous stroke).
     """
 
     t_attach: float = 0.0
     t_detach: float = 1.0
     waypoints: list[HandWaypoint] = field(default_factory=list)
     yaw_torque: list[list[float]] = field(default_factory=list)
+    interpolation: str = "min_jerk"
 
 
 @dataclass
@@ -86,6 +90,8 @@ class OperatorScript:
             key = f"{prefix}.segments[{i}]"
             if not (math.isfinite(s.t_attach) and math.isfinite(s.t_detach) and s.t_detach > s.t_attach):
                 raise ConfigError(f"{key}: need finite t_attach < t_detach (got {s.t_attach}, {s.t_detach})")
+            if s.interpolation not in ("min_jerk", "linear"):
+                raise ConfigError(f"{key}.interpolation: must be 'min_jerk' or 'linear' (got {s.interpolation!r})")
             if s.t_attach < t_prev:
                 raise ConfigError(f"{key}.t_attach: segments must be in time order and not overlap")
             t_prev = s.t_detach
@@ -112,16 +118,21 @@ def _min_jerk(s: float) -> tuple[float, float]:
     return 10 * s**3 - 15 * s**4 + 6 * s**5, 30 * s**2 - 60 * s**3 + 30 * s**4
 
 
-def hand_displacement(seg: HandSegment, t: float) -> tuple[np.ndarray, np.ndarray]:
-    """Δ(t), Δ̇(t) of a segment: minimum-jerk legs between consecutive waypoints (from 0 at t_attach)."""
-    t_prev, p_prev = seg.t_attach, np.zeros(3)
+def hand_position(seg: HandSegment, anchor: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """p_h(t), ṗ_h(t) of a segment: minimum-jerk legs between consecutive waypoints, starting at
+    `anchor` (the grip position when the hand grabbed the tool) at t_attach."""
+    anchor = np.asarray(anchor, float)
+    t_prev, p_prev = seg.t_attach, anchor
     for w in seg.waypoints:
-        p_w = np.asarray(w.p, float)
+        p_w = np.asarray(w.p, float) if w.absolute else anchor + np.asarray(w.p, float)
         if t < w.t:
             dur = w.t - t_prev
             if dur <= 0:
                 return p_w, np.zeros(3)
-            h, hd = _min_jerk((t - t_prev) / dur)
+            if seg.interpolation == "linear":
+                h, hd = (t - t_prev) / dur, 1.0
+            else:
+                h, hd = _min_jerk((t - t_prev) / dur)
             return p_prev + (p_w - p_prev) * h, (p_w - p_prev) * hd / dur
         t_prev, p_prev = w.t, p_w
     return p_prev, np.zeros(3)
@@ -224,8 +235,7 @@ class HandModel(LeafSystem):
         if need_grip:
             p_WG, v_WG, z_W = self._grip(context)
             seg = self._script.segments[k]
-            disp, vel = hand_displacement(seg, t)
-            p_h = x[1:4] + disp
+            p_h, vel = hand_position(seg, x[1:4], t)
             f_h = self._p.stiffness * (p_h - p_WG) + self._p.damping * (vel - v_WG)
             nf = np.linalg.norm(f_h)
             if nf > self._p.max_force:

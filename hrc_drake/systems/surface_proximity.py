@@ -110,15 +110,17 @@ class MeshProximityQuery:
         p = np.atleast_2d(np.asarray(p_O, float))
         res = self._scene.compute_closest_points(o3d.core.Tensor(p.astype(np.float32)), nthreads=1)
         tri = res["primitive_ids"].numpy().astype(np.int64)
-        # Closest point recomputed in float64 from the triangle (open3d works in float32).
-        c = _closest_point_on_triangles(p, self._v[self._t[tri]])
+        # open3d works in float32: ~6e-8 m resolution at the panel's size (|p_O| < 1.5 m).
+        c = res["points"].numpy().astype(float)
         n_tri = self._tri_normals[tri]
         delta = c - p
         dist = np.linalg.norm(delta, axis=1)
         inside = np.einsum("ij,ij->i", -delta, n_tri) < 0.0  # p behind the nearest face
         d = np.where(inside, -dist, dist)
         if self._corner_normals is not None:
-            bary = _barycentric(c, self._v[self._t[tri]])
+            uv = res["primitive_uvs"].numpy().astype(float)
+            bary = np.clip(np.stack([1.0 - uv[:, 0] - uv[:, 1], uv[:, 0], uv[:, 1]], axis=1), 0.0, 1.0)
+            bary /= bary.sum(axis=1, keepdims=True)
             ns = np.einsum("ik,ikj->ij", bary, self._corner_normals[tri])
             u = -ns / np.maximum(np.linalg.norm(ns, axis=1, keepdims=True), 1e-300)
         else:
@@ -126,56 +128,6 @@ class MeshProximityQuery:
             u = np.where(safe[:, None], delta / np.where(safe, dist, 1.0)[:, None], -n_tri)
             u = np.where(inside[:, None] & safe[:, None], -u, u)
         return d, u, c
-
-
-def _barycentric(p: np.ndarray, tri: np.ndarray) -> np.ndarray:
-    """Barycentric coordinates (k, 3) of points p (k, 3) in triangles tri (k, 3, 3), clipped."""
-    a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
-    v0, v1, v2 = b - a, c - a, p - a
-    d00 = np.einsum("ij,ij->i", v0, v0)
-    d01 = np.einsum("ij,ij->i", v0, v1)
-    d11 = np.einsum("ij,ij->i", v1, v1)
-    d20 = np.einsum("ij,ij->i", v2, v0)
-    d21 = np.einsum("ij,ij->i", v2, v1)
-    den = np.maximum(d00 * d11 - d01 * d01, 1e-300)
-    v = (d11 * d20 - d01 * d21) / den
-    w = (d00 * d21 - d01 * d20) / den
-    bary = np.clip(np.stack([1.0 - v - w, v, w], axis=1), 0.0, 1.0)
-    return bary / bary.sum(axis=1, keepdims=True)
-
-
-def _closest_point_on_triangles(p: np.ndarray, tri: np.ndarray) -> np.ndarray:
-    """Exact closest points (k, 3) on triangles tri (k, 3, 3) to points p (k, 3) (Ericson 5.1.5)."""
-    out = np.empty_like(p)
-    for i in range(len(p)):
-        out[i] = _closest_point_on_triangle(p[i], tri[i, 0], tri[i, 1], tri[i, 2])
-    return out
-
-
-def _closest_point_on_triangle(p, a, b, c):
-    ab, ac, ap = b - a, c - a, p - a
-    d1, d2 = ab @ ap, ac @ ap
-    if d1 <= 0 and d2 <= 0:
-        return a
-    bp = p - b
-    d3, d4 = ab @ bp, ac @ bp
-    if d3 >= 0 and d4 <= d3:
-        return b
-    vc = d1 * d4 - d3 * d2
-    if vc <= 0 and d1 >= 0 and d3 <= 0:
-        return a + (d1 / (d1 - d3)) * ab
-    cp = p - c
-    d5, d6 = ab @ cp, ac @ cp
-    if d6 >= 0 and d5 <= d6:
-        return c
-    vb = d5 * d2 - d1 * d6
-    if vb <= 0 and d2 >= 0 and d6 <= 0:
-        return a + (d2 / (d2 - d6)) * ac
-    va = d3 * d6 - d5 * d4
-    if va <= 0 and (d4 - d3) >= 0 and (d5 - d6) >= 0:
-        return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b)
-    denom = 1.0 / (va + vb + vc)
-    return a + ab * (vb * denom) + ac * (vc * denom)
 
 
 class SurfaceProximity(LeafSystem):

@@ -1,0 +1,385 @@
+"""The three experiments of 000_a0458bdf489b65e5.txt §5.3 on the simulated sanding cell.
+
+Each experiment = the cell's YAML defaults (000 §5.2 controller values, unchanged) + overrides of
+values 000 does not give (start pose, automatic points) + a scripted operator (HandModel) + a
+scripted relocation of the workpiece stand + a duration. The checks and figures are
+hrc_drake.experiments.sanding_checks / sanding_figures, computed from the logged signals only.
+
+What is designed here (000 gives none of it; every choice is listed in the class docstrings):
+the operator's hand path and forces, the relocation moves, the start poses and the run lengths.
+Nothing in the controller is tuned per experiment.
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydrake.geometry import Meshcat, MeshcatParams
+from pydrake.systems.analysis import Simulator
+
+from hrc_drake.cells.sanding import SandingCell, build_sanding_cell
+from hrc_drake.cells.sanding_config import SandingCellConfig
+from hrc_drake.experiments.base import Check, Experiment, RunContext, RunResult
+from hrc_drake.simulation import advance_with_progress
+from hrc_drake.systems.hand_model import HandSegment, HandWaypoint, OperatorScript, PlacedWeight
+from hrc_drake.systems.workpiece_stand import RelocationMove, RelocationScript
+
+PAPER = "000_a0458bdf489b65e5.txt"
+
+
+def _meshcat_for(ctx: RunContext) -> Meshcat | None:
+    """A Meshcat only when a replay or a live view is asked for (never otherwise: it costs)."""
+    if not (ctx.replay or getattr(ctx, "live_meshcat", False)):
+        return None
+    return Meshcat(MeshcatParams())
+
+
+def run_sanding(cell: SandingCell, ctx: RunContext, notes: list[str] | None = None) -> RunResult:
+    """Simulates `cell` for ctx.duration and returns the signals (+ replay when asked)."""
+    import time
+
+    simulator = Simulator(cell.diagram, cell.create_context())
+    rate = float(getattr(ctx, "realtime_rate", 0.0) or 0.0)
+    if rate > 0:
+        simulator.set_target_realtime_rate(rate)
+    simulator.Initialize()
+    if ctx.replay and cell.meshcat is not None:
+        cell.start_recording()
+    wall0 = time.perf_counter()
+    advance_with_progress(simulator, ctx.duration, ctx.progress,
+                          chunks=max(1, int(np.ceil(ctx.duration / 5.0))))
+    wall = time.perf_counter() - wall0
+    html = cell.finish_recording() if (ctx.replay and cell.meshcat is not None) else None
+    signals = cell.collect(simulator.get_context())
+    metrics = {"sim_wall_seconds": wall, "realtime_factor": ctx.duration / wall if wall > 0 else float("inf")}
+    return RunResult(signals=signals, replay_html=html, metrics=metrics, notes=list(notes or []))
+
+
+def _checks_module():
+    from hrc_drake.experiments import sanding_checks
+
+    return sanding_checks
+
+
+def _figures(kind: str, signals, cfg, fig_dir: Path, **kw) -> list[Path]:
+    try:
+        from hrc_drake.experiments import sanding_figures
+    except ImportError:
+        return []
+    fn = getattr(sanding_figures, f"{kind}_figures", None)
+    return list(fn(signals, cfg, fig_dir, **kw)) if fn is not None else []
+
+
+def _common_metrics(signals: dict[str, np.ndarray]) -> dict[str, float]:
+    m: dict[str, float] = {}
+    if "robot/d" in signals:
+        m["final_distance_m"] = float(signals["robot/d"][-1])
+        m["min_distance_true_m"] = float(np.min(signals["robot/d_true"]))
+    if "robot/boundary_sigma" in signals:
+        m["boundary_sigma_max"] = float(np.max(signals["robot/boundary_sigma"]))
+    if "robot/tracking_error" in signals:
+        m["tracking_error_max_rad"] = float(np.max(np.abs(signals["robot/tracking_error"])))
+    if "robot/hold" in signals:
+        m["hold_ticks"] = float(np.sum(signals["robot/hold"] > 0.5))
+    return m
+
+
+# ============================================================================================
+# Experiment 1: approach (Figs. 5-8)
+
+class SandingApproach(Experiment):
+    """000 §5.3 first experiment: a weight on the tool, smooth approach to the surface.
+
+    Script (000: "at around 2.3s the operator places the small weight [0.175 kg] in the
+    end-effector"; "the distance ... is initially around 250mm"; rest at about 22 s):
+    - start: tool point 0.25 m above the skin at O (-0.15, 0, ·) (world (0.60, 0, 0.527)), tool
+      axis on n (IK), nobody touches the tool (automatic mode holds the position: experiments 1
+      and 2 use "only the manual operation", so automatic.enabled = false);
+    - t = 2.3 s: a 0.175 kg mass is placed on the tool axis and stays there; no hand.
+    - duration 25 s (the paper's graphs span about 25 s).
+    Expected from 000's parameters: descent at F/C_3 = 1.72 N / 70 N s/m = 24.5 mm/s; the
+    approach constraint φ_d = ε_d − d − K_d1 ḋ becomes active at d ≈ ε_d + K_d1·0.0245 = 63 mm
+    (≈ 9.9 s), then d − ε_d decays with time constant K_d1 = 2.5 s.
+    Paper difference: 000 reports the activation at about 6.3 s; with its ε_d, K_d1, C_3 and a
+    0.175 kg weight the activation distance is 63 mm, reached ~7.6 s after the weight is placed
+    from 250 mm (6.3 s would need ~38 mm/s, i.e. ~0.27 kg, or a start at ~160 mm).
+    """
+
+    name = "sanding-approach"
+    paper = PAPER
+    figure = "Figs. 5-8"
+    summary = "a 0.175 kg weight drives the tool down by admittance; the approach constraint stops it at eps_d"
+    cell = "sanding_cell"
+    config_type = SandingCellConfig
+    default_duration = 25.0
+    has_scene = True
+
+    WEIGHT_TIME = 2.3
+    WEIGHT_MASS = 0.175
+    START_O_XY = (-0.15, 0.0)
+    START_HEIGHT = 0.25
+
+    def configure(self, cfg: SandingCellConfig) -> SandingCellConfig:
+        cfg = copy.deepcopy(cfg)
+        cfg.automatic.enabled = False
+        x, y, z = _world_above_skin(cfg, *self.START_O_XY, self.START_HEIGHT)
+        cfg.robot.start_tool_position_W = [x, y, z]
+        return cfg
+
+    def operator_script(self, cfg: SandingCellConfig) -> OperatorScript:
+        return OperatorScript(weights=[PlacedWeight(t_on=self.WEIGHT_TIME, t_off=-1.0,
+                                                    mass=self.WEIGHT_MASS)])
+
+    def relocation_script(self) -> RelocationScript:
+        return RelocationScript()
+
+    def run(self, ctx: RunContext) -> RunResult:
+        cell = build_sanding_cell(ctx.config, meshcat=_meshcat_for(ctx),
+                                  operator_script=self.operator_script(ctx.config),
+                                  relocation_script=self.relocation_script(), seed=ctx.seed)
+        res = run_sanding(cell, ctx)
+        res.metrics.update(_common_metrics(res.signals))
+        return res
+
+    def checks(self, signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
+        return _checks_module().approach_checks(signals, cfg)
+
+    def figures(self, signals, cfg, fig_dir: Path) -> list[Path]:
+        return _figures("approach", signals, cfg, fig_dir)
+
+
+#: Tool geometry (models/tools/sanding_tool.sdf): the grip frame is 39 mm behind the tool point
+#: along the tool axis (tcp at z = 0.055, grip at z = 0.016 in the sander frame).
+GRIP_BEHIND_TCP = 0.039
+
+
+def workpiece_pose(cfg: SandingCellConfig, stand_q=(0.0, 0.0, 0.0, 0.0)):
+    """X_WO of the panel for stand joint values [x y z yaw] (models/workpieces/workpiece_stand.sdf:
+    prismatic x, y, z then yaw, mount 0.20 m above the floor; cfg.workpiece placements)."""
+    from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+
+    sx, sy, sz, syaw = cfg.workpiece.stand_xyz_yaw
+    X_WS = RigidTransform(RotationMatrix.MakeZRotation(syaw), [sx, sy, sz])
+    qx, qy, qz, qyaw = stand_q
+    X_SJ = RigidTransform(RotationMatrix.MakeZRotation(qyaw), [qx, qy, qz])
+    X_JM = RigidTransform([0.0, 0.0, 0.20])
+    v = np.asarray(cfg.workpiece.X_mount_O_xyz_rpy, float)
+    X_MO = RigidTransform(RollPitchYaw(v[3:]), v[:3])
+    return X_WS @ X_SJ @ X_JM @ X_MO
+
+
+def _world_above_skin(cfg: SandingCellConfig, x_O: float, y_O: float, h: float,
+                      stand_q=(0.0, 0.0, 0.0, 0.0)) -> tuple[float, float, float]:
+    """World point at height h along the skin normal above the skin point (x_O, y_O)."""
+    from hrc_drake.workpieces.door_panel import door_panel
+
+    mesh = door_panel()
+    p_O = mesh.skin_point(x_O, y_O) + h * mesh.skin_normal(x_O, y_O)
+    p = workpiece_pose(cfg, stand_q).multiply(p_O)
+    return float(p[0]), float(p[1]), float(p[2])
+
+
+def _grip_above_skin(cfg: SandingCellConfig, x_O: float, y_O: float, h: float,
+                     stand_q=(0.0, 0.0, 0.0, 0.0)) -> list[float]:
+    """World position of the grip frame when the tool point is h above the skin at (x_O, y_O)
+    with the tool on the normal (for absolute hand waypoints)."""
+    return list(_world_above_skin(cfg, x_O, y_O, h + GRIP_BEHIND_TCP, stand_q))
+
+
+def _segment(t_attach: float, t_detach: float, moves: list[tuple],
+             yaw_torque: list[list[float]] | None = None, interpolation: str = "min_jerk") -> HandSegment:
+    """A hand segment from (time, displacement) pairs (displacements from the grip at attach) or
+    (time, world position, "abs") triples."""
+    wps = [HandWaypoint(t=float(m[0]), p=list(map(float, m[1])), absolute=len(m) > 2 and m[2] == "abs")
+           for m in moves]
+    return HandSegment(t_attach=t_attach, t_detach=t_detach, waypoints=wps,
+                       yaw_torque=yaw_torque or [], interpolation=interpolation)
+
+
+# ============================================================================================
+# Experiment 2: boundary (Figs. 9-14)
+
+class SandingBoundary(Experiment):
+    """000 §5.3 second experiment: the operator guides the tool and repeatedly pushes it out of
+    the allowed region; the door is relocated half-way; the operator pushes against the new one.
+
+    Paper timeline (graph time = video time − 6 s): guiding close to the workpiece at ~10 s,
+    moving the tool up against the boundary at ~20 s, the boundary "activated during six
+    intervals" (Fig. 10), not guiding during 60-75 s (Fig. 12), the door relocated at ~63 s,
+    guiding away from the relocated door at ~87 s against the updated boundary.
+    Script here (hand displacements from where the hand grabbed the tool, world frame; at the
+    start the workpiece axes are the world axes; spring-damper hand of the cell config):
+    - start: tool 0.12 m above the skin at O (-0.15, -0.05), tool on n; hand attached 1-58 s:
+      a yaw twist of 3 N m during 1-5 s (Fig. 11: yaw changed at the beginning), down to the
+      skin (the hand aims 2 cm below it: the approach constraint stops the tool at ε_d), a
+      sanding stroke along the skin, then five pushes out of the region, each followed by a
+      return inside: up (+z), along +x, along −y, diagonally up and −x, along +y;
+    - 58-75 s nobody guides (automatic mode holds the tool, automatic.enabled = false);
+      62-67 s the stand moves the door by (+0.05, +0.06) m and +0.15 rad of yaw;
+    - hand attached 75-89.5 s: down and +x, then up out of the relocated region, then −y.
+    - duration 90 s.
+    """
+
+    name = "sanding-boundary"
+    paper = PAPER
+    figure = "Figs. 9-14"
+    summary = "the operator pushes the tool out of the allowed region; the boundary holds it, also after relocating the door"
+    cell = "sanding_cell"
+    config_type = SandingCellConfig
+    default_duration = 90.0
+    has_scene = True
+
+    START_O_XY = (-0.15, -0.05)
+    START_HEIGHT = 0.12
+    RELOCATION_START = 63.0
+    RELOCATION_DURATION = 5.0
+    RELOCATION_TARGET = [0.05, 0.06, 0.0, 0.15]
+
+    def configure(self, cfg: SandingCellConfig) -> SandingCellConfig:
+        cfg = copy.deepcopy(cfg)
+        cfg.automatic.enabled = False
+        cfg.robot.start_tool_position_W = list(_world_above_skin(cfg, *self.START_O_XY, self.START_HEIGHT))
+        return cfg
+
+    def operator_script(self, cfg: SandingCellConfig) -> OperatorScript:
+        # Displacements of the hand from where it grabbed the tool (world = O axes at the start).
+        # The region around the start (O (-0.15, -0.05), 0.12 m above the skin): top face 0.28 m
+        # above, x faces 0.20 m either side, y faces 0.32 m (-y) and 0.18 m (+y) away. Each push
+        # aims 2-4 cm beyond the face (a person who feels the stop and keeps pushing lightly:
+        # 300 N/m x 3 cm ≈ 10 N), hand speeds below 0.1 m/s.
+        a = _segment(1.0, 58.0, [
+            (5.0, (0.0, 0.0, -0.06)),
+            (9.0, (0.0, 0.0, -0.112)),          # down to ~5 mm above the skin
+            (15.0, (0.10, -0.06, -0.105)),      # a sanding stroke along the skin
+            (20.0, (0.10, -0.06, 0.22)),        # up, to 5 cm below the top face
+            (24.0, (0.10, -0.06, 0.29)),        # push 1: slowly out through the top
+            (27.0, (0.10, -0.06, 0.29)),
+            (31.0, (0.0, 0.0, 0.05)),           # back inside
+            (34.0, (0.15, 0.0, 0.05)),
+            (38.0, (0.22, 0.0, 0.05)),          # push 2: +x
+            (41.0, (0.22, 0.0, 0.05)),
+            (44.0, (0.0, 0.0, 0.05)),
+            (48.0, (0.0, -0.27, 0.05)),
+            (52.0, (0.0, -0.34, 0.05)),         # push 3: -y
+            (55.0, (0.0, -0.34, 0.05)),
+            (58.0, (0.0, 0.0, 0.05)),
+        ], yaw_torque=[[1.0, 0.0], [1.5, 3.0], [4.5, 3.0], [5.0, 0.0]])
+        b = _segment(75.0, 89.5, [
+            (79.0, (0.0, 0.0, 0.17)),           # up, to 6 cm below the relocated top face
+            (83.0, (0.0, 0.0, 0.25)),           # push 4: slowly out through the new top
+            (86.0, (0.0, 0.0, 0.25)),
+            (89.5, (0.0, 0.0, 0.10)),
+        ])
+        return OperatorScript(segments=[a, b])
+
+    def relocation_script(self) -> RelocationScript:
+        return RelocationScript(moves=[RelocationMove(t_start=self.RELOCATION_START,
+                                                      duration=self.RELOCATION_DURATION,
+                                                      target=list(self.RELOCATION_TARGET))])
+
+    def run(self, ctx: RunContext) -> RunResult:
+        cell = build_sanding_cell(ctx.config, meshcat=_meshcat_for(ctx),
+                                  operator_script=self.operator_script(ctx.config),
+                                  relocation_script=self.relocation_script(), seed=ctx.seed)
+        res = run_sanding(cell, ctx)
+        res.metrics.update(_common_metrics(res.signals))
+        return res
+
+    def checks(self, signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
+        return _checks_module().boundary_checks(signals, cfg, relocation_time=self.RELOCATION_START)
+
+    def figures(self, signals, cfg, fig_dir: Path) -> list[Path]:
+        return _figures("boundary", signals, cfg, fig_dir, relocation_time=self.RELOCATION_START)
+
+
+# ============================================================================================
+# Experiment 3: manual and automatic operation (Fig. 15)
+
+class SandingManualAuto(Experiment):
+    """000 §5.3 third experiment: automatic sanding of two pre-established points, interrupted by
+    manual guidance, automatic again, a relocation of the door, manual again.
+
+    Paper timeline (video, Fig. 15): automatic at 0m43s ("two pre-established points ... were
+    cyclically used"), manual guidance in 1m03s-1m12s, automatic again at 2m22s, the door
+    relocated at 3m00s, manual guidance at 3m25s.
+    Script here:
+    - start: tool 0.15 m above the skin at O (-0.15, -0.12) (the boundary centre), tool on n;
+      automatic from t = 0 over the two default points of automatic.points (cell config);
+    - hand attached 63-100 s: lifts the tool, takes it to another region (around O (-0.14, 0.02)),
+      strokes there 6 mm above the skin, lifts it and lets go: the cycle resumes its stage;
+    - 176-181 s the stand moves the door by (+0.04, −0.05) m and −0.12 rad of yaw while the
+      automatic cycle runs (the cycle follows the moved points);
+    - hand attached 200-210 s: guides the tool down towards another region of the moved door.
+    - duration 210 s.
+    """
+
+    name = "sanding-manual-auto"
+    paper = PAPER
+    figure = "Fig. 15"
+    summary = "automatic sanding of two points, interrupted by manual guidance, resumed; door relocated; manual again"
+    cell = "sanding_cell"
+    config_type = SandingCellConfig
+    default_duration = 210.0
+    has_scene = True
+
+    START_O_XY = (-0.15, -0.12)
+    START_HEIGHT = 0.15
+    MANUAL_1 = (63.0, 100.0)
+    RELOCATION_START = 176.0
+    RELOCATION_DURATION = 5.0
+    RELOCATION_TARGET = [0.04, -0.05, 0.0, -0.12]
+    MANUAL_2 = (200.0, 210.0)
+
+    def configure(self, cfg: SandingCellConfig) -> SandingCellConfig:
+        cfg = copy.deepcopy(cfg)
+        cfg.automatic.enabled = True
+        cfg.robot.start_tool_position_W = list(_world_above_skin(cfg, *self.START_O_XY, self.START_HEIGHT))
+        return cfg
+
+    def operator_script(self, cfg: SandingCellConfig) -> OperatorScript:
+        # Manual 1: the operator grabs the tool (wherever the cycle has it), lifts it, takes it to
+        # another region and strokes there 6 mm above the skin at 2-3 cm/s (continuous strokes:
+        # |F| >= F_th needs a tool speed >= F_th/C_3 = 14 mm/s), lifts it and lets go.
+        # Absolute waypoints are grip positions above given skin points of the panel at its home
+        # pose (manual 1 is before the relocation).
+        t0, t1 = self.MANUAL_1
+        g = lambda x, y, h, q=(0.0, 0.0, 0.0, 0.0): _grip_above_skin(cfg, x, y, h, q)  # noqa: E731
+        a = _segment(t0, t1, [
+            (t0 + 4.0, (0.0, 0.0, 0.05)),
+            (t0 + 10.0, g(-0.08, 0.02, 0.05), "abs"),
+            (t0 + 14.0, g(-0.08, 0.02, 0.006), "abs"),
+            (t0 + 20.0, g(-0.20, 0.06, 0.006), "abs"),
+            (t0 + 26.0, g(-0.08, -0.04, 0.006), "abs"),
+            (t0 + 32.0, g(-0.20, 0.04, 0.006), "abs"),
+            (t1 - 1.0, g(-0.20, 0.04, 0.05), "abs"),
+        ], interpolation="linear")
+        # Manual 2 (after the relocation): towards another region of the moved door.
+        s0, s1 = self.MANUAL_2
+        q = tuple(self.RELOCATION_TARGET)
+        b = _segment(s0, s1 + 1.0, [
+            (s0 + 5.0, g(-0.25, -0.20, 0.05, q), "abs"),
+            (s1 + 1.0, g(-0.25, -0.20, 0.01, q), "abs"),
+        ], interpolation="linear")
+        return OperatorScript(segments=[a, b])
+
+    def relocation_script(self) -> RelocationScript:
+        return RelocationScript(moves=[RelocationMove(t_start=self.RELOCATION_START,
+                                                      duration=self.RELOCATION_DURATION,
+                                                      target=list(self.RELOCATION_TARGET))])
+
+    def run(self, ctx: RunContext) -> RunResult:
+        cell = build_sanding_cell(ctx.config, meshcat=_meshcat_for(ctx),
+                                  operator_script=self.operator_script(ctx.config),
+                                  relocation_script=self.relocation_script(), seed=ctx.seed)
+        res = run_sanding(cell, ctx)
+        res.metrics.update(_common_metrics(res.signals))
+        return res
+
+    def checks(self, signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
+        return _checks_module().manual_auto_checks(signals, cfg, relocation_time=self.RELOCATION_START)
+
+    def figures(self, signals, cfg, fig_dir: Path) -> list[Path]:
+        return _figures("manual_auto", signals, cfg, fig_dir, relocation_time=self.RELOCATION_START)
