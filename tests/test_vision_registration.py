@@ -17,7 +17,7 @@ from hrc_drake.systems.vision_config import VisionConfig
 from hrc_drake.vision.cloud import CameraProjector
 from hrc_drake.vision.global_registration import global_register
 from hrc_drake.vision.icp import conditioning, icp, so3_exp
-from hrc_drake.vision.pinhole import PinholeIntrinsics, look_at, raycast_depth
+from hrc_drake.vision.pinhole import PinholeIntrinsics, look_at
 from hrc_drake.vision.synthetic import SyntheticNetwork, box_mesh
 from hrc_drake.vision.tracker import MODE_FAILED, MODE_GLOBAL, MODE_NONE, MODE_TRACK, TrackerState, tracker_step
 from hrc_drake.vision.workpiece_model import WorkpieceModel, cached_model

@@ -274,3 +274,73 @@ faults:
     bad("vision.noise.dropout", **{"noise.dropout": 1.5})
     bad("vision.registration.coarse_gate/fine_gate", **{"registration.fine_gate": 0.05})
     bad("vision.registration.min_coverage", **{"registration.min_coverage": 2.0})
+
+
+# ----------------------------------------------------------------------------- faults, noise system
+def _constant_image_network(cfg: VisionConfig):
+    """CameraNetwork fed a constant flat depth image (1.5 m) on every camera input."""
+    from pydrake.common.value import Value
+    from pydrake.systems.primitives import ConstantValueSource
+    from pydrake.systems.sensors import ImageDepth32F
+
+    from hrc_drake.systems.camera_network import CameraNetwork
+
+    img = ImageDepth32F(512, 424)
+    img.mutable_data[:] = 1.5
+    b = DiagramBuilder()
+    specs = camera_specs(cfg)
+    net = b.AddSystem(CameraNetwork(specs, intrinsics(cfg), cfg.noise, (np.full(3, -10.0), np.full(3, 10.0)), 0.0,
+                                    cfg.period, 1, cfg.faults))
+    for i in range(len(specs)):
+        src = b.AddSystem(ConstantValueSource(Value(img)))
+        b.Connect(src.get_output_port(), net.depth_input_port(i))
+    d = b.Build()
+    sim = Simulator(d)
+    return net, sim
+
+
+def test_camera_faults_block_and_mask_pixels():
+    from hrc_drake.systems.depth_noise import DepthNoiseConfig
+
+    cfg = VisionConfig(noise=DepthNoiseConfig(enabled=False),
+                       faults=[CameraFaultConfig(camera="cam1", t_start=0.1, t_end=0.2),
+                               CameraFaultConfig(camera="cam2", t_start=0.1, t_end=0.2, kind="mask",
+                                                 region=[0.0, 0.0, 0.5, 1.0])])
+    net, sim = _constant_image_network(cfg)
+    sim.AdvanceTo(0.05)
+    n0 = np.asarray(net.GetOutputPort("num_points").Eval(net.GetMyContextFromRoot(sim.get_context())))
+    assert np.all(n0[1:] == 512 * 424)                  # flat image, no crop, no noise: every pixel
+    sim.AdvanceTo(0.15)
+    ctx = net.GetMyContextFromRoot(sim.get_context())
+    n1 = np.asarray(net.GetOutputPort("num_points").Eval(ctx))
+    ok = np.asarray(net.GetOutputPort("camera_ok").Eval(ctx))
+    assert n1[1] == 512 * 424 and n1[2] == 0 and n1[3] == 256 * 424
+    assert list(ok) == [1.0, 0.0, 1.0]
+    sim.AdvanceTo(0.25)
+    n2 = np.asarray(net.GetOutputPort("num_points").Eval(net.GetMyContextFromRoot(sim.get_context())))
+    assert np.all(n2[1:] == 512 * 424)
+
+
+def test_depth_noise_system_on_an_image():
+    from pydrake.common.value import Value
+    from pydrake.systems.primitives import ConstantValueSource
+    from pydrake.systems.sensors import ImageDepth32F
+
+    from hrc_drake.systems.depth_noise import DepthNoise, DepthNoiseConfig
+
+    img = ImageDepth32F(64, 48)
+    img.mutable_data[:] = 2.0
+    img.mutable_data[:, :10] = np.inf
+    b = DiagramBuilder()
+    src = b.AddSystem(ConstantValueSource(Value(img)))
+    cfg = DepthNoiseConfig(edge_dropout=0.0, quantization=0.0, dropout=0.1)
+    dn = b.AddSystem(DepthNoise(cfg, 64, 48))
+    b.Connect(src.get_output_port(), dn.get_input_port())
+    d = b.Build()
+    ctx = d.CreateDefaultContext()
+    out = np.asarray(dn.get_output_port().Eval(dn.GetMyContextFromRoot(ctx)).data).reshape(48, 64)
+    assert np.all(np.isinf(out[:, :10]))
+    meas = out[:, 10:]
+    lost = meas == 0.0
+    assert 0.05 < lost.mean() < 0.15
+    assert np.std(meas[~lost] - 2.0) == pytest.approx(cfg.sigma(2.0), rel=0.15)

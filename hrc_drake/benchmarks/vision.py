@@ -7,7 +7,7 @@ visuals, the arm over the panel), the door panel as a free body at the sanding c
 put or keeps a velocity that is set.
 
 Cases (`cases`, timed per call by `hrc-drake bench`, group "vision"):
-  render 3 Kinect depth images (VTK), with and without perception proxies;
+  render 3 Kinect depth images (VTK), with and without the perception proxies / decimated panel;
   cloud from 3 images (back-projection + crop + noise + merge + 1 cm voxel), stride 2 and 1;
   ICP tracking update (warm start 4 mm / 0.3° off); tracker step (ICP + acceptance);
   one whole camera frame in the diagram (render + cloud + ICP + 33 plant steps);
@@ -16,7 +16,8 @@ Cases (`cases`, timed per call by `hrc-drake bench`, group "vision"):
 `python -m hrc_drake.benchmarks.vision [--quick]` runs `measure`: a static, a moving and a
 faulted run, and prints pose errors (vs the truth at the image's capture time, and vs the
 current truth), conditioning, and wall times per camera frame (median / p95) against the goals
-(≤ 1 mm, ≤ 0.5°, ≤ 33 ms per update).
+(≤ 1 mm, ≤ 0.5°, ≤ 33 ms per update); `--sensitivity` adds `sensitivity`: the static error
+against extrinsic calibration error, depth bias and noise level.
 """
 
 from __future__ import annotations
@@ -115,7 +116,9 @@ def build_scene(cfg: VisionConfig | None = None, with_robot: bool = True, log_pe
 
 # ----------------------------------------------------------------------------- bench cases
 def _render_case(proxies: bool) -> BenchCase:
-    sc = build_scene(replace(VisionConfig(), perception_proxies=proxies))
+    """Three depth renders; `proxies` False also renders the full 27 000-triangle panel mesh."""
+    sc = build_scene(replace(VisionConfig(), perception_proxies=proxies,
+                             workpiece_render_triangles=VisionConfig().workpiece_render_triangles if proxies else 0))
     ctx = sc.diagram.CreateDefaultContext()
     pc = sc.plant.GetMyContextFromRoot(ctx)
     sctx = [s.GetMyContextFromRoot(ctx) for s in sc.sensors]
@@ -127,7 +130,8 @@ def _render_case(proxies: bool) -> BenchCase:
         for s, c in zip(sc.sensors, sctx):
             s.depth_image_32F_output_port().Eval(c)
 
-    return BenchCase(f"render 3 Kinect depth images 512x424 (VTK; KR6 + panel; proxies {'on' if proxies else 'off'})",
+    what = "low-poly perception proxies, panel at 5000 triangles" if proxies else "full-resolution geometry"
+    return BenchCase(f"render 3 Kinect depth images 512x424 (VTK; KR6 + panel; {what})",
                      fn, calls=60, group=GROUP)
 
 
@@ -316,6 +320,21 @@ def measure(quick: bool = False, stream=sys.stdout) -> dict:
                          stale_from=float(t[np.argmax((t > 0.9) & (fr["stale"][:, 0] > 0.5))]),
                          reacquired_at=float(t[back[0]]) if len(back) else float("nan"),
                          global_update_ms=g_ms)
+    # Conditioning of the registration at the true pose: all cameras, and each one blocked.
+    sc = build_scene(cfg)
+    images, _ = _images(sc)
+    X_OW = np.linalg.inv(X_PANEL.GetAsMatrix4())
+    cond = {}
+    for drop in (None, 0, 1, 2):
+        imgs = [np.full_like(im, np.inf) if i == drop else im for i, im in enumerate(images)]
+        c = conditioning(icp(sc.estimator.model, _cloud(sc, imgs), X_OW))
+        weakest = c.eigenvectors[:, 0]
+        cond["all cameras" if drop is None else f"cam{drop} blocked"] = dict(
+            eigenvalues=c.eigenvalues, condition=c.condition, std_translation_mm=1e3 * c.std_translation,
+            std_rotation_deg=np.degrees(c.std_rotation),
+            weakest="rotation" if np.linalg.norm(weakest[:3]) > np.linalg.norm(weakest[3:]) else "translation",
+            weakest_axis_O=(weakest[:3] if np.linalg.norm(weakest[:3]) > np.linalg.norm(weakest[3:]) else weakest[3:]))
+    res["conditioning"] = cond
     s, m, f = res["static"], res["moving"], res["faults"]
     say("vision measurements (door panel, 3 Kinect-v2-like cameras, defaults of VisionConfig)")
     say(f"  static : max {s['max_mm']:.3f} mm (mean {s['mean_mm']:.3f}), max {s['max_deg']:.3f} deg   goal <= 1 mm, 0.5 deg")
@@ -333,14 +352,70 @@ def measure(quick: bool = False, stream=sys.stdout) -> dict:
                        ("pipeline_cpu_ms", "pipeline, process CPU time"), ("total_cpu_ms", "total, process CPU time")):
         say(f"  {label:32s} median {s[key][0]:6.1f} ms  p95 {s[key][1]:6.1f} ms   goal <= 33 ms")
     say(f"  static run realtime factor {s['realtime_factor']:.2f} (1 ms plant, KR6 + panel)")
+    say("  conditioning of point-to-plane ICP at the true pose (normalised information eigenvalues, rotation")
+    say("  scaled by the rms lever arm; predicted noise-only 1-sigma errors):")
+    for name, c in cond.items():
+        ax = np.round(c["weakest_axis_O"] / np.linalg.norm(c["weakest_axis_O"]), 2)
+        say(f"    {name:12s} eig {np.array2string(c['eigenvalues'], precision=3)}  cond {c['condition']:5.1f}  "
+            f"weakest: {c['weakest']} ~{ax} (O)  std t {np.array2string(c['std_translation_mm'], precision=3)} mm  "
+            f"std r {np.array2string(c['std_rotation_deg'], precision=4)} deg")
     return res
+
+
+def sensitivity(seeds: int = 4, stream=sys.stdout) -> list[tuple[str, float, float, float]]:
+    """Static pose error against extrinsic calibration error, depth bias and noise level (open3d
+    rendering of the same cameras, no Drake; the estimator's model is built from the calibrated
+    camera poses as in add_vision). Rows: (case, mean mm, max mm, max deg)."""
+    from hrc_drake.systems.camera_network import camera_specs, intrinsics, model_params
+    from hrc_drake.systems.vision_config import CalibrationErrorConfig
+    from hrc_drake.vision.synthetic import SyntheticNetwork, box_mesh
+    from hrc_drake.vision.workpiece_model import cached_model
+
+    m = door_panel()
+    X = X_PANEL.GetAsMatrix4()
+    X_OW = np.linalg.inv(X)
+    base = VisionConfig()
+
+    def run(cfg: VisionConfig) -> tuple[float, float, float]:
+        E, A = [], []
+        for s in range(seeds):
+            c = replace(cfg, calibration_error=replace(cfg.calibration_error, seed=s), noise=replace(cfg.noise, seed=s))
+            specs = camera_specs(c)
+            lo, hi = c.work_volume()
+            net = SyntheticNetwork(m.vertices, m.triangles, [sp.X_WC for sp in specs], intr=intrinsics(c),
+                                   noise=c.noise, box_lo=lo, box_hi=hi, voxel=c.registration.voxel,
+                                   stride=c.depth_camera.pixel_stride, calibrated=[sp.X_WC_calibrated for sp in specs],
+                                   clutter=[box_mesh([-1, -1.5, -0.02], [2, 1.5, 0])])
+            vp = np.array([X_OW[:3, :3] @ sp.X_WC_calibrated[:3, 3] + X_OW[:3, 3] for sp in specs])
+            model = cached_model(m.vertices, m.triangles, vp, model_params(c))
+            r = icp(model, net.frame(X, frame=s).points, X_OW)
+            Xe = np.linalg.inv(r.T_OW)
+            E.append(1e3 * np.linalg.norm(Xe[:3, 3] - X[:3, 3]))
+            A.append(_angle_deg(Xe[:3, :3], X[:3, :3]))
+        return float(np.mean(E)), float(np.max(E)), float(np.max(A))
+
+    rows = []
+    for ps, rs in ((0.0, 0.0), (0.0005, 0.05), (0.001, 0.1), (0.002, 0.2)):
+        rows.append((f"calibration error {1e3 * ps:.1f} mm / {rs:.2f} deg (1 sigma)",
+                     *run(replace(base, calibration_error=CalibrationErrorConfig(ps, rs)))))
+    for bias in (0.002, 0.005):
+        rows.append((f"depth bias {1e3 * bias:.0f} mm", *run(replace(base, noise=replace(base.noise, bias=bias)))))
+    rows.append(("depth noise x2", *run(replace(base, noise=replace(base.noise, sigma_0=2 * base.noise.sigma_0,
+                                                                   sigma_quad=2 * base.noise.sigma_quad)))))
+    print("static pose error vs sensor errors (door panel at the cell pose):", file=stream)
+    for name, mean, mx, deg in rows:
+        print(f"  {name:44s} mean {mean:6.3f} mm  max {mx:6.3f} mm  max {deg:5.3f} deg", file=stream)
+    return rows
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--sensitivity", action="store_true", help="also the calibration / bias / noise table")
     a = ap.parse_args(argv)
     measure(a.quick)
+    if a.sensitivity:
+        sensitivity()
     return 0
 
 

@@ -31,10 +31,10 @@ import numpy as np
 from pydrake.common.value import AbstractValue, Value
 from pydrake.geometry import (ClippingRange, DepthRange, DepthRenderCamera, MakeRenderEngineVtk,
                               RenderCameraCore, RenderEngineVtkParams, SceneGraph)
-from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import RigidBody
-from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem, OutputPort
+from pydrake.systems.framework import DiagramBuilder, LeafSystem, OutputPort
 from pydrake.systems.sensors import CameraInfo, ImageDepth32F, RgbdSensor
 
 from hrc_drake.systems.depth_noise import DepthNoiseConfig, frame_rng

@@ -121,7 +121,7 @@ class RegistrationConfig:
     rmse_max: float = 0.006
     min_inliers: int = 300
     min_coverage: float = 0.15
-    min_eigenvalue: float = 0.005
+    min_eigenvalue: float = 0.002
     min_points: int = 100
     lost_after: int = 3
     global_retry_period: float = 0.5

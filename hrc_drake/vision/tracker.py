@@ -15,7 +15,9 @@ workpiece can be moved"; "no previous phase is required"):
      A = area of the model's visible surface, voxel = scene voxel (a fully seen door panel gives
      ~0.9 · A / voxel²); this rejects a fit to a small piece of something else (the stand),
    - the fit constrains all six degrees of freedom: smallest normalised eigenvalue of the
-     point-to-plane information matrix >= min_eigenvalue (hrc_drake.vision.icp.conditioning);
+     point-to-plane information matrix >= min_eigenvalue (hrc_drake.vision.icp.conditioning;
+     the door panel gives ~0.04 with three cameras, ~0.006 with the +x camera blocked, when
+     sliding along the door's length is held only by the pocket, window and far rim walls);
    a frame with fewer than `min_points` points (all cameras blocked) fails without trying.
    A failed frame keeps the last estimate (its age then grows).
 
@@ -50,7 +52,7 @@ class TrackerParams:
     rmse_max: float = 0.006
     min_inliers: int = 300
     min_coverage: float = 0.15
-    min_eigenvalue: float = 0.005
+    min_eigenvalue: float = 0.002
     scene_voxel: float = 0.01
     min_points: int = 100
     lost_after: int = 3
