@@ -196,12 +196,14 @@ def test_moving_panel_is_tracked_without_reset(scenario):
     e = _registration_errors(scenario, mask)
     assert e[:, 0].max() < 1.0 and e[:, 1].max() < 0.5, e.max(axis=0)
     # Against the current truth the held estimate lags by two frames: ~|v|·2T (7.5 mm here);
-    # the extrapolated output removes most of it.
+    # the extrapolated output removes most of it once the velocity window (4 frames) has seen
+    # only the motion (the velocity steps at 1.0 s here).
     lag = 1e3 * scenario["pose_error"][mask, 0]
     speed = np.linalg.norm(V_MOVE)
     assert np.median(lag) == pytest.approx(1e3 * speed * 2 * T_CAM, rel=0.25)
-    ext = 1e3 * np.linalg.norm(scenario["pose_extrapolated"][mask, :3] - scenario["X_true"][mask, :3], axis=1)
-    assert np.median(ext) < 0.3 * np.median(lag) and ext.max() < 1.5
+    steady = mask & (t > 1.0 + 7 * T_CAM)
+    ext = 1e3 * np.linalg.norm(scenario["pose_extrapolated"][steady, :3] - scenario["X_true"][steady, :3], axis=1)
+    assert np.median(ext) < 0.1 * np.median(lag) and ext.max() < 1.0
 
 
 def test_one_camera_blocked_keeps_tracking(scenario):

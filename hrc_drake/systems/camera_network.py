@@ -204,6 +204,7 @@ def tracker_params(cfg: VisionConfig) -> TrackerParams:
                          min_eigenvalue=r.min_eigenvalue, scene_voxel=r.voxel, min_points=r.min_points,
                          lost_after=r.lost_after,
                          global_retry_period=r.global_retry_period, predict=r.predict,
+                         velocity_window=r.velocity_window,
                          global_params=GlobalParams(ransac_iterations=r.ransac_iterations, trials=r.ransac_trials,
                                                     refine_stages=refine),
                          seed=r.seed)

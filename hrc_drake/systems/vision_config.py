@@ -102,7 +102,8 @@ class RegistrationConfig:
     the model), rmse_max (m), inliers >= max(min_inliers, min_coverage · visible model area /
     voxel²), smallest normalised information eigenvalue >= min_eigenvalue. min_points: fewer points in a frame = no data. lost_after: consecutive failed
     frames before global registration; global_retry_period (s); ransac_iterations, ransac_trials.
-    predict: constant-velocity warm start. ransac_trials: at most this many RANSAC runs per
+    predict: constant-velocity warm start; velocity_window: estimates (frames) spanned by the
+    velocity used for it and for `extrapolate` (4: a 0.1 s baseline). ransac_trials: at most this many RANSAC runs per
     global registration; it stops at the first two that agree (see global_registration.py).
     """
 
@@ -128,6 +129,7 @@ class RegistrationConfig:
     ransac_iterations: int = 60000
     ransac_trials: int = 4
     predict: bool = True
+    velocity_window: int = 4
     seed: int = 0
 
 
@@ -255,9 +257,10 @@ class VisionConfig:
             if not (0.0 <= getattr(r, name) <= 1.0):
                 raise ConfigError(f"{prefix}.registration.{name}: in [0, 1] (got {getattr(r, name)})")
         for name in ("coarse_iterations", "fine_iterations", "min_inliers", "min_points", "lost_after",
-                     "ransac_iterations", "ransac_trials"):
-            if getattr(r, name) < (0 if name == "coarse_iterations" else 1):
-                raise ConfigError(f"{prefix}.registration.{name}: must be >= 1")
+                     "ransac_iterations", "ransac_trials", "velocity_window"):
+            lim = {"coarse_iterations": 0, "velocity_window": 2}.get(name, 1)
+            if getattr(r, name) < lim:
+                raise ConfigError(f"{prefix}.registration.{name}: must be >= {lim}")
         if not r.global_retry_period >= 0:
             raise ConfigError(f"{prefix}.registration.global_retry_period: must be >= 0")
         if not (math.isfinite(self.stale_time) and self.stale_time >= self.period):

@@ -39,7 +39,7 @@ from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from hrc_drake.vision.cloud import PointCloudFrame
-from hrc_drake.vision.tracker import TrackerParams, TrackerState, extrapolate, tracker_step, velocity
+from hrc_drake.vision.tracker import TrackerParams, TrackerState, extrapolate, track_velocity, tracker_step
 from hrc_drake.vision.workpiece_model import WorkpieceModel
 
 DIAGNOSTICS = ("mode", "failures", "num_inliers", "iterations", "num_global", "eig_min", "condition",
@@ -65,8 +65,8 @@ class WorkpiecePoseEstimator(LeafSystem):
         period: update period = camera period (s); offset: phase (s), same as the cameras.
         stale_time: age beyond which "stale" = 1 (s).
         X_WO_default: output before the first acquisition (not used as an ICP prior).
-        extrapolate: output X_WO moved to the current time with the estimated velocity
-            (capped at stale_time of extrapolation).
+        extrapolate: output X_WO moved to the current time with the track's velocity
+            (hrc_drake.vision.tracker.track_velocity; capped at stale_time of extrapolation).
     """
 
     def __init__(self, model: WorkpieceModel, params: TrackerParams, period: float, stale_time: float,
@@ -80,7 +80,7 @@ class WorkpiecePoseEstimator(LeafSystem):
         self._extrapolate = bool(extrapolate)
         X0 = (X_WO_default or RigidTransform()).GetAsMatrix4()
         self._cloud = self.DeclareAbstractInputPort("cloud", Value(PointCloudFrame()))
-        self._state_index = self.DeclareAbstractState(Value(TrackerState(X_WO=X0, X_WO_prev=X0)))
+        self._state_index = self.DeclareAbstractState(Value(TrackerState(X_WO=X0)))
         self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, float(offset), self._update)
         self.DeclareAbstractOutputPort("X_WO", lambda: AbstractValue.Make(RigidTransform()), self._calc_X,
                                        prerequisites_of_calc={self.all_state_ticket(), self.time_ticket()})
@@ -124,11 +124,11 @@ class WorkpiecePoseEstimator(LeafSystem):
 
     def _X(self, context) -> np.ndarray:
         s = self._st(context)
-        if not (self._extrapolate and s.has_estimate and np.isfinite(s.t_prev) and s.t_estimate > s.t_prev):
+        vel = track_velocity(s, self._params) if (self._extrapolate and s.has_estimate) else None
+        if vel is None:
             return s.X_WO
-        w, v = velocity(s.X_WO_prev, s.t_prev, s.X_WO, s.t_estimate)
         dt = min(context.get_time() - s.t_estimate, self._stale_time)
-        return extrapolate(s.X_WO, w, v, dt)
+        return extrapolate(s.X_WO, vel[0], vel[1], dt)
 
     # ---------------------------------------------------------------- events
     def _update(self, context, state) -> None:

@@ -59,6 +59,7 @@ class TrackerParams:
     global_retry_period: float = 0.5
     predict: bool = True
     max_predict_gap: float = 0.1
+    velocity_window: int = 4
     global_params: GlobalParams = GlobalParams()
     seed: int = 0
 
@@ -72,7 +73,8 @@ class TrackerState:
     valid: the last processed frame was registered and accepted.
     fitness, inlier_rmse, num_inliers, iterations: of the last registration tried.
     failures: consecutive frames not accepted; mode: MODE_* of the last frame.
-    X_WO_prev, t_prev: the estimate before the held one (for the velocity), -inf if none.
+    history: ((t_capture, X_WO), ...) of the last accepted estimates of the current track, oldest
+        first, at most velocity_window (the held one last); emptied on re-acquisition.
     frame: index of the last processed camera frame.
     num_global: global registrations run so far.
     eig_min, condition: conditioning of the last accepted registration (normalised eigenvalue).
@@ -92,8 +94,7 @@ class TrackerState:
     iterations: int = 0
     failures: int = 0
     mode: int = MODE_NONE
-    X_WO_prev: np.ndarray = field(default_factory=lambda: np.eye(4))
-    t_prev: float = float("-inf")
+    history: tuple = ()
     frame: int = -1
     num_global: int = 0
     eig_min: float = 0.0
@@ -137,13 +138,26 @@ def extrapolate(X1: np.ndarray, w: np.ndarray, v: np.ndarray, dt: float) -> np.n
     return X
 
 
+def track_velocity(state: TrackerState, params: TrackerParams) -> tuple[np.ndarray, np.ndarray] | None:
+    """(ω_W, v_W) of the workpiece from the oldest and newest estimates of the current track
+    (a baseline of up to velocity_window − 1 frames: 3 frames = 0.1 s at 30 Hz, so the
+    ~0.1 mm frame-to-frame registration noise becomes ~1.5 mm/s of velocity noise), or None
+    when the track is shorter than two estimates or has a gap longer than max_predict_gap."""
+    h = state.history
+    if len(h) < 2:
+        return None
+    ts = np.array([t for t, _ in h])
+    if np.any(np.diff(ts) <= 0) or np.any(np.diff(ts) > params.max_predict_gap):
+        return None
+    return velocity(h[0][1], h[0][0], h[-1][1], h[-1][0])
+
+
 def predicted_pose(state: TrackerState, t: float, params: TrackerParams) -> np.ndarray:
     """Warm start for a frame captured at t: constant-velocity extrapolation when possible."""
-    if (params.predict and np.isfinite(state.t_prev) and state.t_estimate > state.t_prev
-            and state.t_estimate - state.t_prev <= params.max_predict_gap
-            and t - state.t_estimate <= params.max_predict_gap):
-        w, v = velocity(state.X_WO_prev, state.t_prev, state.X_WO, state.t_estimate)
-        return extrapolate(state.X_WO, w, v, t - state.t_estimate)
+    if params.predict and t - state.t_estimate <= params.max_predict_gap:
+        vel = track_velocity(state, params)
+        if vel is not None:
+            return extrapolate(state.X_WO, vel[0], vel[1], t - state.t_estimate)
     return state.X_WO
 
 
@@ -158,14 +172,14 @@ def accepted(model: WorkpieceModel, res: IcpResult | None, params: TrackerParams
     return bool(conditioning(res).eigenvalues[0] >= params.min_eigenvalue)
 
 
-def _success(state: TrackerState, res: IcpResult, frame: PointCloudFrame, mode: int) -> TrackerState:
+def _success(state: TrackerState, res: IcpResult, frame: PointCloudFrame, mode: int,
+             params: TrackerParams) -> TrackerState:
     X_WO = np.linalg.inv(res.T_OW)
     c = conditioning(res)
     return replace(state, X_WO=X_WO, has_estimate=True, t_estimate=frame.t_capture, valid=True,
                    fitness=res.fitness, inlier_rmse=res.inlier_rmse, num_inliers=res.num_inliers,
                    iterations=res.iterations, failures=0, mode=mode,
-                   X_WO_prev=state.X_WO if state.has_estimate else X_WO,
-                   t_prev=state.t_estimate if state.has_estimate else float("-inf"),
+                   history=(tuple(state.history) + ((frame.t_capture, X_WO),))[-max(2, params.velocity_window):],
                    frame=frame.frame, eig_min=float(c.eigenvalues[0]), condition=c.condition)
 
 
@@ -193,7 +207,7 @@ def _step(model: WorkpieceModel, params: TrackerParams, state: TrackerState,
         X0 = predicted_pose(state, frame.t_capture, params) if not lost else state.X_WO
         res_local = icp(model, pts, np.linalg.inv(X0), params.stages, params.tolerance)
         if not lost and accepted(model, res_local, params):
-            return _success(state, res_local, frame, MODE_TRACK)
+            return _success(state, res_local, frame, MODE_TRACK, params)
     if lost and t_now - state.t_global_failed >= params.global_retry_period - 1e-9:
         res_g = global_register(model, pts, frame.camera_positions, params.global_params,
                                 seed=params.seed + state.num_global)
@@ -201,10 +215,9 @@ def _step(model: WorkpieceModel, params: TrackerParams, state: TrackerState,
         cands = [r for r in (res_g, res_local) if accepted(model, r, params)]
         if cands:
             best = max(cands, key=lambda r: r.num_inliers * r.fitness)
-            out = _success(replace(state, num_global=failed.num_global, t_global_failed=float("-inf")), best,
-                           frame, MODE_GLOBAL)
-            # A re-acquired pose does not continue the old motion: no velocity across the gap.
-            return replace(out, X_WO_prev=out.X_WO, t_prev=float("-inf"))
+            # A re-acquired pose does not continue the old motion: a new track (no velocity yet).
+            return _success(replace(state, num_global=failed.num_global, t_global_failed=float("-inf"), history=()),
+                            best, frame, MODE_GLOBAL, params)
         res_local = res_g if res_g is not None else res_local
     r = res_local
     return replace(failed, mode=MODE_FAILED,
