@@ -251,3 +251,13 @@ def test_tracker_rejects_a_warm_start_that_lost_the_panel(model, network):
     far = pose([1.15, 0.3, 0.28], [0.0, 0.0, 40.0])
     s = tracker_step(model, params, s0, network.frame(far, frame=1, t=CFG.period), t_now=2 * CFG.period)
     assert not s.valid or pose_error(s.X_WO, far)[0] < 1e-3
+
+
+def test_tracker_ignores_non_finite_points_and_never_outputs_nan(model, network):
+    params = tracker_params(CFG)
+    f = network.frame(X_WO_NOMINAL, frame=30)
+    s = tracker_step(model, params, TrackerState(), f, t_now=CFG.period)
+    assert s.valid
+    bad = replace(f, points=np.full_like(f.points, np.nan), frame=31)
+    s2 = tracker_step(model, params, s, bad, t_now=2 * CFG.period)
+    assert not s2.valid and np.all(np.isfinite(s2.X_WO)) and np.allclose(s2.X_WO, s.X_WO)

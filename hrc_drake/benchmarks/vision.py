@@ -300,7 +300,8 @@ def measure(quick: bool = False, stream=sys.stdout) -> dict:
     mm = (moving["t"] > 0.6) & (moving["valid"][:, 0] > 0.5)
     em = _errors(moving, mm)
     moving_x = _run(replace(cfg, extrapolate=True), dur, velocity=(speed, 0.2), t_move=0.5)
-    emx = _errors(moving_x, (moving_x["t"] > 0.6) & (moving_x["valid"][:, 0] > 0.5))
+    # The velocity steps at t_move: skip the frames until the 4-frame velocity window sees only motion.
+    emx = _errors(moving_x, (moving_x["t"] > 0.5 + 7 * cfg.period) & (moving_x["valid"][:, 0] > 0.5))
     res["moving"] = dict(speed=np.linalg.norm(speed), omega=0.2,
                          reg_max_mm=em["registration"][:, 0].max(), reg_max_deg=em["registration"][:, 1].max(),
                          lag_median_mm=np.median(em["total"][:, 0]), lag_max_mm=em["total"][:, 0].max(),
@@ -341,7 +342,8 @@ def measure(quick: bool = False, stream=sys.stdout) -> dict:
     say(f"           conditioning: smallest normalised eigenvalue {s['eig_min']:.3f}, condition {s['condition']:.1f}")
     say(f"  moving : {m['speed']:.3f} m/s + {m['omega']} rad/s: registration max {m['reg_max_mm']:.3f} mm, "
         f"{m['reg_max_deg']:.3f} deg; vs current truth median {m['lag_median_mm']:.2f} / max {m['lag_max_mm']:.2f} mm "
-        f"(held), {m['extrapolated_median_mm']:.2f} / {m['extrapolated_max_mm']:.2f} mm (extrapolated); "
+        f"(held), {m['extrapolated_median_mm']:.2f} / {m['extrapolated_max_mm']:.2f} mm (extrapolated, after the "
+        f"velocity window filled); "
         f"tracked {100 * m['tracked_fraction']:.0f} %, global registrations {m['globals']}")
     say(f"  faults : one camera blocked max {f['one_blocked_max_mm']:.3f} mm / {f['one_blocked_max_deg']:.3f} deg; all "
         f"blocked at 0.9 s -> stale at {f['stale_from']:.3f} s; re-acquired at {f['reacquired_at']:.3f} s "

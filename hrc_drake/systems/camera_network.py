@@ -263,11 +263,17 @@ def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
                mesh: Any, cfg: VisionConfig) -> dict[str, OutputPort]:
     """Camera network + pose estimator for `workpiece_body` (plant finalized).
 
-    `mesh` is the workpiece mesh in the body frame (= frame O). Returns the output ports:
+    `mesh` is the workpiece mesh in the body frame (= frame O; an object with .vertices and
+    .triangles, e.g. hrc_drake.workpieces.door_panel.door_panel(), or a (V, T) pair). The body's
+    visual geometry must render in VTK: an OBJ needs vertex normals ("vn" lines; see
+    hrc_drake.vision.synthetic.write_obj_with_normals). Returns the output ports:
     "X_WO" (abstract RigidTransform), "valid", "fitness", "inlier_rmse", "age", "stale",
     "usable" (= 1 − stale), "pose" (6), "diagnostics" (see workpiece_pose_estimator.DIAGNOSTICS),
     "cloud" (abstract PointCloudFrame), "num_points", "camera_ok", "camera_wall_ms", and, from
     the ground truth for logging only, "pose_error" (5) and "X_true" (6).
+
+    A controller's "vision_valid" input should take "usable" (it drops to 0 once the estimate is
+    older than cfg.stale_time); "valid" only says whether the last frame was registered.
     """
     cfg.validate()
     if not plant.is_finalized():

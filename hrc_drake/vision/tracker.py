@@ -166,8 +166,10 @@ def required_inliers(model: WorkpieceModel, params: TrackerParams) -> int:
 
 
 def accepted(model: WorkpieceModel, res: IcpResult | None, params: TrackerParams) -> bool:
-    if res is None or not (res.fitness >= params.fitness_min and res.inlier_rmse <= params.rmse_max
-                           and res.num_inliers >= required_inliers(model, params)):
+    if res is None or not np.all(np.isfinite(res.T_OW)):
+        return False  # a non-finite pose never leaves the estimator
+    if not (res.fitness >= params.fitness_min and res.inlier_rmse <= params.rmse_max
+            and res.num_inliers >= required_inliers(model, params)):
         return False
     return bool(conditioning(res).eigenvalues[0] >= params.min_eigenvalue)
 
