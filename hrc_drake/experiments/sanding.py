@@ -341,27 +341,33 @@ class SandingManualAuto(Experiment):
 
     def operator_script(self, cfg: SandingCellConfig) -> OperatorScript:
         # Manual 1: the operator grabs the tool (wherever the cycle has it), lifts it, takes it to
-        # another region and strokes there 6 mm above the skin at 2-3 cm/s (continuous strokes:
-        # |F| >= F_th needs a tool speed >= F_th/C_3 = 14 mm/s), lifts it and lets go.
+        # another region and strokes there 6 mm above the skin at 3-4 cm/s, lifts it and lets go.
+        # Every leg is a continuous motion of at least 3 cm/s: the operator's force is then
+        # C_3 v >= 2 N, clear of F_th = 1 N (a hand moving at 1.4 cm/s would exert F_th and the
+        # mode would flip between manual and automatic at every tick: 000 has no hysteresis).
         # Absolute waypoints are grip positions above given skin points of the panel at its home
         # pose (manual 1 is before the relocation).
         t0, t1 = self.MANUAL_1
         g = lambda x, y, h, q=(0.0, 0.0, 0.0, 0.0): _grip_above_skin(cfg, x, y, h, q)  # noqa: E731
-        a = _segment(t0, t1, [
-            (t0 + 4.0, (0.0, 0.0, 0.05)),
-            (t0 + 10.0, g(-0.08, 0.02, 0.05), "abs"),
-            (t0 + 14.0, g(-0.08, 0.02, 0.006), "abs"),
-            (t0 + 20.0, g(-0.20, 0.06, 0.006), "abs"),
-            (t0 + 26.0, g(-0.08, -0.04, 0.006), "abs"),
-            (t0 + 32.0, g(-0.20, 0.04, 0.006), "abs"),
-            (t1 - 1.0, g(-0.20, 0.04, 0.05), "abs"),
-        ], interpolation="linear")
+        A, B, C, D = (-0.08, 0.02), (-0.20, 0.06), (-0.08, -0.04), (-0.20, 0.04)
+        h = 0.006
+        strokes = [B, C, D, A, B, C, D]
+        moves = [(t0 + 1.5, (0.0, 0.0, 0.05)),             # lift off the point being treated
+                 (t0 + 6.5, g(*A, 0.05), "abs"),            # to another region
+                 (t0 + 8.0, g(*A, h), "abs")]               # down to 6 mm above the skin
+        tk = t0 + 8.0
+        for P in strokes:                                   # strokes at 3-4 cm/s
+            tk += 4.0
+            moves.append((tk, g(*P, h), "abs"))
+        moves.append((t1 - 0.5, g(*strokes[-1], 0.05), "abs"))  # lift, then let go
+        a = _segment(t0, t1, moves, interpolation="linear")
         # Manual 2 (after the relocation): towards another region of the moved door.
         s0, s1 = self.MANUAL_2
         q = tuple(self.RELOCATION_TARGET)
         b = _segment(s0, s1 + 1.0, [
-            (s0 + 5.0, g(-0.25, -0.20, 0.05, q), "abs"),
-            (s1 + 1.0, g(-0.25, -0.20, 0.01, q), "abs"),
+            (s0 + 4.0, g(-0.25, -0.20, 0.05, q), "abs"),
+            (s0 + 5.5, g(-0.25, -0.20, h, q), "abs"),
+            (s1 + 1.0, g(-0.12, -0.26, h, q), "abs"),
         ], interpolation="linear")
         return OperatorScript(segments=[a, b])
 
