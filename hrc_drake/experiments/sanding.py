@@ -219,9 +219,36 @@ class SandingBoundary(Experiment):
       return inside: up (+z), along +x, along −y, diagonally up and −x, along +y;
     - 58-75 s nobody guides (automatic mode holds the tool, automatic.enabled = false);
       62-67 s the stand moves the door by (+0.05, +0.06) m and +0.15 rad of yaw;
-    - hand attached 75-89.5 s: down and +x, then up out of the relocated region, then −y.
+    - hand attached 75-89.5 s: up, slowly against the top of the relocated region, back in.
     - duration 90 s.
+    (The exact waypoints are in `operator_script`: each push approaches the face at <= 3.3 cm/s
+    and aims 1.7-2 cm beyond it, ~2-4 N at the sensor; faster or harder pushes than this make
+    the tool leave the region, see below.)
+
+    Where the simulation disagrees with 000 (check "boundary_sigma_max" fails; this is not a
+    tuning problem, no operator script that pushes in manual mode can pass it):
+    000 (Fig. 10) reports σ_b < 0 during the whole run, and the check asks σ_b <= T_s u1+ =
+    0.0065. In the simulation, while the operator keeps pushing outwards against the boundary,
+    σ_b settles at σ_b ≈ K_b1 |∇σ_b| F_out T_s / (2 M_3) > 0: on every tick at which φ_b <= 0
+    Level 1 is an empty equation (000 Eq 17) and Level 3's admittance (Eq 22) accelerates the
+    tool outwards by F_out/M_3 during T_s; this raises φ_b = σ_b + K_b1 σ̇_b by
+    K_b1 |∇σ_b| F_out T_s / M_3 at once, which the one-side SMC then removes at the rate u1+
+    (whatever u1+ is, the saw-tooth averages half the kick, and φ_b ≈ 0 on average means σ_b
+    settles at that average). With 000's values (K_b1 = 1.6 s, M_3 = 10, T_s = 0.01 s) and
+    |∇σ_b| = m/W, m/H, m/M = 20, 16, 11.4 1/m on the faces, the band holds only for
+    F_out <= M_3 u1+/(K_b1 |∇σ_b|) = 0.2-0.36 N, below F_th = 1 N, i.e. below what switches
+    the manual mode on. Measured here: pushes of 1.8-3.8 N give σ_b max 0.016-0.046, i.e. the
+    tool 1.4-2.8 mm outside the superellipsoid (σ_b/|∇σ_b|), matching the estimate within 20 %.
+    The boundary does hold in the physical sense (the tool stops within ~3 mm of the surface
+    σ_b = 0 and does not follow the force, check "boundary_blocks_outward_force"), but not
+    within the φ_b band. Faster approaches are worse: the Cartesian deceleration the SMC can
+    command is u1+/(K_b1 |∇σ_b|) ≈ 0.02-0.036 m/s² at the faces and shrinks as |∇σ_b| grows
+    outside (∝ distance³ for m = 4), so a tool reaching the face at ~0.1 m/s runs away
+    (seen with a faster script: σ_b > 10). Every other check passes.
     """
+
+    #: Checks that fail for the documented reason above (reported, not hidden).
+    KNOWN_DIFFERENCES = ("boundary_sigma_max",)
 
     name = "sanding-boundary"
     paper = PAPER
@@ -286,6 +313,11 @@ class SandingBoundary(Experiment):
                                   relocation_script=self.relocation_script(), seed=ctx.seed)
         res = run_sanding(cell, ctx)
         res.metrics.update(_common_metrics(res.signals))
+        res.metrics.update(boundary_overshoot_metrics(res.signals, ctx.config))
+        res.notes.append(
+            "boundary_sigma_max exceeds T_s u1+ while the operator pushes outwards: sigma_b "
+            "settles at ~K_b1 |grad sigma_b| F_out T_s/(2 M3) (one admittance tick between SMC "
+            "activations); see SandingBoundary docstring")
         return res
 
     def checks(self, signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
@@ -293,6 +325,37 @@ class SandingBoundary(Experiment):
 
     def figures(self, signals, cfg, fig_dir: Path) -> list[Path]:
         return _figures("boundary", signals, cfg, fig_dir, relocation_time=self.RELOCATION_START)
+
+
+def boundary_overshoot_metrics(signals: dict[str, np.ndarray], cfg: SandingCellConfig) -> dict[str, float]:
+    """σ_b excess explained by the one-tick admittance kick (SandingBoundary docstring).
+
+    kick(t) = K_b1 |∇σ_b| F_out⁺ T_s / M_3 with F_out the guidance force along the outward
+    gradient; returns the max σ_b, the max kick, the bound T_s u1+ + max kick and the largest
+    distance outside the superellipsoid, σ_b/|∇σ_b| (m).
+    """
+    from hrc_drake.control.superellipsoid import superellipsoid_gradient
+    from hrc_drake.experiments.sanding_checks import rpy_to_rotation, workpiece_pose_at
+
+    l1, l3 = cfg.level1, cfg.level3
+    t = signals["robot/time"]
+    sigma = signals["robot/boundary_sigma"]
+    p_O = signals["robot/tool_p_boundary"]
+    c = np.asarray(l1.center, float)
+    g_O = np.array([superellipsoid_gradient(p, c, l1.W, l1.H, l1.M, l1.m) for p in p_O])
+    _, R_WO = workpiece_pose_at(signals, t)
+    g_W = np.einsum("nij,nj->ni", R_WO, g_O)
+    gn = np.linalg.norm(g_W, axis=1)
+    R_WT = rpy_to_rotation(signals["robot/tool_rpy_W"])
+    F_W = np.einsum("nij,nj->ni", R_WT, signals["robot/F_guide"][:, :3])
+    F_out = np.einsum("ni,ni->n", F_W, g_W / np.maximum(gn, 1e-12)[:, None])
+    kick = l1.K_b1 * gn * np.maximum(F_out, 0.0) * cfg.T_s / l3.M3
+    outside = np.where(sigma > 0, sigma / np.maximum(gn, 1e-12), 0.0)
+    band = cfg.T_s * l1.u1_plus
+    return {"boundary_sigma_max": float(np.max(sigma)),
+            "boundary_kick_max": float(np.max(kick)),
+            "boundary_sigma_kick_bound": float(band + np.max(kick)),
+            "boundary_outside_max_m": float(np.max(outside))}
 
 
 # ============================================================================================
@@ -314,6 +377,12 @@ class SandingManualAuto(Experiment):
       automatic cycle runs (the cycle follows the moved points);
     - hand attached 200-210 s: guides the tool down towards another region of the moved door.
     - duration 210 s.
+
+    SandingManualAuto(short=True) is the same experiment compressed to 105 s for the test suite
+    (automatic.approach_distance 0.04 m instead of 0.08 m, two strokes instead of seven, manual
+    at 38-56 s and 98-105 s, relocation at 80-85 s); the full run is the registered one. The
+    dwell is not shortened: with K_d1 = 2.5 s the approach constraint lets d − ε_d decay with a
+    2.5 s time constant, and a 2 s dwell ends with the tool still 14 mm from the point.
     """
 
     name = "sanding-manual-auto"
@@ -332,10 +401,22 @@ class SandingManualAuto(Experiment):
     RELOCATION_DURATION = 5.0
     RELOCATION_TARGET = [0.04, -0.05, 0.0, -0.12]
     MANUAL_2 = (200.0, 210.0)
+    STROKES = 7
+
+    def __init__(self, short: bool = False) -> None:
+        self.short = bool(short)
+        if self.short:
+            self.default_duration = 105.0
+            self.MANUAL_1 = (38.0, 56.0)
+            self.RELOCATION_START = 80.0
+            self.MANUAL_2 = (98.0, 105.0)
+            self.STROKES = 2
 
     def configure(self, cfg: SandingCellConfig) -> SandingCellConfig:
         cfg = copy.deepcopy(cfg)
         cfg.automatic.enabled = True
+        if self.short:
+            cfg.automatic.approach_distance = 0.04
         cfg.robot.start_tool_position_W = list(_world_above_skin(cfg, *self.START_O_XY, self.START_HEIGHT))
         return cfg
 
@@ -351,7 +432,7 @@ class SandingManualAuto(Experiment):
         g = lambda x, y, h, q=(0.0, 0.0, 0.0, 0.0): _grip_above_skin(cfg, x, y, h, q)  # noqa: E731
         A, B, C, D = (-0.08, 0.02), (-0.20, 0.06), (-0.08, -0.04), (-0.20, 0.04)
         h = 0.006
-        strokes = [B, C, D, A, B, C, D]
+        strokes = [B, C, D, A, B, C, D][: self.STROKES]
         moves = [(t0 + 1.5, (0.0, 0.0, 0.05)),             # lift off the point being treated
                  (t0 + 6.5, g(*A, 0.05), "abs"),            # to another region
                  (t0 + 8.0, g(*A, h), "abs")]               # down to 6 mm above the skin

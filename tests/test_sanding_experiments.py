@@ -1,0 +1,71 @@
+"""The three sanding experiments of 000 §5.3, run and checked (checks from sanding_checks.py).
+
+- sanding-approach: the full 25 s run.
+- sanding-boundary: the full 90 s run. Its check "boundary_sigma_max" fails for the reason
+  documented in SandingBoundary (one admittance tick between SMC activations lets σ_b settle
+  slightly above 0 while the operator pushes); this test asserts that it is exactly that: every
+  other check passes, the excess stays below the kick bound and within a few mm of the surface.
+- sanding-manual-auto: the documented shortened run (SandingManualAuto(short=True), 105 s); the
+  full 210 s run is `hrc-drake run sanding-manual-auto`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hrc_drake.experiments.base import RunContext
+from hrc_drake.experiments.sanding import (SandingApproach, SandingBoundary, SandingManualAuto,
+                                           boundary_overshoot_metrics)
+
+pytestmark = pytest.mark.slow
+
+
+def _run(exp, tmp_path: Path):
+    cfg = exp.default_config()
+    cfg.validate()
+    res = exp.run(RunContext(config=cfg, duration=exp.default_duration, seed=0, out_dir=tmp_path,
+                             replay=False))
+    for k, v in res.signals.items():
+        if k != "operator/hand_target_W":
+            assert np.all(np.isfinite(v)), k
+    return cfg, res, {c.name: c for c in exp.checks(res.signals, cfg)}
+
+
+def test_sanding_approach(tmp_path):
+    cfg, res, checks = _run(SandingApproach(), tmp_path)
+    failed = [f"{c.name}={c.value:.4g} ({c.limit})" for c in checks.values() if not c.passed]
+    assert not failed, failed
+    assert len(checks) == 7
+    s = res.signals
+    t = s["robot/time"]
+    # The weight is placed at 2.3 s: automatic (hold) before, manual after.
+    assert np.all(s["robot/mode"][t < 2.25] == 0.0) and np.all(s["robot/mode"][t > 2.5] == 1.0)
+    # The tool starts ~0.25 m above the panel and ends at rest between eps_d and eps_d + band.
+    assert s["robot/d"][0] == pytest.approx(0.25, abs=1e-3)
+    assert cfg.level1.eps_d <= s["robot/d"][-1] <= cfg.level1.eps_d + cfg.T_s * cfg.level1.u1_plus
+
+
+def test_sanding_boundary(tmp_path):
+    exp = SandingBoundary()
+    cfg, res, checks = _run(exp, tmp_path)
+    failed = [n for n, c in checks.items() if not c.passed]
+    assert set(failed) <= set(exp.KNOWN_DIFFERENCES), failed
+    m = boundary_overshoot_metrics(res.signals, cfg)
+    assert m["boundary_sigma_max"] <= m["boundary_sigma_kick_bound"]
+    assert m["boundary_outside_max_m"] < 5e-3
+    assert checks["boundary_active_intervals"].value >= 4
+    assert checks["boundary_relocated"].passed and checks["boundary_blocks_outward_force"].passed
+
+
+def test_sanding_manual_auto_short(tmp_path):
+    cfg, res, checks = _run(SandingManualAuto(short=True), tmp_path)
+    failed = [f"{c.name}={c.value:.4g} ({c.limit})" for c in checks.values() if not c.passed]
+    assert not failed, failed
+    s = res.signals
+    t = s["robot/time"]
+    manual = s["robot/mode"] > 0.5
+    assert manual[(t > 40) & (t < 55)].mean() > 0.95      # the operator's guidance is manual
+    assert not manual[(t > 60) & (t < 97)].any()          # automatic again, through the relocation
