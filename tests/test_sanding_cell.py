@@ -234,8 +234,6 @@ def test_short_simulation_logs_the_contract_without_nan():
     n = len(s["robot/time"])
     assert n == pytest.approx(150, abs=2)
     for k, v in s.items():
-        if k == "operator/hand_target_W":
-            continue  # NaN by definition while no hand holds the tool
         assert np.all(np.isfinite(v)), k
     # The weight drives the tool down at F/C3 (000 Eq 20) in manual mode.
     t = s["robot/time"]

@@ -29,8 +29,7 @@ def _run(exp, tmp_path: Path):
     res = exp.run(RunContext(config=cfg, duration=exp.default_duration, seed=0, out_dir=tmp_path,
                              replay=False))
     for k, v in res.signals.items():
-        if k != "operator/hand_target_W":
-            assert np.all(np.isfinite(v)), k
+        assert np.all(np.isfinite(v)), k
     return cfg, res, {c.name: c for c in exp.checks(res.signals, cfg)}
 
 

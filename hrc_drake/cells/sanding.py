@@ -194,9 +194,23 @@ def ground_truth_pose_source(parts: "SandingCellParts") -> PoseSourcePorts:
                            src.GetOutputPort("fitness"))
 
 
-#: vision.mode -> factory. The camera-network estimator registers "cameras" here (and in
-#: hrc_drake.cells.sanding_config.VISION_MODES).
+#: vision.mode -> factory (see register_pose_source).
 POSE_SOURCES: dict[str, PoseSourceFactory] = {"ground_truth": ground_truth_pose_source}
+
+
+def register_pose_source(mode: str, factory: PoseSourceFactory) -> None:
+    """Make `mode` a valid cfg.vision.mode whose X_WO comes from `factory(parts)`.
+
+    The factory receives the SandingCellParts (builder, plant and scene graph already
+    finalized, the panel mesh, the true-pose system, the optional Meshcat), adds its systems
+    (e.g. cameras + point clouds + ICP) and returns PoseSourcePorts: "X_WO" (abstract
+    RigidTransform), "valid" (1) and "fitness" (1). Every consumer of the pose (proximity,
+    Level 1, the automatic cycle, the overlays, the X_est log) is then wired to it.
+    """
+    from hrc_drake.cells.sanding_config import register_vision_mode
+
+    POSE_SOURCES[mode] = factory
+    register_vision_mode(mode)
 
 
 # ------------------------------------------------------------------------------ the cell

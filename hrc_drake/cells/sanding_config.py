@@ -316,8 +316,15 @@ class SandingCellConfig:
         require_positive("visualization.recording_fps", vz.recording_fps)
 
 
-#: Sources of the workpiece pose. The camera-network estimator adds "cameras".
-VISION_MODES: tuple[str, ...] = ("ground_truth",)
+#: Sources of the workpiece pose accepted by `validate`; extended by
+#: hrc_drake.cells.sanding.register_pose_source (the camera-network estimator adds "cameras").
+VISION_MODES: list[str] = ["ground_truth"]
+
+
+def register_vision_mode(name: str) -> None:
+    """Accept `name` as vision.mode (called by hrc_drake.cells.sanding.register_pose_source)."""
+    if name not in VISION_MODES:
+        VISION_MODES.append(name)
 
 
 def _vec(key: str, v, n: int) -> np.ndarray:
@@ -342,5 +349,5 @@ __all__ = [
     "SandingCellConfig", "Level1Config", "Level2Config", "Level3Config", "AutomaticConfig",
     "SolverConfig", "RobotConfig", "ToolConfig", "WorkpieceConfig", "VisionConfig",
     "FaultsConfig", "VisualizationConfig", "HandParameters", "OperatorScript", "RelocationScript",
-    "VISION_MODES",
+    "VISION_MODES", "register_vision_mode",
 ]

@@ -21,7 +21,7 @@ Model (not in 000; chosen to resemble a person's hand, values in the cell config
 Inputs:  "body_poses", "body_spatial_velocities" (plant outputs).
 Outputs: "applied_forces" (abstract list of ExternallyAppliedSpatialForce on the tool body, for
          the plant's applied_spatial_force input), "F_hand_W" (6: [f τ] of hand + weights, world
-         frame, about the grip point), "hand_target_W" (3: p_h, NaN when no hand), "attached" (1).
+         frame, about the grip point), "hand_target_W" (3: p_h; the grip position when no hand holds the tool), "attached" (1).
 Discrete state (updated every `period`): [active segment index + 1 (0 = none), p_anchor (3)].
 """
 
@@ -266,7 +266,7 @@ class HandModel(LeafSystem):
 
     def _calc_target(self, context: Context, out: BasicVector) -> None:
         _, _, p_h = self._hand(context)
-        out.SetFromVector(np.full(3, np.nan) if p_h is None else p_h)
+        out.SetFromVector(self._grip(context)[0] if p_h is None else p_h)
 
     def _calc_attached(self, context: Context, out: BasicVector) -> None:
         out.SetFromVector([1.0 if context.get_discrete_state(0).get_value()[0] > 0 else 0.0])
