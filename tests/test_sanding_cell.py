@@ -312,3 +312,34 @@ def test_meshcat_overlays_and_replay():
     assert len(html) > len(empty) + 500_000   # the scene (panel mesh, robot, overlays) is embedded
     for path in ("/overlays/boundary/idle", "/overlays/n_arrow", "/overlays/nearest/active"):
         assert meshcat.HasPath(path), path
+
+
+def test_pad_panel_contact_is_hydroelastic_on_the_true_mesh():
+    """Pad 3 mm into the skin: a hydroelastic contact surface (no point pair) whose force the
+    guidance sensor measures, pushing the tool back along its axis. Pad in the window opening
+    (inside the panel's convex hull, outside the mesh): no contact at all."""
+    from hrc_drake.cells.sanding import solve_start_configuration
+    from hrc_drake.experiments.sanding import workpiece_pose
+
+    cfg0 = manual_cfg()
+    cp, tcp = build_control_plant()
+    mesh = door_panel()
+    X_WO = workpiece_pose(cfg0)
+    n_W = -X_WO.rotation().matrix()[:, 2]
+    x0, x1, y0, y1 = mesh.params.window
+    out = []
+    for p_O in (mesh.skin_point(-0.15, -0.05) - 0.003 * mesh.skin_normal(-0.15, -0.05),
+                np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1), -0.03])):
+        cfg = manual_cfg()
+        cfg.robot.q0 = list(solve_start_configuration(cp, tcp, X_WO.multiply(p_O), n_W, cfg.robot.q0))
+        cell = build_sanding_cell(cfg)
+        sim = Simulator(cell.diagram, cell.create_context())
+        sim.AdvanceTo(0.003)  # a discrete plant reports the contact of its last step
+        root = sim.get_context()
+        cr = cell.plant.get_contact_results_output_port().Eval(cell.plant.GetMyContextFromRoot(root))
+        ft = cell.systems["sensor"]
+        F = ft.GetOutputPort("wrench_true").Eval(ft.GetMyContextFromRoot(root))
+        out.append((cr.num_hydroelastic_contacts(), cr.num_point_pair_contacts(), F[2]))
+    assert out[0][0] == 1 and out[0][1] == 0
+    assert out[0][2] < -5.0   # the surface pushes the tool back (against its +z)
+    assert out[1][:2] == (0, 0)

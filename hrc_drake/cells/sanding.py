@@ -321,8 +321,10 @@ def solve_start_configuration(control_plant: MultibodyPlant, tcp, p_W, n_W, q_gu
     return res.GetSolution(ik.q())
 
 
-def _filter_collisions(plant: MultibodyPlant, scene_graph: SceneGraph, robot, stand, panel, env) -> None:
-    """Collision pairs with the panel other than the tool are filtered.
+def _filter_collisions(plant: MultibodyPlant, scene_graph: SceneGraph, robot, tool, stand, panel,
+                       env) -> None:
+    """Collision pairs with the panel other than the tool are filtered, and so are the pairs
+    between the tool (sensor, sander, pad) and the arm links.
 
     Why: the panel collision geometry is a non-convex mesh; only hydroelastic contact (against
     the compliant pad/sander/sensor) uses the true mesh, a point-contact fallback would use its
@@ -339,6 +341,9 @@ def _filter_collisions(plant: MultibodyPlant, scene_graph: SceneGraph, robot, st
     manager = scene_graph.collision_filter_manager()
     for other in (robot, stand, env):
         manager.Apply(CollisionFilterDeclaration().ExcludeBetween(panel_set, geoms(other)))
+    # The tool is welded to the flange; its envelope overlaps the primitive envelope of the
+    # wrist (link_5) at every configuration, which would be a permanent internal contact.
+    manager.Apply(CollisionFilterDeclaration().ExcludeBetween(geoms(tool), geoms(robot)))
 
 
 def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
@@ -387,7 +392,7 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
         raise RuntimeError(f"the workpiece stand must have 4 actuators, found {len(stand_actuators)}")
     for a_idx, kp, kd in zip(stand_actuators, cfg.workpiece.stand_kp, cfg.workpiece.stand_kd):
         plant.get_joint_actuator(a_idx).set_controller_gains(PdControllerGains(p=kp, d=kd))
-    _filter_collisions(plant, scene_graph, robot, stand, panel, env)
+    _filter_collisions(plant, scene_graph, robot, tool, stand, panel, env)
 
     mesh = door_panel()
     panel_body = plant.GetBodyByName("door_panel", panel)
