@@ -106,6 +106,13 @@ class SandingApproach(Experiment):
     Paper difference: 000 reports the activation at about 6.3 s; with its ε_d, K_d1, C_3 and a
     0.175 kg weight the activation distance is 63 mm, reached ~7.6 s after the weight is placed
     from 250 mm (6.3 s would need ~38 mm/s, i.e. ~0.27 kg, or a start at ~160 mm).
+    Measured: activation at 10.07 s, d < 5 mm at 19.6 s and < 4 mm at 21.9 s (000: "at about
+    22s the robot arm approximately reaches the security distance"), d = 3.6 mm at 25 s, still
+    creeping down by < 0.1 mm/s. The rest distance is not exactly ε_d: while the weight keeps
+    pushing, every tick with φ_d <= 0 lets the admittance add F T_s/M_3 = 1.7 mm/s of approach
+    speed (a kick of K_d1 F T_s/M_3 = 4.3 mm in φ_d, inside the band T_s u1+ = 6.5 mm); the
+    saw-tooth makes d tend to ε_d − K_d1 F T_s/(2 M_3) ≈ −0.15 mm (light pad contact, which the
+    sensor then measures) over a much longer run than the paper's.
     """
 
     name = "sanding-approach"
