@@ -117,15 +117,27 @@ class DoorPanelMesh:
 
         return o3d.t.geometry.TriangleMesh.from_legacy(self.to_open3d())
 
+    def face_normals(self) -> np.ndarray:
+        """(T, 3) outward unit normal of each triangle."""
+        v, t = self.vertices, self.triangles
+        cr = np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]])
+        return cr / np.maximum(np.linalg.norm(cr, axis=1, keepdims=True), 1e-300)
+
     def write_obj(self, path: str | Path) -> Path:
-        """Write a Wavefront OBJ (vertices in O, metres; faces 1-based, outward)."""
+        """Write a Wavefront OBJ (vertices in O, metres; faces 1-based, outward).
+
+        Each face carries its own normal (``vn`` lines, ``f a//k b//k c//k``: flat shading, so the
+        rim, crease and pocket edges stay sharp): Drake's VTK render engine (the depth cameras)
+        refuses an OBJ without normals; the proximity (hydroelastic) reader uses the positions."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         lines = ["# car-door-like panel, hrc_drake.workpieces.door_panel; frame O, metres",
                  f"# {len(self.vertices)} vertices, {len(self.triangles)} triangles, closed, outward normals",
                  "o door_panel"]
         lines += [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in self.vertices]
-        lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in self.triangles]
+        lines += [f"vn {x:.6f} {y:.6f} {z:.6f}" for x, y, z in self.face_normals()]
+        lines += [f"f {a + 1}//{k + 1} {b + 1}//{k + 1} {c + 1}//{k + 1}"
+                  for k, (a, b, c) in enumerate(self.triangles)]
         path.write_text("\n".join(lines) + "\n")
         return path
 
