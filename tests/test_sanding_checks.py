@@ -400,3 +400,34 @@ def test_figures_are_written(tmp_path, manual_auto):
     for p in paths:
         assert p.exists() and p.stat().st_size > 10_000
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_sigma_check_uses_eq24_with_the_applied_acceleration():
+    """001 Eq 24, Δφ = T_s |L_g φ q̈_c|: a kick of the lower levels on a switching tick widens the
+    band; a run-away beyond it, or any excess without such a kick, fails."""
+    from hrc_drake.cells.sanding_config import SandingCellConfig
+    from hrc_drake.experiments.sanding_checks import _sigma_check, applied_band
+
+    cfg = SandingCellConfig()
+    N, n = 200, 6
+    lg = np.zeros((N, n))
+    lg[:, 0] = 2.0
+    qdd = np.zeros((N, n))
+    active = np.zeros(N)
+    active[100:110] = 1.0
+    qdd[active > 0.5, 0] = -cfg.level1.u1_plus / 2.0       # L_g φ q̈ = −u⁺ on active ticks
+    sigma = np.full(N, -0.2)
+    sig = {"robot/time": np.arange(N) * cfg.T_s, "robot/boundary_Lg": lg, "robot/qdd_cmd": qdd,
+           "robot/boundary_active": active, "robot/boundary_sigma": sigma}
+    paper = cfg.T_s * cfg.level1.u1_plus
+    assert applied_band(sig, cfg, "robot/boundary_Lg", "robot/boundary_active") == pytest.approx(paper)
+    sig["robot/boundary_sigma"] = np.where(active > 0.5, 0.5 * paper, -0.2)
+    assert _sigma_check("s", sig, cfg, "").passed
+    sig["robot/boundary_sigma"] = np.where(active > 0.5, 3.0 * paper, -0.2)
+    assert not _sigma_check("s", sig, cfg, "").passed          # no kick: the paper's band applies
+    qdd2 = qdd.copy()
+    qdd2[110, 0] = 5.0 * cfg.level1.u1_plus                  # admittance kick right after release
+    sig["robot/qdd_cmd"] = qdd2
+    assert _sigma_check("s", sig, cfg, "").passed            # 3 band < T_s·10 u⁺
+    sig["robot/boundary_sigma"] = np.where(active > 0.5, 12.0, -0.2)
+    assert not _sigma_check("s", sig, cfg, "").passed          # run-away

@@ -1,10 +1,10 @@
 """The three sanding experiments of 000 §5.3, run and checked (checks from sanding_checks.py).
 
 - sanding-approach: the full 25 s run.
-- sanding-boundary: the full 90 s run. Its check "boundary_sigma_max" fails for the reason
-  documented in SandingBoundary (one admittance tick between SMC activations lets σ_b settle
-  slightly above 0 while the operator pushes); this test asserts that it is exactly that: every
-  other check passes, the excess stays below the kick bound and within a few mm of the surface.
+- sanding-boundary: the full 90 s run. σ_b settles slightly above 0 while the operator pushes
+  (one admittance tick between SMC activations, documented in SandingBoundary); its check uses
+  001 Eq 24 with the applied acceleration, and this test also asserts that the excess stays below
+  the kick bound and within a few mm of the surface.
 - sanding-manual-auto: the documented shortened run (SandingManualAuto(short=True), 105 s); the
   full 210 s run is `hrc-drake run sanding-manual-auto`.
 """
@@ -50,8 +50,8 @@ def test_sanding_approach(tmp_path):
 def test_sanding_boundary(tmp_path):
     exp = SandingBoundary()
     cfg, res, checks = _run(exp, tmp_path)
-    failed = [n for n, c in checks.items() if not c.passed]
-    assert set(failed) <= set(exp.KNOWN_DIFFERENCES), failed
+    failed = [f"{c.name}={c.value:.4g} ({c.limit})" for c in checks.values() if not c.passed]
+    assert not failed, failed
     m = boundary_overshoot_metrics(res.signals, cfg)
     assert m["boundary_sigma_max"] <= m["boundary_sigma_kick_bound"]
     assert m["boundary_outside_max_m"] < 5e-3

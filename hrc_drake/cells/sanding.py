@@ -544,6 +544,9 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
                               "boundary_active")):
         rob.add(name, diag, [i])
     rob.add("tool_p_boundary", diag, [5, 6, 7])
+    # L_g φ rows of Level 1 (000 Eq 18): with qdd_cmd they give 001 Eq 24's band T_s |L_g φ q̈_c|.
+    rob.add("approach_Lg", level1.GetOutputPort("Lg_phi"), list(range(n)))
+    rob.add("boundary_Lg", level1.GetOutputPort("Lg_phi"), list(range(n, 2 * n)))
     rob.add("o_ref", level2.GetOutputPort("o_ref"))
     rob.add("e_o", level2.GetOutputPort("e_o"))
     rob.add("mode", level3.GetOutputPort("mode"))

@@ -51,8 +51,8 @@ def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO:
                                eps_d: float, K_d1: float, K_b1: float, u1_plus: float,
                                W: float, H: float, M: float, m: float,
                                center_O: np.ndarray, weights: ArrayLike = 1.0
-                               ) -> tuple[TaskEquation, np.ndarray]:
-    """(A_1, b_1) of 000 Eq 17 and the 8 diagnostics, for valid, finite inputs.
+                               ) -> tuple[TaskEquation, np.ndarray, np.ndarray]:
+    """(A_1, b_1) of 000 Eq 17, the 8 diagnostics and L_g φ_1 (2, n), for valid, finite inputs.
 
     Args:
         kin: robot kinematics (J_v = kin.J[:3], tool point kin.p_WT, q̇ = kin.qd).
@@ -85,7 +85,7 @@ def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO:
     diag = np.array([phi_d, float(active[0]), sigma_b, phi_b, float(active[1]), *p_w])
     task = TaskEquation(A=A, b=b, name="approach_and_boundary",
                         diagnostics=dict(zip(DIAGNOSTICS, diag.tolist()), hold=0.0))
-    return task, diag
+    return task, diag, Lg
 
 
 class ApproachAndBoundaryLevel(LeafSystem):
@@ -96,7 +96,9 @@ class ApproachAndBoundaryLevel(LeafSystem):
     Outputs: "task" (abstract TaskEquation, A (2, n), b (2,)),
              "diagnostics" (8: approach_phi, approach_active, boundary_sigma, boundary_phi,
              boundary_active, tool_p_boundary xyz), "hold" (1: 1 while the holding equation is
-             output because an input was non-finite or invalid).
+             output because an input was non-finite or invalid), "Lg_phi" (2n: the rows
+             L_g φ_d and L_g φ_b of Eq 18, zero while holding; with the applied q̈_c they give
+             the chattering band of 001 Eq 24, Δφ = T_s |L_g φ q̈_c|).
     No state: Level 1 has no backward differences (Table 1 lines 5-7 use ṗ = J q̇). The output
     is evaluated by the command integrator at its period T_s, which samples the whole chain.
 
@@ -144,6 +146,8 @@ class ApproachAndBoundaryLevel(LeafSystem):
             lambda c, out: out.SetFromVector(self._cache.Eval(c)[1]), deps)
         self.DeclareVectorOutputPort(
             "hold", 1, lambda c, out: out.SetAtIndex(0, self._cache.Eval(c)[2]), deps)
+        self.DeclareVectorOutputPort(
+            "Lg_phi", 2 * self._n, lambda c, out: out.SetFromVector(self._cache.Eval(c)[3]), deps)
 
     def _calc_cache(self, context: Context, value: AbstractValue) -> None:
         kin: Kinematics = self._kin.Eval(context)
@@ -155,12 +159,12 @@ class ApproachAndBoundaryLevel(LeafSystem):
         ok = (kinematics_usable(kin) and all_finite(d, n_W) and pose_ok and valid > 0.5
               and float(np.linalg.norm(n_W)) > 0.5)
         if ok:
-            task, diag = approach_and_boundary_task(kin, d, n_W, X_WO, **self._params)
-            value.set_value((task, diag, 0.0))
+            task, diag, Lg = approach_and_boundary_task(kin, d, n_W, X_WO, **self._params)
+            value.set_value((task, diag, 0.0, Lg.reshape(-1)))
             return
         diag = np.full(len(DIAGNOSTICS), np.nan)
         diag[[1, 4]] = 0.0
         if pose_ok and all_finite(kin.p_WT):
             diag[5:] = X_WO.inverse().multiply(np.asarray(kin.p_WT, dtype=float))
         task = hold_equation(kin, self._n, self._hold_gain, name="approach_and_boundary")
-        value.set_value((task, diag, 1.0))
+        value.set_value((task, diag, 1.0, np.zeros(2 * self._n)))
