@@ -222,8 +222,8 @@ class SandingBoundary(Experiment):
     - start: tool 0.12 m above the skin at O (-0.15, -0.05), tool on n; hand attached 1-58 s:
       a yaw twist of 3 N m during 1-5 s (Fig. 11: yaw changed at the beginning), down to the
       skin (the hand aims 2 cm below it: the approach constraint stops the tool at ε_d), a
-      sanding stroke along the skin, then five pushes out of the region, each followed by a
-      return inside: up (+z), along +x, along −y, diagonally up and −x, along +y;
+      sanding stroke along the skin, then three pushes out of the region, each followed by a
+      return inside: up (+z), along +x, along −y;
     - 58-75 s nobody guides (automatic mode holds the tool, automatic.enabled = false);
       62-67 s the stand moves the door by (+0.05, +0.06) m and +0.15 rad of yaw;
     - hand attached 75-89.5 s: up, slowly against the top of the relocated region, back in.
