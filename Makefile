@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 HRC := $(VENV)/bin/hrc-drake
 STAMP := $(VENV)/.installed
-MAIN_EXPERIMENT ?= dc-motor-smc
+MAIN_EXPERIMENT ?= sanding-manual-auto
 RUN_DIR ?= runs/$(MAIN_EXPERIMENT)
 # Debian packages: open3d links libusb-1.0; graphviz renders the diagrams; chromium runs the
 # browser test of the Meshcat replay page.
