@@ -75,8 +75,11 @@ def bench_experiments(quick: bool, only: Sequence[str] = ()) -> list[dict]:
                                      stream=devnull)
             devnull.close()
         s = outcome.summary
+        sim_wall = s["metrics"].get("sim_wall_seconds", s["wall_seconds"])
         rows.append({"experiment": name, "simulated_seconds": s["simulated_seconds"],
-                     "wall_seconds": s["wall_seconds"], "realtime_factor": s["realtime_factor"]})
+                     "wall_seconds": sim_wall,
+                     "realtime_factor": s["simulated_seconds"] / sim_wall if sim_wall > 0 else float("inf"),
+                     "run_wall_seconds": s["wall_seconds"]})
     return rows
 
 
@@ -134,10 +137,13 @@ def run_bench(quick: bool = False, out: Path = Path("runs/bench/bench.json"),
         print(f"{r['group'] + ': ' + r['name']:<{w}} {r['median_us']:10.1f} {r['p95_us']:10.1f} "
               f"{r['vs_paper_tick']:14.1f}", file=stream)
     if experiments:
-        print(f"\n{'experiment':<24} {'sim s':>7} {'wall s':>8} {'sim s / wall s':>15}", file=stream)
+        print(f"\n{'experiment':<24} {'sim s':>7} {'wall s':>8} {'sim s / wall s':>15} {'run wall s':>11}",
+              file=stream)
         for e in experiments:
             print(f"{e['experiment']:<24} {e['simulated_seconds']:7.2f} {e['wall_seconds']:8.2f} "
-                  f"{e['realtime_factor']:15.2f}", file=stream)
+                  f"{e['realtime_factor']:15.2f} {e['run_wall_seconds']:11.2f}", file=stream)
+        print("(wall s: the simulation loop; run wall s: with building the diagram and writing outputs)",
+              file=stream)
     report = {"quick": quick, "python": platform.python_version(), "machine": platform.machine(),
               "processor": platform.processor(), "paper_tick_us": PAPER_TICK_US,
               "cases": results, "experiments": experiments}
