@@ -67,6 +67,7 @@ from hrc_drake.systems.robot_kinematics import RobotKinematics
 from hrc_drake.systems.surface_proximity import MeshProximityQuery, SurfaceProximity
 from hrc_drake.systems.task_priority_solver import TaskPrioritySolver
 from hrc_drake.systems.types import Kinematics
+from hrc_drake.systems.workpiece_pose_estimator import PoseErrorMonitor
 from hrc_drake.systems.workpiece_stand import RelocationScript, WorkpieceStandTrajectory
 from hrc_drake.workpieces.door_panel import DoorPanelMesh, door_panel
 
@@ -182,6 +183,8 @@ class PoseSourcePorts:
     X_WO: OutputPort          # abstract RigidTransform
     valid: OutputPort         # (1)
     fitness: OutputPort       # (1), registration fitness (1 = perfect)
+    #: more signals of the source for the "workpiece" log group: name -> (port, indices or None)
+    extra: dict[str, tuple[OutputPort, list[int] | None]] = field(default_factory=dict)
 
 
 PoseSourceFactory = Callable[["SandingCellParts"], PoseSourcePorts]
@@ -229,6 +232,7 @@ class SandingCellParts:
     mesh: DoorPanelMesh
     true_pose: WorkpiecePoseFromPlant
     meshcat: Meshcat | None = None
+    operator_script: OperatorScript | None = None
 
 
 @dataclass
@@ -418,7 +422,7 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     true_pose = builder.AddNamedSystem("workpiece_true_pose", WorkpiecePoseFromPlant(panel_body.index()))
     builder.Connect(plant.get_body_poses_output_port(), true_pose.get_input_port(0))
     parts = SandingCellParts(cfg, builder, plant, scene_graph, robot, tool, stand, panel, mesh,
-                             true_pose, meshcat)
+                             true_pose, meshcat, operator_script)
     pose_src = POSE_SOURCES[cfg.vision.mode](parts)
 
     kin = builder.AddNamedSystem("robot_kinematics", RobotKinematics(control_plant, tcp_c, R_WN))
@@ -564,6 +568,13 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     wp.add("X_est", est_vec.get_output_port(0))
     wp.add("est_valid", pose_src.valid)
     wp.add("icp_fitness", pose_src.fitness)
+    est_err = builder.AddNamedSystem("workpiece_estimate_error", PoseErrorMonitor(panel_body.index()))
+    builder.Connect(pose_src.X_WO, est_err.GetInputPort("X_WO"))
+    builder.Connect(plant.get_body_poses_output_port(), est_err.GetInputPort("body_poses"))
+    wp.add("pose_error", est_err.GetOutputPort("error"), [0, 1])      # |Δp| (m), rotation angle (rad)
+    wp.add("pose_error_xyz", est_err.GetOutputPort("error"), [2, 3, 4])   # p_est − p_true in W (m)
+    for name, (port, indices) in pose_src.extra.items():
+        wp.add(name, port, indices)
     wp.add("stand_q_ref", stand_traj.GetOutputPort("stand_q"))
 
     op = SignalRecorder(builder, "operator", T_s)
@@ -614,3 +625,6 @@ class _MinOf(LeafSystem):
     def _calc(self, context: Context, out: BasicVector) -> None:
         vals = [float(p.Eval(context)[0]) for p in self._ins]
         out.SetFromVector([0.0 if any(not math.isfinite(v) for v in vals) else min(vals)])
+
+
+from hrc_drake.cells import sanding_vision  # noqa: E402,F401  registers vision.mode "cameras"

@@ -15,6 +15,8 @@ import numpy as np
 
 from hrc_drake.config import ConfigError, require_finite, require_nonnegative, require_positive
 from hrc_drake.systems.hand_model import HandParameters, OperatorScript
+from hrc_drake.systems.vision_config import CameraFaultConfig
+from hrc_drake.systems.vision_config import VisionConfig as CameraVisionConfig
 from hrc_drake.systems.workpiece_stand import RelocationScript
 
 
@@ -150,11 +152,59 @@ class WorkpieceConfig:
 
 
 @dataclass
+class OperatorHandConfig:
+    """What the cameras see of the operator (vision.mode = cameras; nothing in 000): while a hand
+    segment of the operator script holds the tool, a hand (box) on the tool's grip and a forearm
+    (capsule) towards where the operator stands, in the perception role only, so that the
+    operator occludes the panel as the robot arm does (000 §1.3.2). Sizes of an adult hand and
+    forearm (m); forearm_direction_W: from the grip towards the elbow, in world (default: the
+    operator stands on the −y side of the panel, elbow raised)."""
+
+    enabled: bool = True
+    hand_size: list[float] = field(default_factory=lambda: [0.10, 0.09, 0.045])
+    forearm_radius: float = 0.04
+    forearm_length: float = 0.28
+    forearm_direction_W: list[float] = field(default_factory=lambda: [0.0, -0.8, 0.6])
+
+
+def sanding_cameras() -> CameraVisionConfig:
+    """The camera network of the sanding cell: hrc_drake/systems/vision_config.py defaults, except
+    - ring.azimuths_deg = [0, 135, -135] (not in 000; 000 Fig. 3 shows three cameras around the
+      door): one camera facing the robot across the door, two in the corners behind the robot
+      at ±135°. Measured in the cell (hrc_drake/benchmarks/vision.py): with ±100° the side table
+      hides most of the door from the +100° camera (2000 points against 5500-7700) and, with the
+      +x camera blocked, sliding along the door length is barely observable (smallest normalised
+      information eigenvalue 0.003, 1-σ 0.43 mm); with ±135° every camera sees 5500-8400 points
+      and the eigenvalue stays >= 0.034 with any one camera blocked (1-σ <= 0.11 mm);
+    - pipeline = "process": rendering, cloud and ICP on the machine's second core
+      (hrc_drake/systems/vision_worker.py), same numbers as "inline"."""
+    c = CameraVisionConfig(pipeline="process")
+    c.ring.azimuths_deg = [0.0, 135.0, -135.0]
+    return c
+
+
+@dataclass
 class VisionConfig:
-    """Where X_WO comes from. "ground_truth": the panel body pose from the plant (the camera
-    network of 000 §2.1 / §5.1 is replaced by the true pose; its reported error is ~1 mm)."""
+    """Where X_WO comes from (hrc_drake/cells/sanding.py POSE_SOURCES).
+
+    mode: "ground_truth": the panel body pose from the plant; "cameras": the camera network of
+        000 §1.3.2, §2.1, §5.1 (three Kinect-like RGB-D cameras, eye-to-hand, ICP against the
+        panel model; hrc_drake/cells/sanding_vision.py). The dataclass default is the ground
+        truth (fast, exact: unit tests of the controller); diagrams/sanding_cell.yaml selects
+        the cameras for the experiments.
+    cameras: the camera network and estimator (hrc_drake/systems/vision_config.py).
+    stale_stop_time: seconds without a usable estimate (all cameras blocked, registration
+        rejected) after which the estimate is stale and Level 1 outputs its holding equation
+        (the tool decelerates to a stop and waits until the estimate is usable again). It is the
+        estimator's stale_time (vision.cameras.stale_time is replaced by it). Not in 000;
+        chosen 0.2 s = 6 camera frames.
+    operator_hand: the operator's hand and forearm as seen by the cameras.
+    """
 
     mode: str = "ground_truth"
+    cameras: CameraVisionConfig = field(default_factory=sanding_cameras)
+    stale_stop_time: float = 0.2
+    operator_hand: OperatorHandConfig = field(default_factory=OperatorHandConfig)
 
 
 @dataclass
@@ -163,10 +213,14 @@ class FaultsConfig:
 
     force_nan: [[t_start, t_end], ...] intervals where the guidance sensor outputs NaN.
     force_freeze: intervals where it freezes.
+    cameras: camera faults (vision.mode = cameras): {camera: cam0 | cam1 | cam2 | all,
+        t_start, t_end, kind: block | mask, region: [u0, v0, u1, v1]} (CameraFaultConfig);
+        added to vision.cameras.faults.
     """
 
     force_nan: list[list[float]] = field(default_factory=list)
     force_freeze: list[list[float]] = field(default_factory=list)
+    cameras: list[CameraFaultConfig] = field(default_factory=list)
 
 
 @dataclass
@@ -302,12 +356,35 @@ class SandingCellConfig:
         if self.vision.mode not in VISION_MODES:
             raise ConfigError(f"vision.mode: must be one of {', '.join(VISION_MODES)} "
                               f"(got {self.vision.mode!r})")
+        if self.vision.mode == "cameras":
+            self.camera_config().validate("vision.cameras")
+        require_positive("vision.stale_stop_time", self.vision.stale_stop_time)
+        oh = self.vision.operator_hand
+        hs = _vec("vision.operator_hand.hand_size", oh.hand_size, 3)
+        if np.any(hs <= 0):
+            raise ConfigError(f"vision.operator_hand.hand_size: must be > 0 (got {oh.hand_size})")
+        require_positive("vision.operator_hand.forearm_radius", oh.forearm_radius)
+        require_positive("vision.operator_hand.forearm_length", oh.forearm_length)
+        if np.linalg.norm(_vec("vision.operator_hand.forearm_direction_W", oh.forearm_direction_W, 3)) < 1e-9:
+            raise ConfigError("vision.operator_hand.forearm_direction_W: must be non-zero")
 
         for key in ("force_nan", "force_freeze"):
             for i, iv in enumerate(getattr(self.faults, key)):
                 v = _vec(f"faults.{key}[{i}]", iv, 2)
                 if not v[1] >= v[0]:
                     raise ConfigError(f"faults.{key}[{i}]: need t_start <= t_end (got {iv})")
+
+        if self.faults.cameras:
+            names = [c.name for c in self.vision.cameras.camera_list()] + ["all"]
+            for i, f in enumerate(self.faults.cameras):
+                if f.camera not in names:
+                    raise ConfigError(f"faults.cameras[{i}].camera: unknown camera {f.camera!r} "
+                                      f"(cameras: {', '.join(names)})")
+                if not (math.isfinite(f.t_start) and math.isfinite(f.t_end) and f.t_end >= f.t_start):
+                    raise ConfigError(f"faults.cameras[{i}]: need finite t_start <= t_end "
+                                      f"(got {f.t_start}, {f.t_end})")
+                if f.kind not in ("block", "mask"):
+                    raise ConfigError(f"faults.cameras[{i}].kind: 'block' or 'mask' (got {f.kind!r})")
 
         vz = self.visualization
         require_positive("visualization.overlay_period", vz.overlay_period)
@@ -316,9 +393,22 @@ class SandingCellConfig:
         require_positive("visualization.recording_fps", vz.recording_fps)
 
 
+    def camera_config(self) -> CameraVisionConfig:
+        """The camera network / estimator configuration the cell uses: vision.cameras with
+        stale_time = vision.stale_stop_time and the faults of vision.cameras.faults +
+        faults.cameras."""
+        import dataclasses
+
+        c = self.vision.cameras
+        return dataclasses.replace(c, stale_time=self.vision.stale_stop_time,
+                                   faults=list(c.faults) + list(self.faults.cameras))
+
+
 #: Sources of the workpiece pose accepted by `validate`; extended by
-#: hrc_drake.cells.sanding.register_pose_source (the camera-network estimator adds "cameras").
-VISION_MODES: list[str] = ["ground_truth"]
+#: hrc_drake.cells.sanding.register_pose_source. "cameras" is registered by
+#: hrc_drake/cells/sanding_vision.py (imported by hrc_drake/cells/sanding.py) and listed here so
+#: that a configuration selecting it validates before the cell module is imported.
+VISION_MODES: list[str] = ["ground_truth", "cameras"]
 
 
 def register_vision_mode(name: str) -> None:
@@ -348,6 +438,7 @@ def _sigma(p_O: np.ndarray, l1: Level1Config) -> float:
 __all__ = [
     "SandingCellConfig", "Level1Config", "Level2Config", "Level3Config", "AutomaticConfig",
     "SolverConfig", "RobotConfig", "ToolConfig", "WorkpieceConfig", "VisionConfig",
-    "FaultsConfig", "VisualizationConfig", "HandParameters", "OperatorScript", "RelocationScript",
+    "FaultsConfig", "VisualizationConfig", "OperatorHandConfig", "CameraVisionConfig",
+    "CameraFaultConfig", "HandParameters", "OperatorScript", "RelocationScript",
     "VISION_MODES", "register_vision_mode",
 ]

@@ -119,24 +119,7 @@ class CameraNetwork(LeafSystem):
 
     def _fault_state(self, i: int, t: float) -> tuple[bool, np.ndarray | None]:
         """(blocked, mask) of camera i at time t."""
-        name = self._cams[i].name
-        blocked = False
-        mask = None
-        for f in self._faults:
-            if (f.camera == "all" or f.camera == name) and f.t_start <= t < f.t_end:
-                if f.kind == "block":
-                    blocked = True
-                else:
-                    key = tuple(f.region)
-                    m = self._masks.get(key)
-                    if m is None:
-                        m = np.zeros((self._intr.height, self._intr.width), bool)
-                        u0, v0, u1, v1 = f.region
-                        m[int(v0 * self._intr.height):int(np.ceil(v1 * self._intr.height)),
-                          int(u0 * self._intr.width):int(np.ceil(u1 * self._intr.width))] = True
-                        self._masks[key] = m  # a constant of the configuration, not state
-                    mask = m if mask is None else (mask | m)
-        return blocked, mask
+        return fault_state(self._faults, self._cams[i].name, t, self._intr, self._masks)
 
     def _update(self, context, state) -> None:
         t = context.get_time()
@@ -153,22 +136,54 @@ class CameraNetwork(LeafSystem):
             images.append((np.asarray(img.data).reshape(img.height(), img.width()), mask))
         t1 = time.perf_counter()
         c1 = time.process_time()
-        pts, counts, ok = [], [], []
-        for i, (depth, mask) in enumerate(images):
-            if depth is None:
-                counts.append(0)
-                ok.append(False)
-                continue
-            p = self._projectors[i].points(depth, self._noise, frame_rng(self._noise.seed, i, frame), mask)
-            pts.append(p)
-            counts.append(len(p))
-            ok.append(len(p) > 0)
-        P = voxel_downsample(np.vstack(pts), self._voxel) if pts else np.zeros((0, 3))
+        P, counts, ok = merge_cloud(images, self._projectors, self._noise, frame, self._voxel)
         out = PointCloudFrame(points=P, t_capture=t, camera_points=counts, camera_ok=ok,
                               camera_positions=np.array([c.X_WC_calibrated[:3, 3] for c in self._cams]),
                               frame=frame, wall_time=time.perf_counter() - t0, render_wall_time=t1 - t0,
                               cpu_time=time.process_time() - c0, render_cpu_time=c1 - c0)
         state.get_mutable_abstract_state(self._state_index).set_value(out)
+
+
+def merge_cloud(images: list[tuple[np.ndarray | None, np.ndarray | None]], projectors: list[CameraProjector],
+                noise: DepthNoiseConfig, frame: int, voxel: float) -> tuple[np.ndarray, list[int], list[bool]]:
+    """Merged, voxel-downsampled world cloud of one frame from (depth or None if blocked, mask)
+    per camera; returns (points, points per camera, camera ok)."""
+    pts, counts, ok = [], [], []
+    for i, (depth, mask) in enumerate(images):
+        if depth is None:
+            counts.append(0)
+            ok.append(False)
+            continue
+        p = projectors[i].points(depth, noise, frame_rng(noise.seed, i, frame), mask)
+        pts.append(p)
+        counts.append(len(p))
+        ok.append(len(p) > 0)
+    P = voxel_downsample(np.vstack(pts), voxel) if pts else np.zeros((0, 3))
+    return P, counts, ok
+
+
+def fault_state(faults: list[CameraFaultConfig], name: str, t: float, intr: PinholeIntrinsics,
+                cache: dict | None = None) -> tuple[bool, np.ndarray | None]:
+    """(blocked, mask of pixels without depth or None) of camera `name` at time t. `cache` keeps
+    the masks (constants of the configuration) between calls."""
+    blocked = False
+    mask = None
+    cache = {} if cache is None else cache
+    for f in faults:
+        if (f.camera == "all" or f.camera == name) and f.t_start <= t < f.t_end:
+            if f.kind == "block":
+                blocked = True
+            else:
+                key = tuple(f.region)
+                m = cache.get(key)
+                if m is None:
+                    m = np.zeros((intr.height, intr.width), bool)
+                    u0, v0, u1, v1 = f.region
+                    m[int(v0 * intr.height):int(np.ceil(v1 * intr.height)),
+                      int(u0 * intr.width):int(np.ceil(u1 * intr.width))] = True
+                    cache[key] = m
+                mask = m if mask is None else (mask | m)
+    return blocked, mask
 
 
 # --------------------------------------------------------------------------- wiring
@@ -207,12 +222,21 @@ def tracker_params(cfg: VisionConfig) -> TrackerParams:
                          velocity_window=r.velocity_window,
                          global_params=GlobalParams(ransac_iterations=r.ransac_iterations, trials=r.ransac_trials,
                                                     refine_stages=refine),
-                         seed=r.seed)
+                         seed=r.seed, method=r.method)
 
 
 def model_params(cfg: VisionConfig) -> ModelParams:
     r = cfg.registration
     return ModelParams(grid_spacing=r.grid_spacing, grid_margin=r.grid_margin, global_voxel=r.global_voxel)
+
+
+def depth_render_camera(cfg: VisionConfig) -> DepthRenderCamera:
+    """The DepthRenderCamera of every camera (intrinsics, range, cfg.renderer)."""
+    intr = intrinsics(cfg)
+    info = CameraInfo(intr.width, intr.height, intr.fx, intr.fy, intr.cx, intr.cy)
+    near = min(0.1, 0.5 * intr.z_min)
+    core = RenderCameraCore(cfg.renderer, info, ClippingRange(near, intr.z_max + 0.5), RigidTransform())
+    return DepthRenderCamera(core, DepthRange(intr.z_min, intr.z_max))
 
 
 def add_camera_network(builder: DiagramBuilder, scene_graph: SceneGraph, cfg: VisionConfig,
@@ -221,10 +245,7 @@ def add_camera_network(builder: DiagramBuilder, scene_graph: SceneGraph, cfg: Vi
     if not scene_graph.HasRenderer(cfg.renderer):
         scene_graph.AddRenderer(cfg.renderer, MakeRenderEngineVtk(RenderEngineVtkParams()))
     intr = intrinsics(cfg)
-    info = CameraInfo(intr.width, intr.height, intr.fx, intr.fy, intr.cx, intr.cy)
-    near = min(0.1, 0.5 * intr.z_min)
-    core = RenderCameraCore(cfg.renderer, info, ClippingRange(near, intr.z_max + 0.5), RigidTransform())
-    depth_camera = DepthRenderCamera(core, DepthRange(intr.z_min, intr.z_max))
+    depth_camera = depth_render_camera(cfg)
     specs = camera_specs(cfg)
     sensors = []
     for spec in specs:
@@ -274,6 +295,11 @@ def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
 
     A controller's "vision_valid" input should take "usable" (it drops to 0 once the estimate is
     older than cfg.stale_time); "valid" only says whether the last frame was registered.
+
+    cfg.pipeline = "process": one VisionPipeline (hrc_drake/systems/vision_worker.py) instead of
+    the RgbdSensors, the CameraNetwork and the estimator, with the same ports (its "cloud" carries
+    no points) plus "wait_ms"; the perception geometry is copied to the worker here, so register
+    all of it (e.g. moving occluders) before calling add_vision.
     """
     cfg.validate()
     if not plant.is_finalized():
@@ -283,15 +309,29 @@ def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
         replace_round_primitives(scene_graph, plant.get_source_id(), cfg.proxy_segments)
     if cfg.workpiece_render_triangles > 0:
         replace_body_mesh(scene_graph, plant, workpiece_body, V, T, cfg.workpiece_render_triangles)
-    net, _ = add_camera_network(builder, scene_graph, cfg)
     X_WO_nom = nominal_pose(plant, workpiece_body, cfg)
     X_OW = X_WO_nom.inverse()
-    view_points_O = np.array([X_OW.multiply(c.X_WC_calibrated[:3, 3]) for c in net.cameras])
-    model = cached_model(V, T, view_points_O, model_params(cfg))
-    est = builder.AddSystem(WorkpiecePoseEstimator(model, tracker_params(cfg), cfg.period, cfg.stale_time,
-                                                   X_WO_nom, cfg.extrapolate))
-    est.set_name("workpiece_pose_estimator")
-    builder.Connect(net.GetOutputPort("cloud"), est.GetInputPort("cloud"))
+    specs = camera_specs(cfg)
+    view_points_O = np.array([X_OW.multiply(c.X_WC_calibrated[:3, 3]) for c in specs])
+    if cfg.pipeline == "process":
+        from hrc_drake.systems.vision_worker import PipelineSpec, VisionPipeline, perception_geometries
+
+        frame_ids, geoms = perception_geometries(scene_graph)
+        spec = PipelineSpec(frames=[str(f) for f in frame_ids], geometries=geoms, cfg=cfg, cameras=specs,
+                            vertices=V, triangles=T, view_points_O=view_points_O)
+        est = builder.AddSystem(VisionPipeline(spec, frame_ids, X_WO_nom))
+        est.set_name("vision_pipeline")
+        builder.Connect(scene_graph.get_query_output_port(), est.GetInputPort("query"))
+        net = est
+        extra = {"wait_ms": est.GetOutputPort("wait_ms")}
+    else:
+        net, _ = add_camera_network(builder, scene_graph, cfg)
+        model = cached_model(V, T, view_points_O, model_params(cfg))
+        est = builder.AddSystem(WorkpiecePoseEstimator(model, tracker_params(cfg), cfg.period, cfg.stale_time,
+                                                       X_WO_nom, cfg.extrapolate))
+        est.set_name("workpiece_pose_estimator")
+        builder.Connect(net.GetOutputPort("cloud"), est.GetInputPort("cloud"))
+        extra = {}
     mon = builder.AddSystem(PoseErrorMonitor(workpiece_body.index()))
     mon.set_name("workpiece_pose_error")
     builder.Connect(est.GetOutputPort("X_WO"), mon.GetInputPort("X_WO"))
@@ -300,5 +340,5 @@ def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
                                                "pose", "diagnostics")}
     ports.update(cloud=net.GetOutputPort("cloud"), num_points=net.GetOutputPort("num_points"),
                  camera_ok=net.GetOutputPort("camera_ok"), camera_wall_ms=net.GetOutputPort("wall_ms"),
-                 pose_error=mon.GetOutputPort("error"), X_true=mon.GetOutputPort("X_true"))
+                 pose_error=mon.GetOutputPort("error"), X_true=mon.GetOutputPort("X_true"), **extra)
     return ports

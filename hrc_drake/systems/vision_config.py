@@ -105,6 +105,13 @@ class RegistrationConfig:
     predict: constant-velocity warm start; velocity_window: estimates (frames) spanned by the
     velocity used for it and for `extrapolate` (4: a 0.1 s baseline). ransac_trials: at most this many RANSAC runs per
     global registration; it stops at the first two that agree (see global_registration.py).
+    method: the tracking ICP. "fast" (default): the point-to-plane ICP of hrc_drake/vision/icp.py
+    on the model's closest-point grid; "open3d": open3d's registration_icp (point-to-plane,
+    TukeyLoss, the same stages) against the model cloud, then the same acceptance. Measured on the
+    door panel (12 500 scene points, quiet 2-core machine, hrc_drake/benchmarks/vision.py): same
+    accuracy (0.09-0.10 mm), 12 ms for "fast" against 40-50 ms for "open3d", which rebuilds the
+    k-d tree of the 32 000-point model cloud (~12 ms) on every call and exceeds the 33 ms
+    camera period on its own.
     """
 
     voxel: float = 0.01
@@ -131,6 +138,7 @@ class RegistrationConfig:
     predict: bool = True
     velocity_window: int = 4
     seed: int = 0
+    method: str = "fast"
 
 
 @dataclass
@@ -159,6 +167,13 @@ class VisionConfig:
     nominal_pose: [x y z roll pitch yaw] of the workpiece used only to choose the model's
         visible faces and as the X_WO output before the first acquisition; empty = the
         workpiece body's pose in the plant's default context.
+    pipeline: where rendering, cloud building and ICP run. "inline": RgbdSensors + CameraNetwork
+        + WorkpiecePoseEstimator in the diagram (one thread). "process": one VisionPipeline
+        system; at each camera instant it sends the poses of the perception geometry to a
+        worker process that renders, builds the cloud and registers it while the simulation
+        runs on, and takes the result at the next camera instant (the same one-frame delay and
+        the same numbers as "inline", computed on the other core; hrc_drake/systems/
+        vision_worker.py).
     """
 
     rate_hz: float = 30.0
@@ -178,6 +193,7 @@ class VisionConfig:
     perception_proxies: bool = True
     proxy_segments: int = 32
     workpiece_render_triangles: int = 5000
+    pipeline: str = "inline"
 
     # ------------------------------------------------------------------ derived
     @property
@@ -269,6 +285,10 @@ class VisionConfig:
             finite_vec("nominal_pose", self.nominal_pose, 6)
         if self.workpiece_render_triangles < 0:
             raise ConfigError(f"{prefix}.workpiece_render_triangles: >= 0 (got {self.workpiece_render_triangles})")
+        if self.pipeline not in ("inline", "process"):
+            raise ConfigError(f"{prefix}.pipeline: 'inline' or 'process' (got {self.pipeline!r})")
+        if r.method not in ("fast", "open3d"):
+            raise ConfigError(f"{prefix}.registration.method: 'fast' or 'open3d' (got {r.method!r})")
         if self.proxy_segments < 8:
             raise ConfigError(f"{prefix}.proxy_segments: at least 8 (got {self.proxy_segments})")
         for i, f in enumerate(self.faults):

@@ -56,7 +56,83 @@ def _pose_vector(X: RigidTransform) -> np.ndarray:
     return np.concatenate([X.translation(), RollPitchYaw(X.rotation()).vector()])
 
 
-class WorkpiecePoseEstimator(LeafSystem):
+class EstimateOutputs(LeafSystem):
+    """Base of the systems that hold a TrackerState (WorkpiecePoseEstimator here, and
+    hrc_drake.systems.vision_worker.VisionPipeline): declares the estimate outputs of the module
+    docstring from `self._st(context)`. Subclasses set _params, _stale_time, _extrapolate and
+    call `_declare_estimate_outputs()` after declaring their state."""
+
+    _params: TrackerParams
+    _stale_time: float
+    _extrapolate: bool
+
+    def _st(self, context) -> TrackerState:  # pragma: no cover - overridden
+        raise NotImplementedError
+
+    def _declare_estimate_outputs(self) -> None:
+        st = {self.all_state_ticket()}
+        st_t = {self.all_state_ticket(), self.time_ticket()}
+        self.DeclareAbstractOutputPort("X_WO", lambda: AbstractValue.Make(RigidTransform()), self._calc_X,
+                                       prerequisites_of_calc=st_t)
+        self.DeclareVectorOutputPort("pose", 6, self._calc_pose, prerequisites_of_calc=st_t)
+        self.DeclareVectorOutputPort("fitness", 1, lambda c, o: o.SetAtIndex(0, self._st(c).fitness),
+                                     prerequisites_of_calc=st)
+        self.DeclareVectorOutputPort("inlier_rmse", 1, self._calc_rmse, prerequisites_of_calc=st)
+        self.DeclareVectorOutputPort("valid", 1, lambda c, o: o.SetAtIndex(0, float(self._st(c).valid)),
+                                     prerequisites_of_calc=st)
+        self.DeclareVectorOutputPort("age", 1, lambda c, o: o.SetAtIndex(0, self._age(c)), prerequisites_of_calc=st_t)
+        self.DeclareVectorOutputPort("stale", 1, lambda c, o: o.SetAtIndex(0, float(self._stale(c))),
+                                     prerequisites_of_calc=st_t)
+        self.DeclareVectorOutputPort("usable", 1, lambda c, o: o.SetAtIndex(0, 1.0 - float(self._stale(c))),
+                                     prerequisites_of_calc=st_t)
+        self.DeclareVectorOutputPort("diagnostics", len(DIAGNOSTICS), self._calc_diag, prerequisites_of_calc=st)
+
+    def tracker_state(self, context) -> TrackerState:
+        """The tracker state in this system's context (for tests and diagnostics)."""
+        return self._st(context)
+
+    def _age(self, context) -> float:
+        s = self._st(context)
+        t = context.get_time()
+        return t - s.t_estimate if s.has_estimate else t
+
+    def _stale(self, context) -> bool:
+        s = self._st(context)
+        return (not s.has_estimate) or self._age(context) > self._stale_time
+
+    def _X(self, context) -> np.ndarray:
+        s = self._st(context)
+        vel = track_velocity(s, self._params) if (self._extrapolate and s.has_estimate) else None
+        if vel is None:
+            return s.X_WO
+        dt = min(context.get_time() - s.t_estimate, self._stale_time)
+        return extrapolate(s.X_WO, vel[0], vel[1], dt)
+
+    def _calc_X(self, context, output) -> None:
+        X = self._X(context)
+        output.set_value(RigidTransform(RotationMatrix(_orthonormal(X[:3, :3])), X[:3, 3]))
+
+    def _calc_pose(self, context, output: BasicVector) -> None:
+        X = self._X(context)
+        output.SetFromVector(_pose_vector(RigidTransform(RotationMatrix(_orthonormal(X[:3, :3])), X[:3, 3])))
+
+    def _calc_rmse(self, context, output: BasicVector) -> None:
+        r = self._st(context).inlier_rmse
+        output.SetAtIndex(0, r if np.isfinite(r) else 0.0)
+
+    def _calc_diag(self, context, output: BasicVector) -> None:
+        output.SetFromVector(diagnostics_vector(self._st(context)))
+
+
+def diagnostics_vector(s: TrackerState) -> np.ndarray:
+    """The "diagnostics" output (DIAGNOSTICS order) of a tracker state."""
+    cond = s.condition if np.isfinite(s.condition) else 0.0
+    t_est = s.t_estimate if np.isfinite(s.t_estimate) else -1.0
+    return np.array([s.mode, s.failures, s.num_inliers, s.iterations, s.num_global, s.eig_min, cond,
+                     1e3 * s.wall_time, s.frame, t_est, s.num_points, 1e3 * s.cpu_time], float)
+
+
+class WorkpiecePoseEstimator(EstimateOutputs):
     """See module docstring.
 
     Args:
@@ -82,26 +158,8 @@ class WorkpiecePoseEstimator(LeafSystem):
         self._cloud = self.DeclareAbstractInputPort("cloud", Value(PointCloudFrame()))
         self._state_index = self.DeclareAbstractState(Value(TrackerState(X_WO=X0)))
         self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, float(offset), self._update)
-        self.DeclareAbstractOutputPort("X_WO", lambda: AbstractValue.Make(RigidTransform()), self._calc_X,
-                                       prerequisites_of_calc={self.all_state_ticket(), self.time_ticket()})
-        self.DeclareVectorOutputPort("pose", 6, self._calc_pose,
-                                     prerequisites_of_calc={self.all_state_ticket(), self.time_ticket()})
-        self.DeclareVectorOutputPort("fitness", 1, lambda c, o: o.SetAtIndex(0, self._st(c).fitness),
-                                     prerequisites_of_calc={self.all_state_ticket()})
-        self.DeclareVectorOutputPort("inlier_rmse", 1, self._calc_rmse,
-                                     prerequisites_of_calc={self.all_state_ticket()})
-        self.DeclareVectorOutputPort("valid", 1, lambda c, o: o.SetAtIndex(0, float(self._st(c).valid)),
-                                     prerequisites_of_calc={self.all_state_ticket()})
-        self.DeclareVectorOutputPort("age", 1, lambda c, o: o.SetAtIndex(0, self._age(c)),
-                                     prerequisites_of_calc={self.all_state_ticket(), self.time_ticket()})
-        self.DeclareVectorOutputPort("stale", 1, lambda c, o: o.SetAtIndex(0, float(self._stale(c))),
-                                     prerequisites_of_calc={self.all_state_ticket(), self.time_ticket()})
-        self.DeclareVectorOutputPort("usable", 1, lambda c, o: o.SetAtIndex(0, 1.0 - float(self._stale(c))),
-                                     prerequisites_of_calc={self.all_state_ticket(), self.time_ticket()})
-        self.DeclareVectorOutputPort("diagnostics", len(DIAGNOSTICS), self._calc_diag,
-                                     prerequisites_of_calc={self.all_state_ticket()})
+        self._declare_estimate_outputs()
 
-    # ---------------------------------------------------------------- helpers
     @property
     def model(self) -> WorkpieceModel:
         return self._model
@@ -109,56 +167,12 @@ class WorkpiecePoseEstimator(LeafSystem):
     def _st(self, context) -> TrackerState:
         return context.get_abstract_state(self._state_index).get_value()
 
-    def tracker_state(self, context) -> TrackerState:
-        """The tracker state in this system's context (for tests and diagnostics)."""
-        return self._st(context)
-
-    def _age(self, context) -> float:
-        s = self._st(context)
-        t = context.get_time()
-        return t - s.t_estimate if s.has_estimate else t
-
-    def _stale(self, context) -> bool:
-        s = self._st(context)
-        return (not s.has_estimate) or self._age(context) > self._stale_time
-
-    def _X(self, context) -> np.ndarray:
-        s = self._st(context)
-        vel = track_velocity(s, self._params) if (self._extrapolate and s.has_estimate) else None
-        if vel is None:
-            return s.X_WO
-        dt = min(context.get_time() - s.t_estimate, self._stale_time)
-        return extrapolate(s.X_WO, vel[0], vel[1], dt)
-
-    # ---------------------------------------------------------------- events
     def _update(self, context, state) -> None:
         frame: PointCloudFrame = self._cloud.Eval(context)
         s = self._st(context)
         new = tracker_step(self._model, self._params, s, frame, context.get_time())
         if new is not s:
             state.get_mutable_abstract_state(self._state_index).set_value(new)
-
-    # ---------------------------------------------------------------- outputs
-    def _calc_X(self, context, output) -> None:
-        X = self._X(context)
-        output.set_value(RigidTransform(RotationMatrix(_orthonormal(X[:3, :3])), X[:3, 3]))
-
-    def _calc_pose(self, context, output: BasicVector) -> None:
-        X = self._X(context)
-        output.SetFromVector(_pose_vector(RigidTransform(RotationMatrix(_orthonormal(X[:3, :3])), X[:3, 3])))
-
-    def _calc_rmse(self, context, output: BasicVector) -> None:
-        r = self._st(context).inlier_rmse
-        output.SetAtIndex(0, r if np.isfinite(r) else 0.0)
-
-    def _calc_diag(self, context, output: BasicVector) -> None:
-        s = self._st(context)
-        cond = s.condition if np.isfinite(s.condition) else 0.0
-        t_est = s.t_estimate if np.isfinite(s.t_estimate) else -1.0
-        output.SetFromVector(np.array([s.mode, s.failures, s.num_inliers, s.iterations, s.num_global,
-                                       s.eig_min, cond, 1e3 * s.wall_time, s.frame, t_est, s.num_points,
-                                       1e3 * s.cpu_time],
-                                      float))
 
 
 def _orthonormal(R: np.ndarray) -> np.ndarray:

@@ -144,6 +144,46 @@ def icp(model: WorkpieceModel, points_W: np.ndarray, T_OW0: np.ndarray,
     return res
 
 
+def icp_open3d(model: WorkpieceModel, points_W: np.ndarray, T_OW0: np.ndarray,
+               stages: tuple[IcpStage, ...] = TRACKING_STAGES, tol: float = 1e-5) -> IcpResult:
+    """The same registration with open3d's `registration_icp` (point-to-plane, TukeyLoss of each
+    stage's kernel, the stage's gate as max correspondence distance and its iteration cap)
+    against the model cloud (`model.cloud`, with normals); scored by `evaluate` like `icp`.
+
+    open3d builds the k-d tree of the target inside every call (~12 ms for the 32 000-point door
+    panel model), which is why `icp` (closest-point grid built once) is the default."""
+    import open3d as o3d
+
+    reg = o3d.pipelines.registration
+    P_all = np.asarray(points_W, float)
+    T = np.array(T_OW0, float)
+    grid = model.grid
+    m = max(st.gate for st in stages) if stages else 0.0
+    q0 = P_all @ T[:3, :3].T + T[:3, 3]
+    P = P_all[np.all((q0 >= grid.origin - m) & (q0 <= grid.upper + m), axis=1)]
+    src = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(P))
+    iters = 0
+    for st in stages:
+        r = reg.registration_icp(src, model.cloud, st.gate, T,
+                                 reg.TransformationEstimationPointToPlane(reg.TukeyLoss(st.kernel)),
+                                 reg.ICPConvergenceCriteria(tol, tol, st.iterations))
+        T = np.asarray(r.transformation)
+        iters += st.iterations
+    res = evaluate(model, P, T, stages[-1], iterations=iters, converged=True)
+    res.num_points = len(points_W)
+    return res
+
+
+def register(method: str, model: WorkpieceModel, points_W: np.ndarray, T_OW0: np.ndarray,
+             stages: tuple[IcpStage, ...] = TRACKING_STAGES, tol: float = 1e-5) -> IcpResult:
+    """`icp` ("fast") or `icp_open3d` ("open3d")."""
+    if method == "open3d":
+        return icp_open3d(model, points_W, T_OW0, stages, tol)
+    if method != "fast":
+        raise ValueError(f"unknown ICP method {method!r} (fast, open3d)")
+    return icp(model, points_W, T_OW0, stages, tol)
+
+
 def evaluate(model: WorkpieceModel, points_W: np.ndarray, T_OW: np.ndarray, stage: IcpStage,
              iterations: int = 0, converged: bool = False) -> IcpResult:
     """Fitness, inlier rmse and Gauss-Newton matrix of the registration T_OW (inlier: |r| < kernel, within gate)."""

@@ -33,7 +33,7 @@ import numpy as np
 
 from hrc_drake.vision.cloud import PointCloudFrame
 from hrc_drake.vision.global_registration import GlobalParams, global_register
-from hrc_drake.vision.icp import TRACKING_STAGES, IcpResult, IcpStage, conditioning, icp, so3_exp
+from hrc_drake.vision.icp import TRACKING_STAGES, IcpResult, IcpStage, conditioning, register, so3_exp
 from hrc_drake.vision.workpiece_model import WorkpieceModel
 
 MODE_NONE = 0      # no frame processed yet / frame without points
@@ -62,6 +62,7 @@ class TrackerParams:
     velocity_window: int = 4
     global_params: GlobalParams = GlobalParams()
     seed: int = 0
+    method: str = "fast"   # tracking ICP: "fast" (grid) or "open3d" (hrc_drake/vision/icp.py register)
 
 
 @dataclass
@@ -207,7 +208,7 @@ def _step(model: WorkpieceModel, params: TrackerParams, state: TrackerState,
     res_local: IcpResult | None = None
     if state.has_estimate:
         X0 = predicted_pose(state, frame.t_capture, params) if not lost else state.X_WO
-        res_local = icp(model, pts, np.linalg.inv(X0), params.stages, params.tolerance)
+        res_local = register(params.method, model, pts, np.linalg.inv(X0), params.stages, params.tolerance)
         if not lost and accepted(model, res_local, params):
             return _success(state, res_local, frame, MODE_TRACK, params)
     if lost and t_now - state.t_global_failed >= params.global_retry_period - 1e-9:
