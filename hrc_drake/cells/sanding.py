@@ -185,6 +185,10 @@ class PoseSourcePorts:
     fitness: OutputPort       # (1), registration fitness (1 = perfect)
     #: more signals of the source for the "workpiece" log group: name -> (port, indices or None)
     extra: dict[str, tuple[OutputPort, list[int] | None]] = field(default_factory=dict)
+    #: log groups of the source's own (e.g. at the camera rate), collected with the cell's
+    recorders: list[SignalRecorder] = field(default_factory=list)
+    #: called with the root context once the initial state is set (e.g. a first acquisition)
+    initialize: Callable[[Context], None] | None = None
 
 
 PoseSourceFactory = Callable[["SandingCellParts"], PoseSourcePorts]
@@ -251,6 +255,7 @@ class SandingCell:
     cfg: SandingCellConfig
     meshcat: Meshcat | None = None
     systems: dict[str, object] = field(default_factory=dict)
+    pose_source_init: Callable[[Context], None] | None = None
 
     def create_context(self) -> Context:
         """A diagram context with the plant at q0 and the stand at its scripted start."""
@@ -264,6 +269,8 @@ class SandingCell:
         self.plant.SetVelocities(pc, self.robot, np.zeros(NUM_JOINTS))
         self.plant.SetPositions(pc, self.stand, self.stand_q0)
         self.plant.SetVelocities(pc, self.stand, np.zeros(4))
+        if self.pose_source_init is not None:
+            self.pose_source_init(root_context)
 
     def collect(self, root_context: Context) -> dict[str, np.ndarray]:
         out: dict[str, np.ndarray] = {}
@@ -609,9 +616,9 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     diagram = builder.Build()
     diagram.set_name("sanding_cell")
     return SandingCell(diagram=diagram, plant=plant, scene_graph=scene_graph,
-                       control_plant=control_plant, recorders=[rob, wp, op], robot=robot,
+                       control_plant=control_plant, recorders=[rob, wp, op, *pose_src.recorders], robot=robot,
                        stand=stand, q0=q0, stand_q0=stand_q0, cfg=cfg, meshcat=meshcat,
-                       systems=systems)
+                       systems=systems, pose_source_init=pose_src.initialize)
 
 
 class _MinOf(LeafSystem):

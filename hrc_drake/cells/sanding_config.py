@@ -177,9 +177,25 @@ def sanding_cameras() -> CameraVisionConfig:
       information eigenvalue 0.003, 1-σ 0.43 mm); with ±135° every camera sees 5500-8400 points
       and the eigenvalue stays >= 0.034 with any one camera blocked (1-σ <= 0.11 mm);
     - pipeline = "process": rendering, cloud and ICP on the machine's second core
-      (hrc_drake/systems/vision_worker.py), same numbers as "inline"."""
-    c = CameraVisionConfig(pipeline="process")
+      (hrc_drake/systems/vision_worker.py), same numbers as "inline";
+    - depth images rendered at 256 × 212 px (f = 182.75 px: the Kinect v2 field of view, its
+      depth pixels binned 2 × 2) with pixel_stride 1: the same rays, hence the same cloud
+      density (~12 500 merged points), as 512 × 424 with stride 2, but 4× fewer pixels to
+      rasterise: the three renders take ~17 instead of ~28 ms (software OpenGL, one thread);
+      static error max 0.22 mm against 0.20 mm;
+    - proxy_segments 16 (robot and tool silhouettes within 2.3 mm; ~2 ms less) and
+      workpiece_render_triangles 3000 (the rendered panel deviates from the full mesh by 0.08 mm
+      on average, 0.35 mm at most, far below the 2-3 mm depth noise; ~2 ms less);
+    - extrapolate = true: X_WO is the last estimate moved to the current time with the track's
+      velocity (latency compensation). During the boundary experiment's relocation (7.8 cm and
+      0.15 rad in 5 s) the held estimate lags the door by up to 2.0 mm, the extrapolated one by
+      0.43 mm at most; static error max 0.32 mm instead of 0.22 mm."""
+    c = CameraVisionConfig(pipeline="process", extrapolate=True, proxy_segments=16,
+                           workpiece_render_triangles=3000)
     c.ring.azimuths_deg = [0.0, 135.0, -135.0]
+    c.depth_camera.width, c.depth_camera.height = 256, 212
+    c.depth_camera.fx = c.depth_camera.fy = 182.75
+    c.depth_camera.pixel_stride = 1
     return c
 
 
@@ -357,8 +373,11 @@ class SandingCellConfig:
             raise ConfigError(f"vision.mode: must be one of {', '.join(VISION_MODES)} "
                               f"(got {self.vision.mode!r})")
         if self.vision.mode == "cameras":
-            self.camera_config().validate("vision.cameras")
+            self.vision.cameras.validate("vision.cameras")
         require_positive("vision.stale_stop_time", self.vision.stale_stop_time)
+        if self.vision.stale_stop_time < self.vision.cameras.period:
+            raise ConfigError(f"vision.stale_stop_time: must be >= one camera period "
+                              f"({self.vision.cameras.period:.4f} s; got {self.vision.stale_stop_time})")
         oh = self.vision.operator_hand
         hs = _vec("vision.operator_hand.hand_size", oh.hand_size, 3)
         if np.any(hs <= 0):

@@ -13,23 +13,31 @@ adds to the cell:
 - hrc_drake.systems.camera_network.add_vision on the door-panel body with cfg.camera_config()
   (= vision.cameras with stale_time = vision.stale_stop_time and the faults of faults.cameras):
   RgbdSensors (VTK), CameraNetwork, WorkpiecePoseEstimator.
-The cell's "X_WO" is the estimate; its validity for the controller is the estimator's "usable"
+The camera network runs before the robot program starts: when the cell's context is created, a
+frame captured at t = 0 is registered (global registration, no prior) so that an estimate
+exists at t = 0. The cell's "X_WO" is the estimate; its validity for the controller is the estimator's "usable"
 (1 until the estimate is older than stale_stop_time): Level 1's "vision_valid" then drops to 0
 and it outputs its holding equation (the tool decelerates to a stop and waits); when the view
 returns, global registration re-acquires the panel, "usable" returns to 1 and the run continues.
 
-Extra signals in the "workpiece" group (besides X_true, X_est, est_valid = usable, icp_fitness,
-pose_error of the cell): est_registered (the last frame was registered and accepted), est_stale,
-est_age (s), icp_rmse (m), icp_inliers, icp_mode (hrc_drake/vision/tracker.py MODE_*),
-icp_eig_min, vision_frame (index of the last processed frame), icp_ms / icp_cpu_ms (wall / CPU
-time of the last estimator update), render_ms / render_cloud_ms (wall time of the last camera
-frame's rendering, and of rendering + cloud building), num_points (merged cloud), camera_ok (3). The timings are
-diagnostics of this machine, not simulated quantities.
+Signals: the cell logs X_true, X_est, est_valid (= "usable"), icp_fitness, pose_error (|Δp| m,
+rotation angle rad) and pose_error_xyz in the "workpiece" group at T_s; this source adds the
+group "vision", one row per camera frame (period 1/rate_hz; the values right after that frame's
+update): frame, registered (the frame was registered and accepted), mode
+(hrc_drake/vision/tracker.py MODE_*: 1 tracked, 2 global registration, 3 rejected, 0 no data),
+t_estimate (capture time of the held estimate, −1 before any), fitness, rmse (m), inliers,
+iterations, eig_min, num_global, num_points (merged, then per camera), camera_ok (per camera),
+render_ms and render_cloud_ms (wall time of rendering, and of rendering + cloud building, for
+the frame processed last), icp_ms / icp_cpu_ms (wall / CPU time of its registration) and, with
+pipeline = process, wait_ms (how long the simulation waited for the worker). The timings are
+diagnostics of this machine, not simulated quantities. (One log group at the camera rate:
+~20 more signals at T_s cost the simulation ~0.2 s of CPU per simulated second.)
 """
 
 from __future__ import annotations
 
 from hrc_drake.cells.sanding import PoseSourcePorts, SandingCellParts, register_pose_source
+from hrc_drake.outputs import SignalRecorder
 from hrc_drake.systems.camera_network import add_vision
 from hrc_drake.systems.operator_occluder import add_operator_hand_geometry
 from hrc_drake.systems.workpiece_pose_estimator import DIAGNOSTICS
@@ -50,28 +58,27 @@ def camera_pose_source(parts: SandingCellParts) -> PoseSourcePorts:
             forearm_radius=oh.forearm_radius, forearm_length=oh.forearm_length,
             forearm_direction_W=oh.forearm_direction_W)
     body = plant.GetBodyByName("door_panel", parts.panel)
-    ports = add_vision(parts.builder, plant, sg, body, parts.mesh, cfg.camera_config())
+    cam = cfg.camera_config()
+    ports = add_vision(parts.builder, plant, sg, body, parts.mesh, cam)
     D = {n: i for i, n in enumerate(DIAGNOSTICS)}
     diag = ports["diagnostics"]
-    extra = {
-        "est_registered": (ports["valid"], None),
-        "est_stale": (ports["stale"], None),
-        "est_age": (ports["age"], None),
-        "icp_rmse": (ports["inlier_rmse"], None),
-        "icp_inliers": (diag, [D["num_inliers"]]),
-        "icp_mode": (diag, [D["mode"]]),
-        "icp_eig_min": (diag, [D["eig_min"]]),
-        "vision_frame": (diag, [D["frame"]]),
-        "icp_ms": (diag, [D["update_wall_ms"]]),
-        "icp_cpu_ms": (diag, [D["update_cpu_ms"]]),
-        "render_ms": (ports["camera_wall_ms"], [0]),
-        "render_cloud_ms": (ports["camera_wall_ms"], [1]),
-        "num_points": (ports["num_points"], [0]),
-        "camera_ok": (ports["camera_ok"], None),
-    }
-    if "wait_ms" in ports:   # pipeline = process: wall time the simulation waited for the worker
-        extra["vision_wait_ms"] = (ports["wait_ms"], None)
-    return PoseSourcePorts(X_WO=ports["X_WO"], valid=ports["usable"], fitness=ports["fitness"], extra=extra)
+    # One row per camera frame; every port is the estimator's / network's state, so held=True:
+    # row k = the values right after the update at the k-th camera instant.
+    rec = SignalRecorder(parts.builder, "vision", cam.period)
+    for name, port, idx in (
+            ("frame", diag, [D["frame"]]), ("registered", ports["valid"], None),
+            ("mode", diag, [D["mode"]]), ("t_estimate", diag, [D["t_estimate"]]),
+            ("fitness", ports["fitness"], None), ("rmse", ports["inlier_rmse"], None),
+            ("inliers", diag, [D["num_inliers"]]), ("iterations", diag, [D["iterations"]]),
+            ("eig_min", diag, [D["eig_min"]]), ("num_global", diag, [D["num_global"]]),
+            ("num_points", ports["num_points"], None), ("camera_ok", ports["camera_ok"], None),
+            ("render_ms", ports["camera_wall_ms"], [0]), ("render_cloud_ms", ports["camera_wall_ms"], [1]),
+            ("icp_ms", diag, [D["update_wall_ms"]]), ("icp_cpu_ms", diag, [D["update_cpu_ms"]])):
+        rec.add(name, port, idx, held=True)
+    if "wait_ms" in ports:
+        rec.add("wait_ms", ports["wait_ms"], held=True)
+    return PoseSourcePorts(X_WO=ports["X_WO"], valid=ports["usable"], fitness=ports["fitness"], recorders=[rec],
+                           initialize=ports["initialize"])
 
 
 register_pose_source(MODE, camera_pose_source)

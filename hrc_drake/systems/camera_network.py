@@ -111,6 +111,29 @@ class CameraNetwork(LeafSystem):
     def cameras(self) -> list[CameraSpec]:
         return list(self._cams)
 
+    def capture(self, context) -> PointCloudFrame:
+        """The frame the periodic update would store at the context's time (renders now)."""
+        t = context.get_time()
+        t0, c0 = time.perf_counter(), time.process_time()
+        frame = int(round(t / self._period))
+        images = []
+        for i, port in enumerate(self._ports):
+            blocked, mask = self._fault_state(i, t)
+            if blocked:
+                images.append((None, None))
+                continue
+            img = port.Eval(context)  # renders now (only at the camera rate)
+            images.append((np.asarray(img.data).reshape(img.height(), img.width()), mask))
+        t1, c1 = time.perf_counter(), time.process_time()
+        P, counts, ok = merge_cloud(images, self._projectors, self._noise, frame, self._voxel)
+        return PointCloudFrame(points=P, t_capture=t, camera_points=counts, camera_ok=ok,
+                               camera_positions=np.array([c.X_WC_calibrated[:3, 3] for c in self._cams]),
+                               frame=frame, wall_time=time.perf_counter() - t0, render_wall_time=t1 - t0,
+                               cpu_time=time.process_time() - c0, render_cpu_time=c1 - c0)
+
+    def set_frame(self, context, frame: PointCloudFrame) -> None:
+        context.get_mutable_abstract_state(self._state_index).set_value(frame)
+
     def depth_input_port(self, i: int):
         return self._ports[i]
 
@@ -122,26 +145,7 @@ class CameraNetwork(LeafSystem):
         return fault_state(self._faults, self._cams[i].name, t, self._intr, self._masks)
 
     def _update(self, context, state) -> None:
-        t = context.get_time()
-        t0 = time.perf_counter()
-        c0 = time.process_time()
-        frame = int(round(t / self._period))
-        images = []
-        for i, port in enumerate(self._ports):
-            blocked, mask = self._fault_state(i, t)
-            if blocked:
-                images.append((None, None))
-                continue
-            img = port.Eval(context)  # renders now (only at the camera rate)
-            images.append((np.asarray(img.data).reshape(img.height(), img.width()), mask))
-        t1 = time.perf_counter()
-        c1 = time.process_time()
-        P, counts, ok = merge_cloud(images, self._projectors, self._noise, frame, self._voxel)
-        out = PointCloudFrame(points=P, t_capture=t, camera_points=counts, camera_ok=ok,
-                              camera_positions=np.array([c.X_WC_calibrated[:3, 3] for c in self._cams]),
-                              frame=frame, wall_time=time.perf_counter() - t0, render_wall_time=t1 - t0,
-                              cpu_time=time.process_time() - c0, render_cpu_time=c1 - c0)
-        state.get_mutable_abstract_state(self._state_index).set_value(out)
+        state.get_mutable_abstract_state(self._state_index).set_value(self.capture(context))
 
 
 def merge_cloud(images: list[tuple[np.ndarray | None, np.ndarray | None]], projectors: list[CameraProjector],
@@ -296,6 +300,12 @@ def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
     A controller's "vision_valid" input should take "usable" (it drops to 0 once the estimate is
     older than cfg.stale_time); "valid" only says whether the last frame was registered.
 
+    "initialize" (not a port): a function of the root context that acquires the workpiece from a
+    frame captured at the context's time (global registration) and stores it as the estimate,
+    as a camera network that runs before the robot program starts; call it after setting the
+    initial state (otherwise there is no estimate, i.e. "usable" = 0, until the first frame has
+    been registered, ~1/rate_hz later).
+
     cfg.pipeline = "process": one VisionPipeline (hrc_drake/systems/vision_worker.py) instead of
     the RgbdSensors, the CameraNetwork and the estimator, with the same ports (its "cloud" carries
     no points) plus "wait_ms"; the perception geometry is copied to the worker here, so register
@@ -338,6 +348,16 @@ def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
     builder.Connect(plant.get_body_poses_output_port(), mon.GetInputPort("body_poses"))
     ports = {n: est.GetOutputPort(n) for n in ("X_WO", "valid", "fitness", "inlier_rmse", "age", "stale", "usable",
                                                "pose", "diagnostics")}
+    if cfg.pipeline == "process":
+        def initialize(root_context) -> None:
+            est.acquire(est.GetMyMutableContextFromRoot(root_context))
+    else:
+        def initialize(root_context) -> None:
+            nc = net.GetMyMutableContextFromRoot(root_context)
+            frame = net.capture(nc)
+            net.set_frame(nc, frame)
+            est.acquire(est.GetMyMutableContextFromRoot(root_context), frame)
+    ports["initialize"] = initialize
     ports.update(cloud=net.GetOutputPort("cloud"), num_points=net.GetOutputPort("num_points"),
                  camera_ok=net.GetOutputPort("camera_ok"), camera_wall_ms=net.GetOutputPort("wall_ms"),
                  pose_error=mon.GetOutputPort("error"), X_true=mon.GetOutputPort("X_true"), **extra)

@@ -336,6 +336,11 @@ class PipelineState:
     pending: FrameRequest | None = None
     wait_time: float = 0.0
 
+    def __deepcopy__(self, memo) -> "PipelineState":
+        # Values are never modified in place (each update stores a new PipelineState), so the
+        # copies Drake makes of the abstract state (twice per update) can share them.
+        return self
+
 
 _KEYS = itertools.count()
 
@@ -402,6 +407,14 @@ class VisionPipeline(EstimateOutputs):
         return self._local
 
     # -------------------------------------------------------------- event
+    def _request(self, context, tracker: TrackerState, t_now: float) -> FrameRequest:
+        t = context.get_time()
+        query: QueryObject = self._query.Eval(context)
+        X_WF = np.array([query.GetPoseInWorld(f).GetAsMatrix4() for f in self._frame_ids]).reshape(-1, 4, 4)
+        k = int(round(t / self._period))
+        return FrameRequest(key=(self._sid, next(_KEYS)), frame=k, t_capture=t, X_WF=X_WF, prior=tracker,
+                            t_now=t_now)
+
     def _update(self, context, state) -> None:
         ps = self._ps(context)
         tracker, cloud, wait = ps.tracker, ps.cloud, 0.0
@@ -411,14 +424,22 @@ class VisionPipeline(EstimateOutputs):
             wait = time.perf_counter() - t0
             tracker, cloud = res.state, res.cloud
         t = context.get_time()
-        query: QueryObject = self._query.Eval(context)
-        X_WF = np.array([query.GetPoseInWorld(f).GetAsMatrix4() for f in self._frame_ids]).reshape(-1, 4, 4)
         k = int(round(t / self._period))
-        req = FrameRequest(key=(self._sid, next(_KEYS)), frame=k, t_capture=t, X_WF=X_WF, prior=tracker,
-                           t_now=(k + 1) * self._period)
-        self._client.submit(self._sid, req)
+        req = None
+        if k != tracker.frame:   # (frame k already registered by `acquire`: nothing new to send)
+            req = self._request(context, tracker, (k + 1) * self._period)
+            self._client.submit(self._sid, req)
         state.get_mutable_abstract_state(self._state_index).set_value(
             PipelineState(tracker=tracker, cloud=cloud, pending=req, wait_time=wait))
+
+    def acquire(self, context) -> None:
+        """Captures and registers a frame at the context's time now (waiting for the worker) and
+        stores the result (hrc_drake.systems.camera_network.add_vision "initialize")."""
+        ps = self._ps(context)
+        req = self._request(context, ps.tracker, context.get_time())
+        res = self._client.result(self._sid, req)
+        context.get_mutable_abstract_state(self._state_index).set_value(
+            PipelineState(tracker=res.state, cloud=res.cloud, pending=None, wait_time=0.0))
 
 
 if __name__ == "__main__":

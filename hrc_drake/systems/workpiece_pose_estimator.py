@@ -109,12 +109,10 @@ class EstimateOutputs(LeafSystem):
         return extrapolate(s.X_WO, vel[0], vel[1], dt)
 
     def _calc_X(self, context, output) -> None:
-        X = self._X(context)
-        output.set_value(RigidTransform(RotationMatrix(_orthonormal(X[:3, :3])), X[:3, 3]))
+        output.set_value(_rigid_transform(self._X(context)))
 
     def _calc_pose(self, context, output: BasicVector) -> None:
-        X = self._X(context)
-        output.SetFromVector(_pose_vector(RigidTransform(RotationMatrix(_orthonormal(X[:3, :3])), X[:3, 3])))
+        output.SetFromVector(_pose_vector(_rigid_transform(self._X(context))))
 
     def _calc_rmse(self, context, output: BasicVector) -> None:
         r = self._st(context).inlier_rmse
@@ -173,6 +171,22 @@ class WorkpiecePoseEstimator(EstimateOutputs):
         new = tracker_step(self._model, self._params, s, frame, context.get_time())
         if new is not s:
             state.get_mutable_abstract_state(self._state_index).set_value(new)
+
+    def acquire(self, context, frame: PointCloudFrame) -> None:
+        """Registers `frame` now (e.g. captured at the initial time) and stores the result: the
+        estimate exists from the context's time on (hrc_drake.systems.camera_network.add_vision
+        "initialize")."""
+        new = tracker_step(self._model, self._params, self._st(context), frame, context.get_time())
+        context.get_mutable_abstract_state(self._state_index).set_value(new)
+
+
+def _rigid_transform(X: np.ndarray) -> RigidTransform:
+    """RigidTransform of a 4×4 whose rotation is orthonormal up to round-off (re-orthonormalised
+    only when it is not within 1e-14)."""
+    R = X[:3, :3]
+    if np.abs(R @ R.T - np.eye(3)).max() > 1e-14 or np.linalg.det(R) < 0:
+        R = _orthonormal(R)
+    return RigidTransform(RotationMatrix(R), X[:3, 3])
 
 
 def _orthonormal(R: np.ndarray) -> np.ndarray:
