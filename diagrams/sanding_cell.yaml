@@ -63,11 +63,27 @@ hand:                     # operator's hand, not in 000
   max_torque: 5.0         # N m
   release_time: 0.15      # s
   period: 0.01            # s
-vision:
-  mode: ground_truth
+vision:                   # workpiece pose (hrc_drake/cells/sanding_vision.py); not in 000 except the sensors
+  mode: cameras           # 3 Kinect-like RGB-D cameras + ICP (000 §1.3.2, §2.1, §5.1); ground_truth = plant pose
+  stale_stop_time: 0.2    # s without a usable estimate -> Level 1 holds (tool stops), resumes when usable
+  cameras:                # hrc_drake/systems/vision_config.py; cell choices in sanding_config.sanding_cameras
+    rate_hz: 30.0
+    pipeline: process     # render + cloud + ICP in a worker process (second core)
+    extrapolate: true     # latency compensation with the track's velocity
+    ring:
+      center: [0.75, 0.0, 0.25]
+      radius: 1.4
+      height: 1.1
+      azimuths_deg: [0.0, 135.0, -135.0]
+    depth_camera: {width: 256, height: 212, fx: 182.75, fy: 182.75, z_min: 0.5, z_max: 4.5, pixel_stride: 1}
+    proxy_segments: 16
+    workpiece_render_triangles: 3000
+  operator_hand:          # the operator's hand and forearm as seen by the cameras
+    enabled: true
 faults:
   force_nan: []
   force_freeze: []
+  cameras: []             # e.g. [{camera: cam0, t_start: 5.0, t_end: 8.0}] (camera: cam0 | cam1 | cam2 | all)
 visualization:
   overlay_period: 0.05
   recording_fps: 20.0

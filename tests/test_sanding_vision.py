@@ -218,9 +218,17 @@ def test_process_pipeline_gives_the_inline_numbers():
     out = []
     for pipe in ("inline", "process"):
         cfg = apply_overrides(exp.default_config(), ["vision.mode=cameras", f"vision.cameras.pipeline={pipe}"])
-        _, _, s = _simulate(cfg, exp, 0.5)
+        cell, sim, s = _simulate(cfg, exp, 0.5)
         out.append(s)
     a, b = out
     np.testing.assert_allclose(a["workpiece/X_est"], b["workpiece/X_est"], atol=1e-9)
     np.testing.assert_allclose(a["robot/q"], b["robot/q"], atol=1e-9)
     np.testing.assert_array_equal(a["vision/inliers"][1:-1], b["vision/inliers"][1:-1])
+    # The result comes from the context, not from wall-clock timing: a copy of the context with
+    # the same pending request (the worker answers it once) continues identically.
+    vp = cell.diagram.GetSubsystemByName("vision_pipeline")
+    sim2 = Simulator(cell.diagram, sim.get_context().Clone())
+    for x in (sim, sim2):
+        x.AdvanceTo(0.6)
+    X1, X2 = (vp.tracker_state(vp.GetMyContextFromRoot(x.get_context())).X_WO for x in (sim, sim2))
+    np.testing.assert_array_equal(X1, X2)

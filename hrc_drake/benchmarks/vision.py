@@ -13,11 +13,23 @@ Cases (`cases`, timed per call by `hrc-drake bench`, group "vision"):
   one whole camera frame in the diagram (render + cloud + ICP + 33 plant steps);
   global registration (FPFH + RANSAC + ICP; not in --quick).
 
+Sanding-cell cases: one camera frame of the cell's vision pipeline (the worker's work: render
+3 depth images + cloud + ICP, cell camera settings, boundary-experiment scene), and the ICP
+methods "fast" (default) and "open3d" (registration_icp) on the same cell cloud.
+
+`report(quick)` (for `hrc-drake bench`): per sanding experiment, its operator script on the
+cell with vision.mode = cameras, once with the panel still and once while the stand relocates it
+(the experiment's own relocation target; approach has none and uses the boundary one): pose error
+vs the ground truth (mm, deg: median / p95 / max), the wall time of each camera update (render +
+cloud, ICP, and what the simulation waited for the worker: median / p95 / max), and the
+simulated seconds per wall second with vision on (cameras) and off (ground truth), against the
+goals (≤ 1 mm, ≤ 0.5°, ≤ 33 ms per update, ≥ 1× real time).
+
 `python -m hrc_drake.benchmarks.vision [--quick]` runs `measure`: a static, a moving and a
-faulted run, and prints pose errors (vs the truth at the image's capture time, and vs the
-current truth), conditioning, and wall times per camera frame (median / p95) against the goals
-(≤ 1 mm, ≤ 0.5°, ≤ 33 ms per update); `--sensitivity` adds `sensitivity`: the static error
-against extrinsic calibration error, depth bias and noise level.
+faulted run of the bench scene, and prints pose errors (vs the truth at the image's capture
+time, and vs the current truth), conditioning, and wall times per camera frame (median / p95)
+against the goals; `--sensitivity` adds `sensitivity`: the static error against extrinsic
+calibration error, depth bias and noise level; `--sanding` runs `report`.
 """
 
 from __future__ import annotations
@@ -221,7 +233,158 @@ def cases(quick: bool) -> list[BenchCase]:
 
         out.append(BenchCase("global registration (FPFH + RANSAC + ICP; start-up / lost)", global_fn, calls=10,
                              group=GROUP))
+    out += sanding_cases(quick)
     return out
+
+
+# ----------------------------------------------------------------------------- sanding cell
+def _sanding_cell(exp, sets=(), relocation=None):
+    from hrc_drake.cells.sanding import build_sanding_cell
+    from hrc_drake.config import apply_overrides
+
+    cfg = apply_overrides(exp.default_config(), list(sets))
+    return cfg, build_sanding_cell(cfg, operator_script=exp.operator_script(cfg),
+                                   relocation_script=relocation or exp.relocation_script())
+
+
+def sanding_cases(quick: bool) -> list[BenchCase]:
+    """One camera frame of the sanding cell's vision worker, and the two ICP methods on its cloud."""
+    from hrc_drake.experiments.sanding import SandingBoundary
+    from hrc_drake.systems.vision_worker import FramePipeline
+    from hrc_drake.vision.icp import icp_open3d
+
+    cfg, cell = _sanding_cell(SandingBoundary(), ["vision.mode=cameras", "vision.cameras.pipeline=process"])
+    vp = cell.diagram.GetSubsystemByName("vision_pipeline")
+    ctx = cell.create_context()
+    fp = FramePipeline(vp._spec)
+    req = vp._request(vp.GetMyContextFromRoot(ctx), vp.tracker_state(vp.GetMyContextFromRoot(ctx)), 1.0)
+    k = [0]
+
+    def frame_fn():
+        k[0] += 1
+        return fp.process(replace(req, frame=req.frame + k[0]))
+
+    cam = cfg.camera_config()
+    d = cam.depth_camera
+    out = [BenchCase(f"sanding cell camera frame, worker (render 3 x {d.width}x{d.height} + cloud + ICP)", frame_fn,
+                     calls=60, group=GROUP)]
+    res = fp.process(req)
+    P = _cell_cloud(fp, req)
+    rng = np.random.default_rng(1)
+    starts = [np.linalg.inv(_perturbed(res.state.X_WO, 0.004, 0.3, rng)) for _ in range(16)]
+    params = fp.params
+
+    def fast_fn():
+        k[0] += 1
+        return icp(fp.model, P, starts[k[0] % 16], params.stages, params.tolerance)
+
+    def o3d_fn():
+        k[0] += 1
+        return icp_open3d(fp.model, P, starts[k[0] % 16], params.stages, params.tolerance)
+
+    out.append(BenchCase(f"sanding cell ICP update, method fast (grid; {len(P)} points, 4 mm / 0.3 deg off)",
+                         fast_fn, calls=100, group=GROUP))
+    out.append(BenchCase("sanding cell ICP update, method open3d (registration_icp p2plane Tukey, same stages)",
+                         o3d_fn, calls=40, group=GROUP))
+    return out
+
+
+def _cell_cloud(fp, req) -> np.ndarray:
+    """The merged cloud of the request's frame (points kept)."""
+    from hrc_drake.systems.camera_network import merge_cloud
+
+    images, _, _ = fp.render(req.t_capture, req.X_WF)
+    c = fp.spec.cfg
+    P, _, _ = merge_cloud(images, fp._projectors, c.noise, req.frame, c.registration.voxel)
+    return P
+
+
+def _stats(x: np.ndarray) -> list[float]:
+    x = np.asarray(x, float)
+    if x.size == 0:
+        return [float("nan")] * 3
+    return [float(np.median(x)), float(np.percentile(x, 95)), float(np.max(x))]
+
+
+def _sanding_run(exp, sets, duration: float, relocation=None) -> dict:
+    from pydrake.systems.analysis import Simulator
+
+    cfg, cell = _sanding_cell(exp, sets, relocation)
+    ctx = cell.create_context()          # includes the acquisition before the run (cameras)
+    sim = Simulator(cell.diagram, ctx)
+    sim.Initialize()
+    t0 = time.perf_counter()
+    sim.AdvanceTo(duration)
+    wall = time.perf_counter() - t0
+    return {"signals": cell.collect(sim.get_context()), "realtime_factor": duration / wall, "cfg": cfg}
+
+
+def report(quick: bool = False, stream=sys.stdout) -> dict:
+    """Per sanding experiment: pose errors (still / moving panel), per-update wall times and the
+    realtime factor with vision on and off (module docstring). quick: 3 s runs (the relocation
+    compressed to 2.5 s), else 8 s (the experiment's 5 s relocation)."""
+    from hrc_drake.experiments.sanding import SandingApproach, SandingBoundary, SandingManualAuto
+    from hrc_drake.systems.workpiece_stand import RelocationMove, RelocationScript
+
+    duration = 3.0 if quick else 8.0
+    t_move = 0.5
+    rows = {}
+    for exp in (SandingApproach(), SandingBoundary(), SandingManualAuto()):
+        target = list(getattr(exp, "RELOCATION_TARGET", SandingBoundary.RELOCATION_TARGET))
+        move_dur = 2.5 if quick else float(getattr(exp, "RELOCATION_DURATION", 5.0))
+        moving = RelocationScript(moves=[RelocationMove(t_start=t_move, duration=move_dur, target=target)])
+        on = _sanding_run(exp, ["vision.mode=cameras"], duration)
+        mv = _sanding_run(exp, ["vision.mode=cameras"], duration, moving)
+        off = _sanding_run(exp, ["vision.mode=ground_truth"], duration)
+        row: dict = {"realtime_factor_vision_on": on["realtime_factor"],
+                     "realtime_factor_vision_moving": mv["realtime_factor"],
+                     "realtime_factor_vision_off": off["realtime_factor"],
+                     "relocation": {"target": target, "duration": move_dur}}
+        for label, run, window in (("static", on, (0.0, duration)), ("moving", mv, (t_move, t_move + move_dur))):
+            s = run["signals"]
+            t = s["workpiece/time"]
+            m = (t >= window[0]) & (t < window[1]) & (s["workpiece/est_valid"] > 0.5)
+            e = s["workpiece/pose_error"][m]
+            row[label] = {"pos_mm": _stats(1e3 * e[:, 0]), "rot_deg": _stats(np.degrees(e[:, 1])),
+                          "usable_fraction": float(np.mean(s["workpiece/est_valid"][(t >= window[0]) & (t < window[1])]))}
+        # Per camera update (one row per frame; the first rows hold the acquisition before the run).
+        s = on["signals"]
+        rows_v = s["vision/time"] > 0.1
+        rc = s["vision/render_cloud_ms"][rows_v]
+        icp_ms = s["vision/icp_ms"][rows_v]
+        row["update_ms"] = {"render": _stats(s["vision/render_ms"][rows_v]), "render_cloud": _stats(rc),
+                            "icp": _stats(icp_ms), "total": _stats(rc + icp_ms),
+                            "wait": _stats(s["vision/wait_ms"][rows_v]) if "vision/wait_ms" in s else None,
+                            "frames": int(np.sum(rows_v))}
+        rows[exp.name] = row
+    _print_report(rows, quick, stream)
+    return rows
+
+
+def _print_report(rows: dict, quick: bool, stream) -> None:
+    def say(*a):
+        print(*a, file=stream)
+
+    def f3(v):
+        return " / ".join(f"{x:.3f}" for x in v)
+
+    def f1(v):
+        return " / ".join(f"{x:.1f}" for x in v)
+
+    say(f"sanding cell with vision (vision.mode = cameras; {'quick, 3 s runs' if quick else '8 s runs'}); "
+        "median / p95 / max; goals: <= 1 mm, <= 0.5 deg, <= 33 ms per update, >= 1x real time")
+    for name, r in rows.items():
+        say(f"  {name}:")
+        for label in ("static", "moving"):
+            e = r[label]
+            say(f"    {label:7s} pose error {f3(e['pos_mm'])} mm, {f3(e['rot_deg'])} deg "
+                f"(usable {100 * e['usable_fraction']:.0f} %)")
+        u = r["update_ms"]
+        say(f"    per update ({u['frames']} frames): render {f1(u['render'])} ms, render + cloud "
+            f"{f1(u['render_cloud'])} ms, ICP {f1(u['icp'])} ms, total {f1(u['total'])} ms"
+            + (f", simulation waited {f1(u['wait'])} ms" if u["wait"] else ""))
+        say(f"    sim s / wall s: vision on {r['realtime_factor_vision_on']:.2f} (moving panel "
+            f"{r['realtime_factor_vision_moving']:.2f}), vision off {r['realtime_factor_vision_off']:.2f}")
 
 
 # ----------------------------------------------------------------------------- measurements
@@ -414,7 +577,11 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--sensitivity", action="store_true", help="also the calibration / bias / noise table")
+    ap.add_argument("--sanding", action="store_true", help="only the sanding-cell report")
     a = ap.parse_args(argv)
+    if a.sanding:
+        report(a.quick)
+        return 0
     measure(a.quick)
     if a.sensitivity:
         sensitivity()

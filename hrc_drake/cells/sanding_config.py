@@ -372,12 +372,15 @@ class SandingCellConfig:
         if self.vision.mode not in VISION_MODES:
             raise ConfigError(f"vision.mode: must be one of {', '.join(VISION_MODES)} "
                               f"(got {self.vision.mode!r})")
-        if self.vision.mode == "cameras":
-            self.vision.cameras.validate("vision.cameras")
         require_positive("vision.stale_stop_time", self.vision.stale_stop_time)
         if self.vision.stale_stop_time < self.vision.cameras.period:
             raise ConfigError(f"vision.stale_stop_time: must be >= one camera period "
                               f"({self.vision.cameras.period:.4f} s; got {self.vision.stale_stop_time})")
+        if self.vision.mode == "cameras":
+            import dataclasses
+
+            # (its stale_time is replaced by vision.stale_stop_time; faults.cameras are checked below)
+            dataclasses.replace(self.vision.cameras, stale_time=self.vision.stale_stop_time).validate("vision.cameras")
         oh = self.vision.operator_hand
         hs = _vec("vision.operator_hand.hand_size", oh.hand_size, 3)
         if np.any(hs <= 0):

@@ -15,6 +15,10 @@ noise model (hrc_drake/systems/depth_noise.py), and then merges all cameras and 
 (hrc_drake/vision/cloud.py). The resulting `PointCloudFrame` is the system's abstract state; the
 "cloud" output returns it.
 
+`add_vision` wires either this network + RgbdSensors + WorkpiecePoseEstimator in the diagram
+(VisionConfig.pipeline = "inline"), or one VisionPipeline that does the same rendering, cloud
+and registration in a worker process (pipeline = "process", hrc_drake/systems/vision_worker.py).
+
 Ports of CameraNetwork: inputs "depth_<camera name>" (ImageDepth32F, one per camera); outputs
 "cloud" (abstract PointCloudFrame), "num_points" (1 + K: merged points, then per camera before
 downsampling), "camera_ok" (K: 1 while the camera delivers points), "wall_ms" (4: render and total update

@@ -110,7 +110,7 @@ class FrameResult:
     state: TrackerState
 
 
-def perception_geometries(scene_graph: SceneGraph, context=None) -> tuple[list, list[RenderGeometry]]:
+def perception_geometries(scene_graph: SceneGraph) -> tuple[list, list[RenderGeometry]]:
     """(frame ids, RenderGeometry list) of every perception geometry registered in `scene_graph`
     (frame index -1 for geometry on the world frame)."""
     insp = scene_graph.model_inspector()
@@ -234,7 +234,11 @@ def worker_main() -> int:
             try:
                 if sid in errors:
                     raise RuntimeError(f"vision worker could not build the scene:\n{errors[sid]}")
-                reply = ("result", req.key, pipelines[sid].process(req))
+                if sid not in pipelines:   # evicted (more than 4 scenes): the client sends it again
+                    reply = ("missing", req.key, None)
+                else:
+                    pipelines[sid] = pipelines.pop(sid)    # most recently used last
+                    reply = ("result", req.key, pipelines[sid].process(req))
             except Exception:
                 reply = ("error", req.key, traceback.format_exc())
             pickle.dump(reply, proto_out, protocol=pickle.HIGHEST_PROTOCOL)
@@ -242,13 +246,15 @@ def worker_main() -> int:
 
 
 class WorkerClient:
-    """The worker process of this Python process (started on first use)."""
+    """The worker process of this Python process (started on first use). The systems keep their
+    PipelineSpec; the client sends it to the worker before the first frame of that scene (again
+    after a restart or when the worker has evicted it)."""
 
     def __init__(self) -> None:
         self._proc: subprocess.Popen | None = None
         self._results: dict = {}
         self._sent: set = set()
-        self._scenes: dict[str, PipelineSpec] = {}
+        self._inited: set[str] = set()
         self._lock = threading.Lock()
 
     def _start(self) -> None:
@@ -258,8 +264,7 @@ class WorkerClient:
                                       stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
         self._results.clear()
         self._sent.clear()
-        for sid, spec in self._scenes.items():   # a restarted worker gets every scene again
-            self._send(("init", sid, spec))
+        self._inited.clear()
 
     def _alive(self) -> bool:
         return self._proc is not None and self._proc.poll() is None
@@ -268,27 +273,29 @@ class WorkerClient:
         pickle.dump(msg, self._proc.stdin, protocol=pickle.HIGHEST_PROTOCOL)
         self._proc.stdin.flush()
 
-    def init(self, sid: str, spec: PipelineSpec) -> None:
-        with self._lock:
-            self._scenes[sid] = spec
-            if not self._alive():
-                self._start()
-            else:
-                self._send(("init", sid, spec))
+    def _ensure(self, sid: str, spec: PipelineSpec) -> None:
+        if not self._alive():
+            self._start()
+        if sid not in self._inited:
+            self._send(("init", sid, spec))
+            self._inited.add(sid)
 
-    def submit(self, sid: str, req: FrameRequest) -> None:
+    def init(self, sid: str, spec: PipelineSpec) -> None:
+        """Starts building the scene in the worker now (it takes ~1-2 s), ahead of the first frame."""
         with self._lock:
-            if not self._alive():
-                self._start()
+            self._ensure(sid, spec)
+
+    def submit(self, sid: str, spec: PipelineSpec, req: FrameRequest) -> None:
+        with self._lock:
+            self._ensure(sid, spec)
             self._send(("frame", sid, req))
             self._sent.add(req.key)
 
-    def result(self, sid: str, req: FrameRequest) -> FrameResult:
+    def result(self, sid: str, spec: PipelineSpec, req: FrameRequest) -> FrameResult:
         """The result of `req` (submitted now if the worker does not have it)."""
         with self._lock:
             if req.key not in self._sent and req.key not in self._results:
-                if not self._alive():
-                    self._start()
+                self._ensure(sid, spec)
                 self._send(("frame", sid, req))
                 self._sent.add(req.key)
             while req.key not in self._results:
@@ -298,6 +305,14 @@ class WorkerClient:
                     code = self._proc.wait()
                     self._proc = None
                     raise RuntimeError(f"the vision worker process exited (code {code}); see its stderr above")
+                if kind == "missing":        # the worker evicted that scene
+                    self._inited.discard(key[0])
+                    self._sent.discard(key)
+                    if key == req.key:
+                        self._ensure(sid, spec)
+                        self._send(("frame", sid, req))
+                        self._sent.add(req.key)
+                    continue                 # another system's request is resubmitted when asked for
                 self._results[key] = (kind, payload)
             self._sent.discard(req.key)
             kind, payload = self._results.pop(req.key)
@@ -420,7 +435,7 @@ class VisionPipeline(EstimateOutputs):
         tracker, cloud, wait = ps.tracker, ps.cloud, 0.0
         if ps.pending is not None:
             t0 = time.perf_counter()
-            res = self._client.result(self._sid, ps.pending)
+            res = self._client.result(self._sid, self._spec, ps.pending)
             wait = time.perf_counter() - t0
             tracker, cloud = res.state, res.cloud
         t = context.get_time()
@@ -428,7 +443,7 @@ class VisionPipeline(EstimateOutputs):
         req = None
         if k != tracker.frame:   # (frame k already registered by `acquire`: nothing new to send)
             req = self._request(context, tracker, (k + 1) * self._period)
-            self._client.submit(self._sid, req)
+            self._client.submit(self._sid, self._spec, req)
         state.get_mutable_abstract_state(self._state_index).set_value(
             PipelineState(tracker=tracker, cloud=cloud, pending=req, wait_time=wait))
 
@@ -437,7 +452,7 @@ class VisionPipeline(EstimateOutputs):
         stores the result (hrc_drake.systems.camera_network.add_vision "initialize")."""
         ps = self._ps(context)
         req = self._request(context, ps.tracker, context.get_time())
-        res = self._client.result(self._sid, req)
+        res = self._client.result(self._sid, self._spec, req)
         context.get_mutable_abstract_state(self._state_index).set_value(
             PipelineState(tracker=res.state, cloud=res.cloud, pending=None, wait_time=0.0))
 
