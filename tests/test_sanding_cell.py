@@ -157,7 +157,12 @@ def test_hand_force_saturates_like_a_person_and_weights_add():
 # ---------------------------------------------------------------------------------- config
 def test_yaml_defaults_are_the_papers_values():
     cfg = load_config(SandingCellConfig, diagram_config("sanding_cell"))
-    assert cfg == SandingCellConfig()
+    # The YAML runs the experiments with the camera network; the dataclass default (used by the
+    # unit tests that build the cell directly) takes the plant's pose. Everything else is equal.
+    assert cfg.vision.mode == "cameras"
+    defaults = SandingCellConfig()
+    defaults.vision.mode = "cameras"
+    assert cfg == defaults
     cfg.validate()
     l1, l2, l3 = cfg.level1, cfg.level2, cfg.level3
     assert (cfg.T_s, l1.eps_d, l1.K_d1, l1.K_b1, l1.u1_plus, l1.m, l1.W, l1.H, l1.M) == \
