@@ -166,8 +166,9 @@ def test_relocation_is_tracked_without_reset(occlusion):
 
 # ------------------------------------------------------------------------------ camera faults
 def test_one_camera_blocked_keeps_the_estimate_accurate(faults):
-    _, s = faults
-    one = _window(s, "vision", FAULT_ONE[0] + 0.07, FAULT_ONE[1])
+    cfg, s = faults
+    frame = 1.0 / cfg.vision.cameras.rate_hz
+    one = _window(s, "vision", FAULT_ONE[0] + 2 * frame, FAULT_ONE[1])
     assert np.all(s["vision/camera_ok"][one, 0] == 0.0) and np.all(s["vision/camera_ok"][one, 1:] == 1.0)
     assert np.all(s["vision/registered"][one] == 1.0)
     w = _window(s, "workpiece", *FAULT_ONE)
@@ -180,15 +181,15 @@ def test_all_cameras_blocked_stale_hold_then_reacquired(faults):
     cfg, s = faults
     tr, tw, tv = s["robot/time"], s["workpiece/time"], s["vision/time"]
     a, b = FAULT_ALL
+    frame = 1.0 / cfg.vision.cameras.rate_hz
     for k in ("q_cmd", "qd_cmd", "qdd_cmd", "qdd_applied"):
         assert np.all(np.isfinite(s[f"robot/{k}"])), k
     # Flagged at once (no registration from the first blocked frame's update on) ...
-    assert np.all(s["vision/registered"][(tv > a + 0.07) & (tv < b)] == 0.0)
+    assert np.all(s["vision/registered"][(tv > a + 2 * frame) & (tv < b)] == 0.0)
     # ... usable until stale_stop_time has passed since the last image seen (the frame before a),
     # then not, at the next controller tick.
     valid = s["workpiece/est_valid"]
-    rate = cfg.vision.cameras.rate_hz
-    t_last = (np.ceil(a * rate - 1e-9) - 1) / rate
+    t_last = (np.ceil(a / frame - 1e-9) - 1) * frame
     assert np.max(s["vision/t_estimate"][tv < b]) == pytest.approx(t_last)
     t_stale = tw[np.argmax((tw > a) & (valid < 0.5))]
     assert t_last + STALE_STOP < t_stale <= t_last + STALE_STOP + cfg.T_s + 1e-9
@@ -202,10 +203,10 @@ def test_all_cameras_blocked_stale_hold_then_reacquired(faults):
     assert np.all(speed[(tr > t_stale + 0.6) & (tr < b)] < 2e-3)     # and has stopped
     # View back: global registration re-acquires, the estimate is usable and accurate again,
     # the hold is released and the cycle moves the tool again.
-    back = (tv >= b) & (tv < b + 0.3)
+    back = (tv >= b) & (tv < b + 4 * frame)
     assert np.any(s["vision/mode"][back] == MODE_GLOBAL)
     t_back = tw[np.argmax((tw > b) & (valid > 0.5))]
-    assert t_back < b + 0.25
+    assert t_back <= b + 3 * frame + cfg.T_s
     after = tw > t_back
     assert np.all(valid[after] == 1.0)
     assert np.max(s["workpiece/pose_error"][after, 0]) < 1.0 * MM
