@@ -108,10 +108,11 @@ class RegistrationConfig:
     method: the tracking ICP. "fast" (default): the point-to-plane ICP of hrc_drake/vision/icp.py
     on the model's closest-point grid; "open3d": open3d's registration_icp (point-to-plane,
     TukeyLoss, the same stages) against the model cloud, then the same acceptance. Measured on the
-    door panel (12 500 scene points, quiet 2-core machine, hrc_drake/benchmarks/vision.py): same
-    accuracy (0.09-0.10 mm), 12 ms for "fast" against 40-50 ms for "open3d", which rebuilds the
-    k-d tree of the 32 000-point model cloud (~12 ms) on every call and exceeds the 33 ms
-    camera period on its own.
+    door panel (12 300-12 500 scene points, quiet 2-core machine, hrc_drake/benchmarks/vision.py):
+    same accuracy (0.09-0.10 mm from 4 mm / 0.3° off), "fast" 7-12 ms per update against
+    34-50 ms for "open3d", which rebuilds the k-d tree of the 32 000-point model cloud (~12 ms)
+    inside every registration_icp call (a pre-built target does not avoid it) and exceeds the
+    33 ms camera period on its own.
     """
 
     voxel: float = 0.01
