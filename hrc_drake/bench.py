@@ -2,6 +2,9 @@
 
 Prints a table, writes JSON and a figure next to it. The papers report 12-15 µs per full control
 iteration in compiled C (000 §4.1, 001 §6); the table puts the project's numbers beside that.
+The sanding cell's vision report (hrc_drake/benchmarks/vision.py `report`: pose error with a still
+and a moving panel, wall time per camera update, simulated s per wall s with vision on and off,
+against the goals of 000 §5.1) is printed after it and drawn in a second figure.
 """
 
 from __future__ import annotations
@@ -119,9 +122,64 @@ def _figure(results: list[dict], experiments: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
+def _vision_figure(rows: dict, path: Path) -> None:
+    """Pose error (still / moving panel), wall time per camera update and realtime factors per sanding
+    experiment, each against its goal."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from hrc_drake.benchmarks.vision import GOALS
+
+    names = list(rows)
+    y = np.arange(len(names))
+    fig, axes = plt.subplots(1, 4, figsize=(16, 1.0 + 0.9 * len(names)), sharey=True)
+    panels = [("pos_mm", "pose error, position (mm)", GOALS["pos_mm"]),
+              ("rot_deg", "pose error, rotation (deg)", GOALS["rot_deg"])]
+    for ax, (key, title, goal) in zip(axes[:2], panels):
+        for k, (label, color) in enumerate((("static", "tab:blue"), ("moving", "tab:orange"))):
+            med, p95, mx = np.array([rows[n][label][key] for n in names]).T
+            yy = y + (k - 0.5) * 0.35
+            ax.barh(yy, p95, height=0.33, color=color, alpha=0.5, label=f"{label} panel: p95 (bar)")
+            ax.scatter(med, yy, color=color, marker="o", s=18, label=f"{label}: median")
+            ax.scatter(mx, yy, color=color, marker="x", s=28, label=f"{label}: max")
+        ax.axvline(goal, color="tab:red", ls="--", label=f"goal {goal:g}")
+        ax.set_title(title, fontsize=9)
+    axes[0].legend(fontsize=6, loc="lower right")
+    ax = axes[2]
+    for k, (key, color) in enumerate((("render_cloud", "tab:green"), ("icp", "tab:purple"), ("total", "tab:gray"))):
+        med, p95, mx = np.array([rows[n]["update_ms"][key] for n in names]).T
+        yy = y + (k - 1) * 0.27
+        ax.barh(yy, p95, height=0.25, color=color, alpha=0.6, label=f"{key.replace('_', ' + ')}: p95")
+        ax.scatter(med, yy, color=color, marker="o", s=14)
+        ax.scatter(mx, yy, color=color, marker="x", s=22)
+    ax.axvline(GOALS["update_ms"], color="tab:red", ls="--", label=f"one Kinect frame {GOALS['update_ms']:g} ms")
+    ax.set_title("wall ms per camera update (o median, x max)", fontsize=9)
+    ax.legend(fontsize=6, loc="lower right")
+    ax = axes[3]
+    for k, (key, label, color) in enumerate((("realtime_factor_vision_on", "vision on", "tab:blue"),
+                                             ("realtime_factor_vision_moving", "vision on, moving", "tab:orange"),
+                                             ("realtime_factor_vision_off", "vision off", "tab:gray"))):
+        ax.barh(y + (k - 1) * 0.27, [rows[n][key] for n in names], height=0.25, color=color, label=label)
+    ax.axvline(GOALS["realtime_factor"], color="tab:red", ls="--", label="real time")
+    ax.set_title("simulated s per wall s", fontsize=9)
+    ax.legend(fontsize=6, loc="lower right")
+    axes[0].set_yticks(y, names, fontsize=8)
+    axes[0].invert_yaxis()
+    fig.suptitle("sanding cell, camera network + ICP (000 §5.1: about 1 mm)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _wants(only: Sequence[str], *keys: str) -> bool:
+    return not only or any(o == k or k in o for o in only for k in keys)
+
+
 def run_bench(quick: bool = False, out: Path = Path("runs/bench/bench.json"),
               only: Sequence[str] = (), stream=sys.stdout) -> dict:
-    """Runs the benchmark, prints the table, writes `out` (JSON) and `out` with .png (figure)."""
+    """Runs the benchmark, prints the tables, writes `out` (JSON), `out` with .png (timings figure) and,
+    with the vision report, `out` with _vision.png."""
     results = []
     for case in collect_cases(quick, only):
         results.append(time_case(case, quick))
@@ -144,13 +202,24 @@ def run_bench(quick: bool = False, out: Path = Path("runs/bench/bench.json"),
                   f"{e['realtime_factor']:15.2f} {e['run_wall_seconds']:11.2f}", file=stream)
         print("(wall s: the simulation loop; run wall s: with building the diagram and writing outputs)",
               file=stream)
+    vision = None
+    if _wants(only, "vision", "sanding"):
+        from hrc_drake.benchmarks.vision import report as vision_report
+
+        print("", file=stream)
+        vision = vision_report(quick, stream)
     report = {"quick": quick, "python": platform.python_version(), "machine": platform.machine(),
               "processor": platform.processor(), "paper_tick_us": PAPER_TICK_US,
-              "cases": results, "experiments": experiments}
+              "cases": results, "experiments": experiments, "vision_sanding": vision}
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(report, indent=2) + "\n")
     fig_path = out.with_suffix(".png")
     _figure(results, experiments, fig_path)
-    print(f"\nwrote {out} and {fig_path}", file=stream)
+    written = [str(out), str(fig_path)]
+    if vision:
+        vision_fig = out.with_name(out.stem + "_vision.png")
+        _vision_figure(vision, vision_fig)
+        written.append(str(vision_fig))
+    print(f"\nwrote {', '.join(written)}", file=stream)
     return report

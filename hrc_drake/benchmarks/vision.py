@@ -40,6 +40,7 @@ import tempfile
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 from pydrake.geometry import Box, Mesh
@@ -64,6 +65,9 @@ from hrc_drake.vision.tracker import TrackerState, tracker_step
 from hrc_drake.workpieces.door_panel import door_panel
 
 GROUP = "vision"
+#: Goals of the camera-network bench: 000 §5.1 (maximum position error about 1 mm), 0.5 deg, one
+#: Kinect frame (30 Hz) per update, and the vision-on experiment at least at real time.
+GOALS = {"pos_mm": 1.0, "rot_deg": 0.5, "update_ms": 33.0, "realtime_factor": 1.0}
 X_PANEL = RigidTransform([0.75, 0.0, 0.28])
 #: KR6 joints placing the sander ~0.2 m above the panel's near half (an occluder for the cameras).
 KR6_Q_OVER_PANEL = np.array([0.0, -1.2, 1.9, 0.0, 0.9, 0.0])
@@ -319,17 +323,26 @@ def _sanding_run(exp, sets, duration: float, relocation=None) -> dict:
     return {"signals": cell.collect(sim.get_context()), "realtime_factor": duration / wall, "cfg": cfg}
 
 
-def report(quick: bool = False, stream=sys.stdout) -> dict:
+def report(quick: bool = False, stream=sys.stdout, duration: float | None = None,
+           names: Sequence[str] | None = None) -> dict:
     """Per sanding experiment: pose errors (still / moving panel), per-update wall times and the
     realtime factor with vision on and off (module docstring). quick: 3 s runs (the relocation
-    compressed to 2.5 s), else 8 s (the experiment's 5 s relocation)."""
+    compressed to 2.5 s), else 8 s (the experiment's 5 s relocation). `duration` (s) shortens the
+    runs (the move keeps its speed; the moving window ends with the run); `names` selects
+    experiments (default: the three sanding ones)."""
     from hrc_drake.experiments.sanding import SandingApproach, SandingBoundary, SandingManualAuto
     from hrc_drake.systems.workpiece_stand import RelocationMove, RelocationScript
 
-    duration = 3.0 if quick else 8.0
     t_move = 0.5
     rows = {}
-    for exp in (SandingApproach(), SandingBoundary(), SandingManualAuto()):
+    exps = [e for e in (SandingApproach(), SandingBoundary(), SandingManualAuto()) if names is None or e.name in names]
+    if not exps:
+        raise ValueError(f"no sanding experiment among {names!r}")
+    run_s = duration if duration is not None else (3.0 if quick else 8.0)
+    if not (np.isfinite(run_s) and run_s > t_move + 0.2):
+        raise ValueError(f"duration must be > {t_move + 0.2} s, got {duration!r}")
+    for exp in exps:
+        duration = run_s
         target = list(getattr(exp, "RELOCATION_TARGET", SandingBoundary.RELOCATION_TARGET))
         move_dur = 2.5 if quick else float(getattr(exp, "RELOCATION_DURATION", 5.0))
         moving = RelocationScript(moves=[RelocationMove(t_start=t_move, duration=move_dur, target=target)])
@@ -340,7 +353,8 @@ def report(quick: bool = False, stream=sys.stdout) -> dict:
                      "realtime_factor_vision_moving": mv["realtime_factor"],
                      "realtime_factor_vision_off": off["realtime_factor"],
                      "relocation": {"target": target, "duration": move_dur}}
-        for label, run, window in (("static", on, (0.0, duration)), ("moving", mv, (t_move, t_move + move_dur))):
+        windows = (("static", on, (0.0, duration)), ("moving", mv, (t_move, min(t_move + move_dur, duration))))
+        for label, run, window in windows:
             s = run["signals"]
             t = s["workpiece/time"]
             m = (t >= window[0]) & (t < window[1]) & (s["workpiece/est_valid"] > 0.5)
@@ -355,6 +369,8 @@ def report(quick: bool = False, stream=sys.stdout) -> dict:
         row["update_ms"] = {"render": _stats(s["vision/render_ms"][rows_v]), "render_cloud": _stats(rc),
                             "icp": _stats(icp_ms), "total": _stats(rc + icp_ms),
                             "wait": _stats(s["vision/wait_ms"][rows_v]) if "vision/wait_ms" in s else None,
+                            "over_frame_fraction": float(np.mean(rc + icp_ms > GOALS["update_ms"]))
+                            if icp_ms.size else float("nan"),
                             "frames": int(np.sum(rows_v))}
         rows[exp.name] = row
     _print_report(rows, quick, stream)
@@ -371,8 +387,10 @@ def _print_report(rows: dict, quick: bool, stream) -> None:
     def f1(v):
         return " / ".join(f"{x:.1f}" for x in v)
 
+    g = GOALS
     say(f"sanding cell with vision (vision.mode = cameras; {'quick, 3 s runs' if quick else '8 s runs'}); "
-        "median / p95 / max; goals: <= 1 mm, <= 0.5 deg, <= 33 ms per update, >= 1x real time")
+        f"median / p95 / max; goals: <= {g['pos_mm']:g} mm, <= {g['rot_deg']:g} deg, <= {g['update_ms']:g} ms "
+        f"per update, >= {g['realtime_factor']:g}x real time")
     for name, r in rows.items():
         say(f"  {name}:")
         for label in ("static", "moving"):
@@ -382,9 +400,23 @@ def _print_report(rows: dict, quick: bool, stream) -> None:
         u = r["update_ms"]
         say(f"    per update ({u['frames']} frames): render {f1(u['render'])} ms, render + cloud "
             f"{f1(u['render_cloud'])} ms, ICP {f1(u['icp'])} ms, total {f1(u['total'])} ms"
-            + (f", simulation waited {f1(u['wait'])} ms" if u["wait"] else ""))
+            + (f", simulation waited {f1(u['wait'])} ms" if u["wait"] else "")
+            + f"; {100 * u['over_frame_fraction']:.0f} % of the updates over {GOALS['update_ms']:g} ms")
         say(f"    sim s / wall s: vision on {r['realtime_factor_vision_on']:.2f} (moving panel "
             f"{r['realtime_factor_vision_moving']:.2f}), vision off {r['realtime_factor_vision_off']:.2f}")
+        v = goal_verdicts(r)
+        say("    goals: " + ", ".join(f"{k} {'met' if ok else 'NOT met'}" for k, ok in v.items()))
+
+
+def goal_verdicts(row: dict) -> dict[str, bool]:
+    """Each goal of GOALS against one experiment's report row (maxima for errors, the fraction of
+    updates over one frame for time, the slower of still / moving for the realtime factor)."""
+    g = GOALS
+    return {"position": max(row["static"]["pos_mm"][2], row["moving"]["pos_mm"][2]) <= g["pos_mm"],
+            "rotation": max(row["static"]["rot_deg"][2], row["moving"]["rot_deg"][2]) <= g["rot_deg"],
+            "every update <= one frame": row["update_ms"]["total"][2] <= g["update_ms"],
+            "real time": min(row["realtime_factor_vision_on"], row["realtime_factor_vision_moving"])
+            >= g["realtime_factor"]}
 
 
 # ----------------------------------------------------------------------------- measurements
