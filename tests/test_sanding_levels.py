@@ -184,7 +184,17 @@ def test_level1_holds_on_bad_input(bad):
     np.testing.assert_allclose(task.b, -DEFAULT_HOLD_GAIN * kin.pd)
     assert np.all(np.isfinite(task.A)) and np.all(np.isfinite(task.b))
     assert diag[1] == 0.0 and diag[4] == 0.0
-    assert math.isnan(diag[0])
+    # While holding, the diagnostics keep what the finite inputs still give (stale vision: the
+    # values on the last estimate), NaN only for what a non-finite input makes incomputable.
+    if bad == "pose_nan":
+        assert np.all(np.isnan(diag[[0, 2, 3, 5, 6, 7]]))
+    else:
+        assert np.all(np.isfinite(diag[2:]))
+        assert math.isnan(diag[0]) == (bad != "invalid_vision")
+    if bad == "invalid_vision":
+        _, ok_diag, ok_hold = eval_level1(level1(), kin, d, n_W, X_WO, 1.0)
+        assert ok_hold == 0.0
+        np.testing.assert_allclose(diag[[0, 2, 3, 5, 6, 7]], ok_diag[[0, 2, 3, 5, 6, 7]])
 
 
 def test_level1_switching_weights_scale_b_only():
@@ -438,8 +448,9 @@ CYCLE = dict(approach_distance=0.05, fast_speed=0.1, slow_speed=0.02, dwell_time
 
 
 def run_cycle(duration, mode_fn=lambda t: 0.0, X_fn=lambda t: RigidTransform([0.5, 0.0, 0.1]),
-              tool_fn=None, p0=(0.5, 0.0, 0.3)):
-    """Cycle alone; the tool follows p_ref exactly (one tick late) unless tool_fn(t, p_ref)."""
+              tool_fn=None, p0=(0.5, 0.0, 0.3), hold_fn=None):
+    """Cycle alone; the tool follows p_ref exactly (one tick late) unless tool_fn(t, p_ref);
+    hold_fn(t) feeds the "hold" input (unconnected when None)."""
     cyc = AutomaticCycle(POINTS, None, **CYCLE)
     sim = Simulator(cyc)
     ctx = sim.get_mutable_context()
@@ -450,6 +461,8 @@ def run_cycle(duration, mode_fn=lambda t: 0.0, X_fn=lambda t: RigidTransform([0.
         cyc.GetInputPort("mode").FixValue(ctx, [mode_fn(t)])
         cyc.GetInputPort("X_WO").FixValue(ctx, X_fn(t))
         cyc.GetInputPort("tool_p_W").FixValue(ctx, tool)
+        if hold_fn is not None:
+            cyc.GetInputPort("hold").FixValue(ctx, [hold_fn(t)])
         reach_tick(sim, k)
         p_ref = cyc.GetOutputPort("p_ref_position").Eval(ctx).copy()
         stage = cyc.GetOutputPort("auto_stage").Eval(ctx)[0]
@@ -526,6 +539,27 @@ def test_cycle_pauses_in_manual_and_resumes_the_stage_it_was_in():
     P0 = RigidTransform([0.5, 0.0, 0.1]).multiply(np.zeros(3))
     st3 = [r for r in after if r[2] == 3.0]
     np.testing.assert_allclose(st3[0][4], P0, atol=1e-9)
+
+
+def test_cycle_pauses_while_the_levels_hold():
+    # A hold (e.g. stale vision) during stage 3's dwell: the robot stops where it is (here: stays
+    # at the point), the cycle's time must not run on; afterwards the full dwell follows.
+    _, ref = run_cycle(8.0)
+    t3 = next(r[0] for r in ref if r[2] == 3.0)
+    t_h, t_r = t3 + 0.1, t3 + 2.0              # longer than the dwell (0.5 s)
+    hold = lambda t: 1.0 if t_h <= t < t_r else 0.0
+    _, log = run_cycle(16.0, hold_fn=hold)
+    during = [r for r in log if t_h <= r[0] < t_r]
+    assert {(r[2], r[3]) for r in during} == {(3.0, 0.0)}
+    after = [r for r in log if r[0] >= t_r]
+    assert (after[0][2], after[0][3]) == (3.0, 0.0)
+    dwell_after = sum(1 for r in after if r[2] == 3.0 and r[3] == 0.0) * T_S
+    assert dwell_after == pytest.approx(CYCLE["dwell_time"], abs=2.5 * T_S)
+    assert compress(log)[:5] == [(0, 1), (0, 2), (0, 3), (0, 4), (1, 1)]
+    # Without the hold input the same run is the reference one (the port is optional).
+    _, log0 = run_cycle(12.0, hold_fn=lambda t: 0.0)
+    _, ref12 = run_cycle(12.0)
+    assert [r[2:4] for r in log0] == [r[2:4] for r in ref12]
 
 
 def test_cycle_resumed_dwell_returns_to_point_and_dwells_fully():

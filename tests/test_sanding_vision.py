@@ -182,8 +182,8 @@ def test_all_cameras_blocked_stale_hold_then_reacquired(faults):
     tr, tw, tv = s["robot/time"], s["workpiece/time"], s["vision/time"]
     a, b = FAULT_ALL
     frame = 1.0 / cfg.vision.cameras.rate_hz
-    for k in ("q_cmd", "qd_cmd", "qdd_cmd", "qdd_applied"):
-        assert np.all(np.isfinite(s[f"robot/{k}"])), k
+    for k, v in s.items():     # commands, and the levels' diagnostics on the last estimate
+        assert np.all(np.isfinite(v)), k
     # Flagged at once (no registration from the first blocked frame's update on) ...
     assert np.all(s["vision/registered"][(tv > a + 2 * frame) & (tv < b)] == 0.0)
     # ... usable until stale_stop_time has passed since the last image seen (the frame before a),
@@ -201,6 +201,11 @@ def test_all_cameras_blocked_stale_hold_then_reacquired(faults):
     speed = np.linalg.norm(s["robot/tool_twist_T"][:, :3], axis=1)
     assert speed[np.searchsorted(tr, t_stale)] > 0.01                 # it was moving
     assert np.all(speed[(tr > t_stale + 0.6) & (tr < b)] < 2e-3)     # and has stopped
+    # The automatic cycle pauses with the hold (its stage does not run on while the robot waits)
+    # and resumes the stage it was in.
+    held = (tr > t_stale + cfg.T_s) & (tr < b)
+    stage_point = np.stack([s["robot/auto_stage"][held], s["robot/auto_point"][held]], axis=1)
+    assert len(np.unique(stage_point, axis=0)) == 1
     # View back: global registration re-acquires, the estimate is usable and accurate again,
     # the hold is released and the cycle moves the tool again.
     back = (tv >= b) & (tv < b + 4 * frame)

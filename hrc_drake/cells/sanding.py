@@ -509,6 +509,8 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     for i, src in enumerate((level1.GetOutputPort("hold"), level2.GetOutputPort("hold"),
                              level3.GetOutputPort("hold"), integrator.GetOutputPort("fault"))):
         builder.Connect(src, monitor.GetInputPort(f"hold_{i}"))
+    if a.enabled:   # a hold pauses the cycle like manual guidance (automatic_cycle.py)
+        builder.Connect(monitor.GetOutputPort("hold"), cycle.GetInputPort("hold"))
 
     # --- stand (relocation) and operator
     stand_traj = builder.AddNamedSystem("workpiece_stand", WorkpieceStandTrajectory(relocation_script))

@@ -162,9 +162,25 @@ class ApproachAndBoundaryLevel(LeafSystem):
             task, diag, Lg = approach_and_boundary_task(kin, d, n_W, X_WO, **self._params)
             value.set_value((task, diag, 0.0, Lg.reshape(-1)))
             return
-        diag = np.full(len(DIAGNOSTICS), np.nan)
-        diag[[1, 4]] = 0.0
-        if pose_ok and all_finite(kin.p_WT):
-            diag[5:] = X_WO.inverse().multiply(np.asarray(kin.p_WT, dtype=float))
+        diag = self._holding_diagnostics(kin, d, n_W, X_WO, pose_ok)
         task = hold_equation(kin, self._n, self._hold_gain, name="approach_and_boundary")
         value.set_value((task, diag, 1.0, np.zeros(2 * self._n)))
+
+    def _holding_diagnostics(self, kin: Kinematics, d: float, n_W: np.ndarray, X_WO: RigidTransform,
+                             pose_ok: bool) -> np.ndarray:
+        """Diagnostics while the level holds: φ_d, σ_b, φ_b and the tool position from the inputs
+        that are still finite (with stale vision: on the last pose estimate), both constraints
+        flagged inactive; NaN only for what a non-finite input makes incomputable."""
+        diag = np.full(len(DIAGNOSTICS), np.nan)
+        if kinematics_usable(kin) and pose_ok:
+            dn_ok = all_finite(d, n_W) and float(np.linalg.norm(n_W)) > 0.5
+            _, full, _ = approach_and_boundary_task(kin, d if dn_ok else 1.0, n_W if dn_ok else np.array([0.0, 0.0, 1.0]),
+                                                    X_WO, **self._params)
+            diag[2:4] = full[2:4]
+            diag[5:] = full[5:]
+            if dn_ok:
+                diag[0] = full[0]
+        elif pose_ok and all_finite(kin.p_WT):
+            diag[5:] = X_WO.inverse().multiply(np.asarray(kin.p_WT, dtype=float))
+        diag[[1, 4]] = 0.0
+        return diag

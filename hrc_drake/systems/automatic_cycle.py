@@ -10,6 +10,9 @@ position reference p̄_ref goes through four stages:
   4. slow linear retreat from P_k back to A_k;
 then stage 1 of the next point. When manual guidance interrupts (mode = 1), the cycle pauses; when
 the automatic mode comes back, "it resumes the stage where it was before the interruption".
+A hold of the control levels (input "hold" ≥ 0.5: stale vision, non-finite sensors; the project's
+rule, hrc_drake/levels/hold.py) pauses it the same way, so that the cycle's time does not run on
+while the robot is stopped.
 
 Readings chosen (the paper gives no trajectory law, speeds or distances):
 - Every stage is a straight segment in the workpiece frame O from a start to the stage's target,
@@ -66,7 +69,8 @@ class AutomaticCycle(LeafSystem):
     """Four-stage, resumable cycle over the configured surface points (000 §3.4.2).
 
     Inputs:  "mode" (1: ≥ 0.5 manual → pause), "X_WO" (abstract RigidTransform),
-             "tool_p_W" (3).
+             "tool_p_W" (3), "hold" (1: ≥ 0.5 the levels hold the robot → pause; optional,
+             unconnected = 0).
     Outputs: "p_ref_position" (3, world), "auto_stage" (1: 1-4), "auto_point" (1: 0-based index
              into `points_O`).
     Discrete state (period T_s): [stage, point, timer, segment start in O (3), initialized].
@@ -105,6 +109,7 @@ class AutomaticCycle(LeafSystem):
         self._mode = self.DeclareVectorInputPort("mode", 1)
         self._X_WO = self.DeclareAbstractInputPort("X_WO", AbstractValue.Make(RigidTransform()))
         self._tool = self.DeclareVectorInputPort("tool_p_W", 3)
+        self._hold = self.DeclareVectorInputPort("hold", 1)
         x0 = np.zeros(7)
         x0[_STAGE] = 1.0
         self._state = self.DeclareDiscreteState(x0)
@@ -162,8 +167,9 @@ class AutomaticCycle(LeafSystem):
         tool_ok = bool(np.all(np.isfinite(tool)))
         if not (pose_ok and np.isfinite(mode)):
             return  # freeze: nothing trustworthy to advance with
-        manual = mode >= 0.5
-        if x[_INIT] < 0.5 or manual:
+        held = self._hold.HasValue(context) and not float(self._hold.Eval(context)[0]) < 0.5
+        paused = mode >= 0.5 or held
+        if x[_INIT] < 0.5 or paused:
             # Start (or pause): the current stage's segment restarts from the tool position.
             if tool_ok:
                 x[_START] = X_WO.inverse().multiply(tool)
