@@ -139,7 +139,7 @@ def hand_position(seg: HandSegment, anchor: np.ndarray, t: float) -> tuple[np.nd
 
 
 def _interp_torque(table: list[list[float]], t: float) -> float:
-    if not table:
+    if not table or t < table[0][0] or t > table[-1][0]:
         return 0.0
     ts = [r[0] for r in table]
     vs = [r[1] for r in table]
@@ -179,6 +179,8 @@ class HandModel(LeafSystem):
         self._body_index = body.index()
         self._X_BG = grip_frame.GetFixedPoseInBodyFrame()
         self._p_BG = self._X_BG.translation().copy()
+        self._z_BG = self._X_BG.rotation().matrix()[:, 2].copy()
+        self._body_i = int(self._body_index)
         self._poses = self.DeclareAbstractInputPort(
             "body_poses", AbstractValue.Make([RigidTransform()]))
         self._vels = self.DeclareAbstractInputPort(
@@ -195,13 +197,15 @@ class HandModel(LeafSystem):
 
     # ----------------------------------------------------------------- helpers
     def _grip(self, context: Context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        X_WB: RigidTransform = self._poses.Eval(context)[int(self._body_index)]
-        V_WB: SpatialVelocity = self._vels.Eval(context)[int(self._body_index)]
-        R_WB = X_WB.rotation().matrix()
-        p_BG_W = R_WB @ self._p_BG
+        """Grip point G in world: p_WG, its velocity v_WG and the grip frame's z axis (runs at every
+        plant step, so it stays in Drake's compiled RigidTransform / SpatialVelocity operations)."""
+        X_WB: RigidTransform = self._poses.Eval(context)[self._body_i]
+        V_WB: SpatialVelocity = self._vels.Eval(context)[self._body_i]
+        R_WB = X_WB.rotation()
+        p_BG_W = R_WB.multiply(self._p_BG)
         p_WG = X_WB.translation() + p_BG_W
-        v_WG = V_WB.translational() + np.cross(V_WB.rotational(), p_BG_W)
-        z_W = R_WB @ self._X_BG.rotation().matrix()[:, 2]
+        v_WG = V_WB.Shift(p_BG_W).translational()
+        z_W = R_WB.multiply(self._z_BG)
         return p_WG, v_WG, z_W
 
     def _segment_at(self, t: float) -> int:
@@ -237,10 +241,10 @@ class HandModel(LeafSystem):
             seg = self._script.segments[k]
             p_h, vel = hand_position(seg, x[1:4], t)
             f_h = self._p.stiffness * (p_h - p_WG) + self._p.damping * (vel - v_WG)
-            nf = np.linalg.norm(f_h)
+            nf = math.sqrt(float(f_h @ f_h))
             if nf > self._p.max_force:
                 f_h *= self._p.max_force / nf
-            tz = float(np.clip(_interp_torque(seg.yaw_torque, t), -self._p.max_torque, self._p.max_torque))
+            tz = min(max(_interp_torque(seg.yaw_torque, t), -self._p.max_torque), self._p.max_torque)
             scale = 1.0
             if t >= seg.t_detach:
                 scale = max(0.0, 1.0 - (t - seg.t_detach) / self._p.release_time)
