@@ -33,7 +33,7 @@ import numpy as np
 
 from hrc_drake.vision.cloud import PointCloudFrame
 from hrc_drake.vision.global_registration import GlobalParams, global_register
-from hrc_drake.vision.icp import TRACKING_STAGES, IcpResult, IcpStage, conditioning, register, so3_exp
+from hrc_drake.vision.icp import IcpResult, IcpStage, conditioning, register, so3_exp
 from hrc_drake.vision.workpiece_model import WorkpieceModel
 
 MODE_NONE = 0      # no frame processed yet / frame without points
@@ -44,25 +44,29 @@ MODE_FAILED = 3    # registration tried and rejected
 
 @dataclass(frozen=True)
 class TrackerParams:
-    """Acceptance and re-acquisition settings (chosen; 000 gives none)."""
+    """Acceptance and re-acquisition settings (chosen; 000 gives none). The values, and what each
+    one means, are the user's `vision.cameras.registration` keys (RegistrationConfig in
+    hrc_drake/systems/vision_config.py, which holds the defaults), mapped onto this by
+    hrc_drake.systems.camera_network.tracker_params; `stages` are the tracking ICP stages and
+    `method` the tracking ICP ("fast" grid or "open3d", hrc_drake/vision/icp.py register)."""
 
-    stages: tuple[IcpStage, ...] = TRACKING_STAGES
-    tolerance: float = 1e-5
-    fitness_min: float = 0.5
-    rmse_max: float = 0.006
-    min_inliers: int = 300
-    min_coverage: float = 0.15
-    min_eigenvalue: float = 0.002
-    scene_voxel: float = 0.01
-    min_points: int = 100
-    lost_after: int = 3
-    global_retry_period: float = 0.5
-    predict: bool = True
+    stages: tuple[IcpStage, ...]
+    tolerance: float
+    fitness_min: float
+    rmse_max: float
+    min_inliers: int
+    min_coverage: float
+    min_eigenvalue: float
+    scene_voxel: float
+    min_points: int
+    lost_after: int
+    global_retry_period: float
+    predict: bool
+    velocity_window: int
+    global_params: GlobalParams
+    seed: int
+    method: str
     max_predict_gap: float = 0.1
-    velocity_window: int = 4
-    global_params: GlobalParams = GlobalParams()
-    seed: int = 0
-    method: str = "fast"   # tracking ICP: "fast" (grid) or "open3d" (hrc_drake/vision/icp.py register)
 
 
 @dataclass
