@@ -343,8 +343,8 @@ def report(quick: bool = False, stream=sys.stdout, duration: float | None = None
         raise ValueError(f"duration must be > {t_move + 0.2} s, got {duration!r}")
     for exp in exps:
         duration = run_s
-        target = list(getattr(exp, "RELOCATION_TARGET", SandingBoundary.RELOCATION_TARGET))
-        move_dur = 2.5 if quick else float(getattr(exp, "RELOCATION_DURATION", 5.0))
+        target = list(exp.RELOCATION_TARGET or SandingBoundary.RELOCATION_TARGET)
+        move_dur = 2.5 if quick else float(exp.RELOCATION_DURATION)
         moving = RelocationScript(moves=[RelocationMove(t_start=t_move, duration=move_dur, target=target)])
         on = _sanding_run(exp, ["vision.mode=cameras"], duration)
         mv = _sanding_run(exp, ["vision.mode=cameras"], duration, moving)

@@ -90,7 +90,44 @@ def _common_metrics(signals: dict[str, np.ndarray]) -> dict[str, float]:
 # ============================================================================================
 # Experiment 1: approach (Figs. 5-8)
 
-class SandingApproach(Experiment):
+class SandingExperiment(Experiment):
+    """What the three 000 §5.3 experiments share: the sanding cell with the experiment's operator
+    script and relocation (RELOCATION_START / _DURATION / _TARGET; none when RELOCATION_TARGET is
+    None), run by `run_sanding`, with the common metrics; `extend_result` adds an experiment's own."""
+
+    paper = PAPER
+    cell = "sanding_cell"
+    config_type = SandingCellConfig
+    has_scene = True
+
+    RELOCATION_START: float = 0.0
+    RELOCATION_DURATION: float = 5.0
+    RELOCATION_TARGET: list[float] | None = None
+
+    def operator_script(self, cfg: SandingCellConfig) -> OperatorScript:
+        raise NotImplementedError
+
+    def relocation_script(self) -> RelocationScript:
+        if self.RELOCATION_TARGET is None:
+            return RelocationScript()
+        return RelocationScript(moves=[RelocationMove(t_start=self.RELOCATION_START,
+                                                      duration=self.RELOCATION_DURATION,
+                                                      target=list(self.RELOCATION_TARGET))])
+
+    def run(self, ctx: RunContext) -> RunResult:
+        cell = build_sanding_cell(ctx.config, meshcat=_meshcat_for(ctx),
+                                  operator_script=self.operator_script(ctx.config),
+                                  relocation_script=self.relocation_script(), seed=ctx.seed)
+        res = run_sanding(cell, ctx)
+        res.metrics.update(_common_metrics(res.signals))
+        self.extend_result(res, ctx)
+        return res
+
+    def extend_result(self, res: RunResult, ctx: RunContext) -> None:
+        """Experiment-specific metrics and notes (none by default)."""
+
+
+class SandingApproach(SandingExperiment):
     """000 §5.3 first experiment: a weight on the tool, smooth approach to the surface.
 
     Script (000: "at around 2.3s the operator places the small weight [0.175 kg] in the
@@ -116,13 +153,9 @@ class SandingApproach(Experiment):
     """
 
     name = "sanding-approach"
-    paper = PAPER
     figure = "Figs. 5-8"
     summary = "a 0.175 kg weight drives the tool down by admittance; the approach constraint stops it at eps_d"
-    cell = "sanding_cell"
-    config_type = SandingCellConfig
     default_duration = 25.0
-    has_scene = True
 
     WEIGHT_TIME = 2.3
     WEIGHT_MASS = 0.175
@@ -139,17 +172,6 @@ class SandingApproach(Experiment):
     def operator_script(self, cfg: SandingCellConfig) -> OperatorScript:
         return OperatorScript(weights=[PlacedWeight(t_on=self.WEIGHT_TIME, t_off=-1.0,
                                                     mass=self.WEIGHT_MASS)])
-
-    def relocation_script(self) -> RelocationScript:
-        return RelocationScript()
-
-    def run(self, ctx: RunContext) -> RunResult:
-        cell = build_sanding_cell(ctx.config, meshcat=_meshcat_for(ctx),
-                                  operator_script=self.operator_script(ctx.config),
-                                  relocation_script=self.relocation_script(), seed=ctx.seed)
-        res = run_sanding(cell, ctx)
-        res.metrics.update(_common_metrics(res.signals))
-        return res
 
     def checks(self, signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
         return _checks_module().approach_checks(signals, cfg)
@@ -209,7 +231,7 @@ def _segment(t_attach: float, t_detach: float, moves: list[tuple],
 # ============================================================================================
 # Experiment 2: boundary (Figs. 9-14)
 
-class SandingBoundary(Experiment):
+class SandingBoundary(SandingExperiment):
     """000 §5.3 second experiment: the operator guides the tool and repeatedly pushes it out of
     the allowed region; the door is relocated half-way; the operator pushes against the new one.
 
@@ -260,13 +282,9 @@ class SandingBoundary(Experiment):
     """
 
     name = "sanding-boundary"
-    paper = PAPER
     figure = "Figs. 9-14"
     summary = "the operator pushes the tool out of the allowed region; the boundary holds it, also after relocating the door"
-    cell = "sanding_cell"
-    config_type = SandingCellConfig
     default_duration = 90.0
-    has_scene = True
 
     START_O_XY = (-0.15, -0.05)
     START_HEIGHT = 0.12
@@ -311,17 +329,7 @@ class SandingBoundary(Experiment):
         ])
         return OperatorScript(segments=[a, b])
 
-    def relocation_script(self) -> RelocationScript:
-        return RelocationScript(moves=[RelocationMove(t_start=self.RELOCATION_START,
-                                                      duration=self.RELOCATION_DURATION,
-                                                      target=list(self.RELOCATION_TARGET))])
-
-    def run(self, ctx: RunContext) -> RunResult:
-        cell = build_sanding_cell(ctx.config, meshcat=_meshcat_for(ctx),
-                                  operator_script=self.operator_script(ctx.config),
-                                  relocation_script=self.relocation_script(), seed=ctx.seed)
-        res = run_sanding(cell, ctx)
-        res.metrics.update(_common_metrics(res.signals))
+    def extend_result(self, res: RunResult, ctx: RunContext) -> None:
         res.metrics.update(boundary_overshoot_metrics(res.signals, ctx.config))
         m = res.metrics
         res.notes.append(
@@ -332,7 +340,6 @@ class SandingBoundary(Experiment):
             "admittance push the tool out by F/M3 for one period (kick bound "
             f"{m['boundary_sigma_kick_bound']:.3f}); the check uses 001 Eq 24 with the applied "
             "acceleration, see SandingBoundary docstring")
-        return res
 
     def checks(self, signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
         return _checks_module().boundary_checks(signals, cfg, relocation_time=self.RELOCATION_START)
@@ -375,7 +382,7 @@ def boundary_overshoot_metrics(signals: dict[str, np.ndarray], cfg: SandingCellC
 # ============================================================================================
 # Experiment 3: manual and automatic operation (Fig. 15)
 
-class SandingManualAuto(Experiment):
+class SandingManualAuto(SandingExperiment):
     """000 §5.3 third experiment: automatic sanding of two pre-established points, interrupted by
     manual guidance, automatic again, a relocation of the door, manual again.
 
@@ -400,13 +407,9 @@ class SandingManualAuto(Experiment):
     """
 
     name = "sanding-manual-auto"
-    paper = PAPER
     figure = "Fig. 15"
     summary = "automatic sanding of two points, interrupted by manual guidance, resumed; door relocated; manual again"
-    cell = "sanding_cell"
-    config_type = SandingCellConfig
     default_duration = 210.0
-    has_scene = True
 
     START_O_XY = (-0.15, -0.12)
     START_HEIGHT = 0.15
@@ -465,19 +468,6 @@ class SandingManualAuto(Experiment):
             (s1 + 1.0, g(-0.12, -0.26, h, q), "abs"),
         ], interpolation="linear")
         return OperatorScript(segments=[a, b])
-
-    def relocation_script(self) -> RelocationScript:
-        return RelocationScript(moves=[RelocationMove(t_start=self.RELOCATION_START,
-                                                      duration=self.RELOCATION_DURATION,
-                                                      target=list(self.RELOCATION_TARGET))])
-
-    def run(self, ctx: RunContext) -> RunResult:
-        cell = build_sanding_cell(ctx.config, meshcat=_meshcat_for(ctx),
-                                  operator_script=self.operator_script(ctx.config),
-                                  relocation_script=self.relocation_script(), seed=ctx.seed)
-        res = run_sanding(cell, ctx)
-        res.metrics.update(_common_metrics(res.signals))
-        return res
 
     def checks(self, signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
         return _checks_module().manual_auto_checks(signals, cfg, relocation_time=self.RELOCATION_START)
