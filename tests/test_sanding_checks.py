@@ -431,3 +431,31 @@ def test_sigma_check_uses_eq24_with_the_applied_acceleration():
     assert _sigma_check("s", sig, cfg, "").passed            # 3 band < T_s·10 u⁺
     sig["robot/boundary_sigma"] = np.where(active > 0.5, 12.0, -0.2)
     assert not _sigma_check("s", sig, cfg, "").passed          # run-away
+
+
+def test_pose_estimate_metrics_and_note():
+    from hrc_drake.experiments.sanding import pose_estimate_metrics, pose_estimate_notes
+
+    n = 200
+    err = np.zeros((n, 2))
+    err[:, 0] = np.linspace(0.0, 2e-3, n)          # up to 2 mm ...
+    err[:, 1] = np.radians(0.1)
+    valid = np.ones(n)
+    valid[150:] = 0.0                               # ... but the last quarter (1.5-2 mm) is stale
+    frames = 30
+    sig = {"workpiece/time": np.arange(n) * 0.01, "workpiece/pose_error": err, "workpiece/est_valid": valid,
+           "vision/time": np.arange(frames) / 30.0, "vision/frame": np.arange(frames, dtype=float),
+           "vision/registered": np.r_[np.ones(20), np.zeros(10)], "vision/num_global": np.r_[np.ones(25), 2 * np.ones(5)],
+           "vision/render_cloud_ms": np.full(frames, 20.0), "vision/icp_ms": np.r_[np.full(27, 8.0), np.full(3, 20.0)]}
+    m = pose_estimate_metrics(sig)
+    assert m["pose_usable_fraction"] == pytest.approx(0.75)
+    assert m["pose_error_max_mm"] == pytest.approx(1e3 * err[149, 0])
+    assert m["pose_error_rot_max_deg"] == pytest.approx(0.1)
+    assert m["vision_frames"] == frames - 1                  # row 0 is the start-up acquisition
+    assert m["vision_registered_fraction"] == pytest.approx(19 / 29)
+    assert m["vision_global_registrations"] == 2
+    assert m["vision_update_ms_median"] == pytest.approx(28.0)
+    assert m["vision_updates_over_33ms_fraction"] == pytest.approx(3 / 29)
+    note = pose_estimate_notes(m)
+    assert len(note) == 1 and "1.50 mm" in note[0]
+    assert pose_estimate_notes({"pose_error_max_mm": 0.6, "pose_error_median_mm": 0.2}) == []

@@ -84,7 +84,50 @@ def _common_metrics(signals: dict[str, np.ndarray]) -> dict[str, float]:
         m["tracking_error_max_rad"] = float(np.max(np.abs(signals["robot/tracking_error"])))
     if "robot/hold" in signals:
         m["hold_ticks"] = float(np.sum(signals["robot/hold"] > 0.5))
+    m.update(pose_estimate_metrics(signals))
     return m
+
+
+#: 000 §5.1: the camera network's maximum position error was "around 1 mm".
+PAPER_POSE_ERROR_M = 1e-3
+
+
+def pose_estimate_metrics(signals: dict[str, np.ndarray]) -> dict[str, float]:
+    """The workpiece pose the controller used against the plant's truth (group "workpiece", at
+    T_s, where the estimate was usable) and, with the camera network (group "vision", one row per
+    frame after the start-up acquisition), its registrations and wall time per update. The wall
+    times are diagnostics of this machine, not simulated quantities."""
+    m: dict[str, float] = {}
+    if "workpiece/pose_error" in signals and "workpiece/est_valid" in signals:
+        ok = signals["workpiece/est_valid"] > 0.5
+        m["pose_usable_fraction"] = float(np.mean(ok)) if ok.size else float("nan")
+        e = signals["workpiece/pose_error"][ok]
+        if len(e):
+            pos_mm, rot_deg = 1e3 * e[:, 0], np.degrees(e[:, 1])
+            m["pose_error_median_mm"] = float(np.median(pos_mm))
+            m["pose_error_p95_mm"] = float(np.percentile(pos_mm, 95))
+            m["pose_error_max_mm"] = float(np.max(pos_mm))
+            m["pose_error_rot_max_deg"] = float(np.max(rot_deg))
+    if "vision/frame" in signals:
+        run = signals["vision/time"] > 0.0
+        total = signals["vision/render_cloud_ms"][run] + signals["vision/icp_ms"][run]
+        m["vision_frames"] = float(np.sum(run))
+        if total.size:
+            m["vision_registered_fraction"] = float(np.mean(signals["vision/registered"][run] > 0.5))
+            m["vision_global_registrations"] = float(np.max(signals["vision/num_global"]))
+            m["vision_update_ms_median"] = float(np.median(total))
+            m["vision_update_ms_p95"] = float(np.percentile(total, 95))
+            m["vision_updates_over_33ms_fraction"] = float(np.mean(total > 33.0))
+    return m
+
+
+def pose_estimate_notes(metrics: dict[str, float]) -> list[str]:
+    """Summary notes where the pose estimate is worse than 000 §5.1's camera network."""
+    worst = metrics.get("pose_error_max_mm")
+    if worst is None or worst <= 1e3 * PAPER_POSE_ERROR_M:
+        return []
+    return [f"differs from 000 §5.1 (maximum position error about 1 mm): the pose estimate used by the "
+            f"controller was up to {worst:.2f} mm off (median {metrics['pose_error_median_mm']:.2f} mm)"]
 
 
 # ============================================================================================
@@ -120,6 +163,7 @@ class SandingExperiment(Experiment):
                                   relocation_script=self.relocation_script(), seed=ctx.seed)
         res = run_sanding(cell, ctx)
         res.metrics.update(_common_metrics(res.signals))
+        res.notes.extend(pose_estimate_notes(res.metrics))
         self.extend_result(res, ctx)
         return res
 
