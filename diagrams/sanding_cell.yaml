@@ -3,7 +3,7 @@
 # Controller values: 000 §5.2. Everything marked "not in 000" is a choice of this project
 # (reasons in hrc_drake/cells/sanding_config.py).
 T_s: 0.01                 # s, §5.2 i)
-plant_dt: 0.001           # s, not in 000 (MultibodyPlant discrete step, SAP)
+plant_dt: 0.002           # s, not in 000 (MultibodyPlant discrete step, SAP; why: sanding_config.py)
 level1:                   # §3.2, Eqs 10-18; §5.2 ii)
   eps_d: 0.002            # m
   K_d1: 2.5               # s

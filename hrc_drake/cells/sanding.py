@@ -4,7 +4,7 @@ Scene (000 §5.1, Fig. 3): a KUKA KR6 R900 sixx on the floor (world origin); on 
 guidance F/T sensor and the sander with a compliant pad (models/tools/sanding_tool.sdf); a
 car-door-like panel (hrc_drake/workpieces/door_panel.py) on a stand with PD-driven joints x, y,
 z, yaw (models/workpieces/workpiece_stand.sdf) that can relocate it; the floor and a side table.
-MultibodyPlant discrete at plant_dt (1 ms) with SAP; pad-panel contact is hydroelastic (compliant
+MultibodyPlant discrete at plant_dt (2 ms) with SAP; pad-panel contact is hydroelastic (compliant
 pad vs the rigid, non-convex panel mesh; other pairs with the panel are filtered, see
 _filter_collisions).
 

@@ -105,7 +105,7 @@ class RobotConfig:
         the wrist; a 50 N push on the tool deflects it by ~0.1 mm), critically damped about the
         diagonal joint inertia at the working configuration. Every joint's bandwidth is then far
         above the SMC frequency f_SMC = 1/(2 T_s) = 50 Hz, as 000 §4.2 (1st guideline) requires;
-        SAP integrates the PD implicitly, so the stiff wrist gains are stable at 1 ms.
+        SAP integrates the PD implicitly, so the stiff wrist gains are stable at plant_dt.
     qdd_max: optional bound on |q̈_c| in the command integrator (rad/s², ≤ 0 = none). Not in 000.
     hold_decel: deceleration of a hold (rad/s²). Not in 000.
     """
@@ -252,7 +252,13 @@ class SandingCellConfig:
     """The sanding cell of 000 (KR6, guidance sensor, sander, car-door panel on a stand)."""
 
     T_s: float = 0.01          # s, 000 §5.2 i)
-    plant_dt: float = 0.001    # s, not in 000 (plant step, SAP)
+    #: s, not in 000: the MultibodyPlant step (SAP). 2 ms: SAP integrates the joint PD and the
+    #: hydroelastic pad contact implicitly, and the three sanding experiments give the same
+    #: checks and metrics as at 1 ms (boundary σ_b max 0.0501 against 0.0491, approach rest
+    #: distance 3.59 against 3.60 mm, manual-auto point distance 9.2 against 8.0 mm, joint tracking
+    #: error max 0.3 mrad both) at 1.3-1.5x the speed, which puts the vision-on experiments above
+    #: real time on a 2-core machine (README, "Vision").
+    plant_dt: float = 0.002
     level1: Level1Config = field(default_factory=Level1Config)
     level2: Level2Config = field(default_factory=Level2Config)
     level3: Level3Config = field(default_factory=Level3Config)
