@@ -241,7 +241,8 @@ def approach_checks(signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
 
     # 2-3. d comes to rest between ε_d and ε_d + Δφ_d.
     end = t[-1]
-    w = t >= end - REST_WINDOW
+    rest0 = max(end - REST_WINDOW, float(t[0]))     # a run shorter than the window: all of it
+    w = t >= rest0
     d_rest = float(np.median(d[w]))
     lo, hi = eps_d - REST_LOWER_ALLOWANCE, eps_d + band
     out.append(Check("approach_rest_distance", d_rest, f"in [{lo:.4g}, {hi:.4g}] m",
@@ -249,7 +250,7 @@ def approach_checks(signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
                      f"over the last {REST_WINDOW:g} s, median d is between ε_d (less "
                      f"{REST_LOWER_ALLOWANCE * 1e3:g} mm) and ε_d + T_s u1+ (001 Eq 24)"))
     tw = max(0.1 * REST_WINDOW, 2.0 * cfg.T_s)
-    d_a = np.median(d[(t >= end - REST_WINDOW) & (t <= end - REST_WINDOW + tw)])
+    d_a = np.median(d[(t >= rest0) & (t <= rest0 + tw)])
     d_b = np.median(d[t >= end - tw])
     drift = float(abs(d_b - d_a))
     out.append(Check("approach_at_rest", drift, f"<= {REST_DRIFT_MAX:g} m",
