@@ -133,7 +133,7 @@ def _vision_figure(rows: dict, path: Path) -> None:
 
     names = list(rows)
     y = np.arange(len(names))
-    fig, axes = plt.subplots(1, 4, figsize=(16, 1.0 + 0.9 * len(names)), sharey=True)
+    fig, axes = plt.subplots(1, 4, figsize=(16, 2.4 + 0.9 * len(names)), sharey=True)
     panels = [("pos_mm", "pose error, position (mm)", GOALS["pos_mm"]),
               ("rot_deg", "pose error, rotation (deg)", GOALS["rot_deg"])]
     for ax, (key, title, goal) in zip(axes[:2], panels):
@@ -145,7 +145,8 @@ def _vision_figure(rows: dict, path: Path) -> None:
             ax.scatter(mx, yy, color=color, marker="x", s=28, label=f"{label}: max")
         ax.axvline(goal, color="tab:red", ls="--", label=f"goal {goal:g}")
         ax.set_title(title, fontsize=9)
-    axes[0].legend(fontsize=6, loc="lower right")
+    below = dict(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2, frameon=False)
+    axes[0].legend(**below)
     ax = axes[2]
     for k, (key, color) in enumerate((("render_cloud", "tab:green"), ("icp", "tab:purple"), ("total", "tab:gray"))):
         med, p95, mx = np.array([rows[n]["update_ms"][key] for n in names]).T
@@ -155,7 +156,7 @@ def _vision_figure(rows: dict, path: Path) -> None:
         ax.scatter(mx, yy, color=color, marker="x", s=22)
     ax.axvline(GOALS["update_ms"], color="tab:red", ls="--", label=f"one Kinect frame {GOALS['update_ms']:g} ms")
     ax.set_title("wall ms per camera update (o median, x max)", fontsize=9)
-    ax.legend(fontsize=6, loc="lower right")
+    ax.legend(**below)
     ax = axes[3]
     for k, (key, label, color) in enumerate((("realtime_factor_vision_on", "vision on", "tab:blue"),
                                              ("realtime_factor_vision_moving", "vision on, moving", "tab:orange"),
@@ -163,7 +164,7 @@ def _vision_figure(rows: dict, path: Path) -> None:
         ax.barh(y + (k - 1) * 0.27, [rows[n][key] for n in names], height=0.25, color=color, label=label)
     ax.axvline(GOALS["realtime_factor"], color="tab:red", ls="--", label="real time")
     ax.set_title("simulated s per wall s", fontsize=9)
-    ax.legend(fontsize=6, loc="lower right")
+    ax.legend(**below)
     axes[0].set_yticks(y, names, fontsize=8)
     axes[0].invert_yaxis()
     fig.suptitle("sanding cell, camera network + ICP (000 §5.1: about 1 mm)", fontsize=10)
