@@ -89,6 +89,17 @@ def _cmd_run(args: argparse.Namespace) -> int:
           f"(realtime factor {s['realtime_factor']:.2f})")
     for c in outcome.checks:
         print(f"  [{'PASS' if c.passed else 'FAIL'}] {c.name}: {c.value:.6g} (limit {c.limit})")
+    m = s["metrics"]
+    if "pose_error_max_mm" in m:
+        line = (f"  workpiece pose used by the controller: error median {m['pose_error_median_mm']:.2f} / "
+                f"p95 {m['pose_error_p95_mm']:.2f} / max {m['pose_error_max_mm']:.2f} mm, max "
+                f"{m['pose_error_rot_max_deg']:.3f} deg, usable {100 * m['pose_usable_fraction']:.0f} % of the ticks")
+        if "vision_update_ms_median" in m:
+            line += (f"; camera updates {m['vision_update_ms_median']:.1f} ms median wall, "
+                     f"{100 * m['vision_updates_over_33ms_fraction']:.0f} % over 33 ms")
+        print(line)
+    for note in s["notes"]:
+        print(f"  note: {note}")
     print(f"outputs in {outcome.out_dir.resolve()}: signals.npz, summary.json"
           + (f", {len(s['files']['figures'])} figures in figures/" if s["files"]["figures"] else "")
           + (", replay.html" if s["files"]["replay"] else ""))

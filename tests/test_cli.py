@@ -87,3 +87,14 @@ def test_overrides_keep_other_values_and_reject_unknown_keys():
 def test_console_script_usage_error_exit_code():
     r = subprocess.run([sys.executable, "-m", "hrc_drake.cli", "frobnicate"], capture_output=True, text=True)
     assert r.returncode == 2
+
+
+def test_sanding_run_prints_the_pose_estimate(tmp_path, capsys):
+    out = tmp_path / "sa"
+    main(["run", "sanding-approach", "--out", str(out), "--duration", "0.6", "--no-figures", "--no-replay"])
+    text = capsys.readouterr().out
+    s = json.loads((out / "summary.json").read_text())
+    m = s["metrics"]
+    assert 0.0 < m["pose_error_median_mm"] <= m["pose_error_max_mm"] < 5.0
+    assert m["pose_usable_fraction"] == 1.0 and m["vision_frames"] >= 15
+    assert f"max {m['pose_error_max_mm']:.2f} mm" in text and "camera updates" in text
