@@ -376,6 +376,8 @@ class SandingBoundary(SandingExperiment):
     def extend_result(self, res: RunResult, ctx: RunContext) -> None:
         res.metrics.update(boundary_overshoot_metrics(res.signals, ctx.config))
         m = res.metrics
+        if m["boundary_sigma_max"] <= ctx.config.T_s * ctx.config.level1.u1_plus:
+            return
         res.notes.append(
             f"differs from 000 Fig. 10 (sigma_b < 0 throughout): sigma_b max = "
             f"{m['boundary_sigma_max']:.4f} > T_s u1+ = {ctx.config.T_s * ctx.config.level1.u1_plus:.4f}, "
