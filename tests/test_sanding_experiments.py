@@ -57,6 +57,9 @@ def test_sanding_boundary(tmp_path):
     assert m["boundary_outside_max_m"] < 5e-3
     assert checks["boundary_active_intervals"].value >= 4
     assert checks["boundary_relocated"].passed and checks["boundary_blocks_outward_force"].passed
+    # The difference from 000 Fig. 10 (σ_b > T_s u1+ while pushed) is stated in the run's notes.
+    assert m["boundary_sigma_max"] > cfg.T_s * cfg.level1.u1_plus
+    assert any(n.startswith("differs from 000 Fig. 10") for n in res.notes), res.notes
 
 
 def test_sanding_manual_auto_short(tmp_path):
