@@ -47,6 +47,27 @@ DIAGNOSTICS = ("approach_phi", "approach_active", "boundary_sigma", "boundary_ph
                "boundary_active", "tool_p_boundary_x", "tool_p_boundary_y", "tool_p_boundary_z")
 
 
+def approach_phi(kin: Kinematics, d: float, n_W: np.ndarray, eps_d: float, K_d1: float) -> float:
+    """000 Eqs 10-11: φ_d = ε_d − d − K_d1 ḋ with ḋ = −nᵀ J_v q̇ (Table 1 line 5)."""
+    v_W = np.asarray(kin.J, dtype=float)[:3] @ np.asarray(kin.qd, dtype=float)
+    return float(eps_d - d + K_d1 * float(np.asarray(n_W, dtype=float) @ v_W))
+
+
+def boundary_values(kin: Kinematics, X_WO: RigidTransform, K_b1: float, W: float, H: float, M: float,
+                    m: float, center_O: np.ndarray) -> tuple[float, float, np.ndarray, np.ndarray]:
+    """(σ_b, φ_b, g_W, p_w): 000 Eqs 12-15 for the tool point kin.p_WT — σ_b of Eq 13, φ_b = σ_b +
+    K_b1 Cᵀ R_wᵀ J_v q̇ (Table 1 line 7), the gradient of σ_b w.r.t. the world position g_W = R_w C,
+    and the tool position in the workpiece frame."""
+    R_WO = X_WO.rotation().matrix()
+    p_WO = X_WO.translation()
+    center_W = p_WO + R_WO @ np.asarray(center_O, dtype=float)
+    sigma_b, g_W = superellipsoid_constraint(kin.p_WT, center_W, R_WO.T, W, H, M, m)
+    v_W = np.asarray(kin.J, dtype=float)[:3] @ np.asarray(kin.qd, dtype=float)
+    phi_b = sigma_b + K_b1 * float(g_W @ v_W)
+    p_w = R_WO.T @ (np.asarray(kin.p_WT, dtype=float) - p_WO)
+    return float(sigma_b), float(phi_b), g_W, p_w
+
+
 def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO: RigidTransform,
                                eps_d: float, K_d1: float, K_b1: float, u1_plus: float,
                                W: float, H: float, M: float, m: float,
@@ -65,22 +86,13 @@ def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO:
             1 reproduces 000 Eq 17, which has none.
     """
     J_v = np.asarray(kin.J, dtype=float)[:3]
-    v_W = J_v @ np.asarray(kin.qd, dtype=float)
     n = np.asarray(n_W, dtype=float)
-    # Eqs 10-11: φ_d = ε_d − d − K_d1 ḋ with ḋ = −nᵀ J_v q̇ (Table 1 line 5).
-    phi_d = eps_d - d + K_d1 * float(n @ v_W)
-    # Eqs 13-15: σ_b and its gradient, taken w.r.t. the world position (g_W = R_w C).
-    R_WO = X_WO.rotation().matrix()
-    p_WO = X_WO.translation()
-    center_W = p_WO + R_WO @ np.asarray(center_O, dtype=float)
-    sigma_b, g_W = superellipsoid_constraint(kin.p_WT, center_W, R_WO.T, W, H, M, m)
-    # Eq 12 / Table 1 line 7: φ_b = σ_b + K_b1 Cᵀ R_wᵀ J_v q̇.
-    phi_b = sigma_b + K_b1 * float(g_W @ v_W)
+    phi_d = approach_phi(kin, d, n, eps_d, K_d1)
+    sigma_b, phi_b, g_W, p_w = boundary_values(kin, X_WO, K_b1, W, H, M, m, center_O)
     # Eq 18: L_g φ_1 = [K_d1 nᵀ ; K_b1 Cᵀ R_wᵀ] J_v ; Eq 17 / Table 1 lines 16-17.
     Lg = np.vstack([K_d1 * (n @ J_v), K_b1 * (g_W @ J_v)])
     phi = np.array([phi_d, phi_b])
     A, b = one_side_smc(phi, Lg, weights, u1_plus)
-    p_w = R_WO.T @ (np.asarray(kin.p_WT, dtype=float) - p_WO)
     active = pos(phi)
     diag = np.array([phi_d, float(active[0]), sigma_b, phi_b, float(active[1]), *p_w])
     task = TaskEquation(A=A, b=b, name="approach_and_boundary",
@@ -171,15 +183,13 @@ class ApproachAndBoundaryLevel(LeafSystem):
         """Diagnostics while the level holds: φ_d, σ_b, φ_b and the tool position from the inputs
         that are still finite (with stale vision: on the last pose estimate), both constraints
         flagged inactive; NaN only for what a non-finite input makes incomputable."""
+        P = self._params
         diag = np.full(len(DIAGNOSTICS), np.nan)
         if kinematics_usable(kin) and pose_ok:
-            dn_ok = all_finite(d, n_W) and float(np.linalg.norm(n_W)) > 0.5
-            _, full, _ = approach_and_boundary_task(kin, d if dn_ok else 1.0, n_W if dn_ok else np.array([0.0, 0.0, 1.0]),
-                                                    X_WO, **self._params)
-            diag[2:4] = full[2:4]
-            diag[5:] = full[5:]
-            if dn_ok:
-                diag[0] = full[0]
+            diag[2], diag[3], _, diag[5:] = boundary_values(kin, X_WO, P["K_b1"], P["W"], P["H"], P["M"],
+                                                            P["m"], P["center_O"])
+            if all_finite(d, n_W) and float(np.linalg.norm(n_W)) > 0.5:
+                diag[0] = approach_phi(kin, d, n_W, P["eps_d"], P["K_d1"])
         elif pose_ok and all_finite(kin.p_WT):
             diag[5:] = X_WO.inverse().multiply(np.asarray(kin.p_WT, dtype=float))
         diag[[1, 4]] = 0.0
