@@ -24,7 +24,7 @@ _ATTEMPTS = 3
 _ATTEMPT_TIMEOUT_S = 60.0
 
 
-def screenshot(html: Path, png: Path, size: tuple[int, int] = (900, 700), load_ms: int = 6000) -> np.ndarray:
+def screenshot(html: Path, png: Path, size: tuple[int, int] = (900, 700), load_ms: int = 15000) -> np.ndarray:
     """Renders `html` in headless Chromium and returns the screenshot as an (H, W, 3) float array."""
     import matplotlib.image as mpimg
 
