@@ -65,12 +65,9 @@ def _checks_module():
 
 
 def _figures(kind: str, signals, cfg, fig_dir: Path, **kw) -> list[Path]:
-    try:
-        from hrc_drake.experiments import sanding_figures
-    except ImportError:
-        return []
-    fn = getattr(sanding_figures, f"{kind}_figures", None)
-    return list(fn(signals, cfg, fig_dir, **kw)) if fn is not None else []
+    from hrc_drake.experiments import sanding_figures
+
+    return list(getattr(sanding_figures, f"{kind}_figures")(signals, cfg, fig_dir, **kw))
 
 
 def _common_metrics(signals: dict[str, np.ndarray]) -> dict[str, float]:
@@ -130,22 +127,32 @@ def pose_estimate_notes(metrics: dict[str, float]) -> list[str]:
             f"controller was up to {worst:.2f} mm off (median {metrics['pose_error_median_mm']:.2f} mm)"]
 
 
-# ============================================================================================
-# Experiment 1: approach (Figs. 5-8)
-
 class SandingExperiment(Experiment):
-    """What the three 000 §5.3 experiments share: the sanding cell with the experiment's operator
-    script and relocation (RELOCATION_START / _DURATION / _TARGET; none when RELOCATION_TARGET is
-    None), run by `run_sanding`, with the common metrics; `extend_result` adds an experiment's own."""
+    """What the three 000 §5.3 experiments share: the configuration (automatic mode on or off, the
+    tool START_HEIGHT above the skin point START_O_XY), the sanding cell with the experiment's
+    operator script and relocation (RELOCATION_START / _DURATION / _TARGET; none when
+    RELOCATION_TARGET is None), run by `run_sanding` with the common metrics (`extend_result` adds
+    an experiment's own), and the checks and figures sanding_checks.<KIND>_checks /
+    sanding_figures.<KIND>_figures (given the relocation time when there is one)."""
 
     paper = PAPER
     cell = "sanding_cell"
     config_type = SandingCellConfig
     has_scene = True
 
+    KIND: str = ""
+    AUTOMATIC: bool = False
+    START_O_XY: tuple[float, float] = (-0.15, 0.0)
+    START_HEIGHT: float = 0.25
     RELOCATION_START: float = 0.0
     RELOCATION_DURATION: float = 5.0
     RELOCATION_TARGET: list[float] | None = None
+
+    def configure(self, cfg: SandingCellConfig) -> SandingCellConfig:
+        cfg = copy.deepcopy(cfg)
+        cfg.automatic.enabled = self.AUTOMATIC
+        cfg.robot.start_tool_position_W = list(_world_above_skin(cfg, *self.START_O_XY, self.START_HEIGHT))
+        return cfg
 
     def operator_script(self, cfg: SandingCellConfig) -> OperatorScript:
         raise NotImplementedError
@@ -170,6 +177,18 @@ class SandingExperiment(Experiment):
     def extend_result(self, res: RunResult, ctx: RunContext) -> None:
         """Experiment-specific metrics and notes (none by default)."""
 
+    def _relocation_kw(self) -> dict[str, float]:
+        return {} if self.RELOCATION_TARGET is None else {"relocation_time": self.RELOCATION_START}
+
+    def checks(self, signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
+        return getattr(_checks_module(), f"{self.KIND}_checks")(signals, cfg, **self._relocation_kw())
+
+    def figures(self, signals, cfg, fig_dir: Path) -> list[Path]:
+        return _figures(self.KIND, signals, cfg, fig_dir, **self._relocation_kw())
+
+
+# ============================================================================================
+# Experiment 1: approach (Figs. 5-8)
 
 class SandingApproach(SandingExperiment):
     """000 §5.3 first experiment: a weight on the tool, smooth approach to the surface.
@@ -201,27 +220,15 @@ class SandingApproach(SandingExperiment):
     summary = "a 0.175 kg weight drives the tool down by admittance; the approach constraint stops it at eps_d"
     default_duration = 25.0
 
+    KIND = "approach"
     WEIGHT_TIME = 2.3
     WEIGHT_MASS = 0.175
     START_O_XY = (-0.15, 0.0)
     START_HEIGHT = 0.25
 
-    def configure(self, cfg: SandingCellConfig) -> SandingCellConfig:
-        cfg = copy.deepcopy(cfg)
-        cfg.automatic.enabled = False
-        x, y, z = _world_above_skin(cfg, *self.START_O_XY, self.START_HEIGHT)
-        cfg.robot.start_tool_position_W = [x, y, z]
-        return cfg
-
     def operator_script(self, cfg: SandingCellConfig) -> OperatorScript:
         return OperatorScript(weights=[PlacedWeight(t_on=self.WEIGHT_TIME, t_off=-1.0,
                                                     mass=self.WEIGHT_MASS)])
-
-    def checks(self, signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
-        return _checks_module().approach_checks(signals, cfg)
-
-    def figures(self, signals, cfg, fig_dir: Path) -> list[Path]:
-        return _figures("approach", signals, cfg, fig_dir)
 
 
 #: Tool geometry (models/tools/sanding_tool.sdf): the grip frame is 39 mm behind the tool point
@@ -330,17 +337,11 @@ class SandingBoundary(SandingExperiment):
     summary = "the operator pushes the tool out of the allowed region; the boundary holds it, also after relocating the door"
     default_duration = 90.0
 
+    KIND = "boundary"
     START_O_XY = (-0.15, -0.05)
     START_HEIGHT = 0.12
     RELOCATION_START = 63.0
-    RELOCATION_DURATION = 5.0
     RELOCATION_TARGET = [0.05, 0.06, 0.0, 0.15]
-
-    def configure(self, cfg: SandingCellConfig) -> SandingCellConfig:
-        cfg = copy.deepcopy(cfg)
-        cfg.automatic.enabled = False
-        cfg.robot.start_tool_position_W = list(_world_above_skin(cfg, *self.START_O_XY, self.START_HEIGHT))
-        return cfg
 
     def operator_script(self, cfg: SandingCellConfig) -> OperatorScript:
         # Displacements of the hand from where it grabbed the tool (world = O axes at the start).
@@ -386,12 +387,6 @@ class SandingBoundary(SandingExperiment):
             "admittance push the tool out by F/M3 for one period (kick bound "
             f"{m['boundary_sigma_kick_bound']:.3f}); the check uses 001 Eq 24 with the applied "
             "acceleration, see SandingBoundary docstring")
-
-    def checks(self, signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
-        return _checks_module().boundary_checks(signals, cfg, relocation_time=self.RELOCATION_START)
-
-    def figures(self, signals, cfg, fig_dir: Path) -> list[Path]:
-        return _figures("boundary", signals, cfg, fig_dir, relocation_time=self.RELOCATION_START)
 
 
 def boundary_overshoot_metrics(signals: dict[str, np.ndarray], cfg: SandingCellConfig) -> dict[str, float]:
@@ -457,11 +452,12 @@ class SandingManualAuto(SandingExperiment):
     summary = "automatic sanding of two points, interrupted by manual guidance, resumed; door relocated; manual again"
     default_duration = 210.0
 
+    KIND = "manual_auto"
+    AUTOMATIC = True
     START_O_XY = (-0.15, -0.12)
     START_HEIGHT = 0.15
     MANUAL_1 = (63.0, 100.0)
     RELOCATION_START = 176.0
-    RELOCATION_DURATION = 5.0
     RELOCATION_TARGET = [0.04, -0.05, 0.0, -0.12]
     MANUAL_2 = (200.0, 210.0)
     STROKES = 7
@@ -476,11 +472,9 @@ class SandingManualAuto(SandingExperiment):
             self.STROKES = 2
 
     def configure(self, cfg: SandingCellConfig) -> SandingCellConfig:
-        cfg = copy.deepcopy(cfg)
-        cfg.automatic.enabled = True
+        cfg = super().configure(cfg)
         if self.short:
             cfg.automatic.approach_distance = 0.04
-        cfg.robot.start_tool_position_W = list(_world_above_skin(cfg, *self.START_O_XY, self.START_HEIGHT))
         return cfg
 
     def operator_script(self, cfg: SandingCellConfig) -> OperatorScript:
@@ -514,9 +508,3 @@ class SandingManualAuto(SandingExperiment):
             (s1 + 1.0, g(-0.12, -0.26, h, q), "abs"),
         ], interpolation="linear")
         return OperatorScript(segments=[a, b])
-
-    def checks(self, signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
-        return _checks_module().manual_auto_checks(signals, cfg, relocation_time=self.RELOCATION_START)
-
-    def figures(self, signals, cfg, fig_dir: Path) -> list[Path]:
-        return _figures("manual_auto", signals, cfg, fig_dir, relocation_time=self.RELOCATION_START)
