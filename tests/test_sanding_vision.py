@@ -137,7 +137,7 @@ def test_arm_and_hand_occlusion_keeps_the_estimate_accurate(occlusion):
     with_hand = images()
     hand = cell.diagram.GetSubsystemByName("operator_hand_geometry")
     assert hand.attached(root.get_time())
-    hand.GetMyMutableContextFromRoot(root).SetDiscreteState(np.array([0.0, 0.0, -5.0, 0.0]))
+    hand.GetMyMutableContextFromRoot(root).SetDiscreteState(np.array([0.0, 0.0, -5.0]))
     without = images()
     changed = [int(np.sum(~np.isclose(a, b, equal_nan=True))) for a, b in zip(with_hand, without)]
     assert max(changed) > 300, changed

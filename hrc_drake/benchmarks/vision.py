@@ -260,20 +260,21 @@ def sanding_cases(quick: bool) -> list[BenchCase]:
     cfg, cell = _sanding_cell(SandingBoundary(), ["vision.mode=cameras", "vision.cameras.pipeline=process"])
     vp = cell.diagram.GetSubsystemByName("vision_pipeline")
     ctx = cell.create_context()
-    fp = FramePipeline(vp._spec)
+    fp = FramePipeline(replace(vp._spec, return_points=True))
     req = vp._request(vp.GetMyContextFromRoot(ctx), vp.tracker_state(vp.GetMyContextFromRoot(ctx)), 1.0)
+    period = cfg.camera_config().period
     k = [0]
 
-    def frame_fn():
+    def frame_fn():   # a new frame (noise seeds) each call: the next camera instant, same poses
         k[0] += 1
-        return fp.process(replace(req, frame=req.frame + k[0]))
+        return fp.process(replace(req, frame=req.frame + k[0], t_capture=req.t_capture + k[0] * period))
 
     cam = cfg.camera_config()
     d = cam.depth_camera
     out = [BenchCase(f"sanding cell camera frame, worker (render 3 x {d.width}x{d.height} + cloud + ICP)", frame_fn,
                      calls=60, group=GROUP)]
     res = fp.process(req)
-    P = _cell_cloud(fp, req)
+    P = res.cloud.points
     rng = np.random.default_rng(1)
     starts = [np.linalg.inv(_perturbed(res.state.X_WO, 0.004, 0.3, rng)) for _ in range(16)]
     params = fp.params
@@ -291,16 +292,6 @@ def sanding_cases(quick: bool) -> list[BenchCase]:
     out.append(BenchCase("sanding cell ICP update, method open3d (registration_icp p2plane Tukey, same stages)",
                          o3d_fn, calls=40, group=GROUP))
     return out
-
-
-def _cell_cloud(fp, req) -> np.ndarray:
-    """The merged cloud of the request's frame (points kept)."""
-    from hrc_drake.systems.camera_network import merge_cloud
-
-    images, _, _ = fp.render(req.t_capture, req.X_WF)
-    c = fp.spec.cfg
-    P, _, _ = merge_cloud(images, fp._projectors, c.noise, req.frame, c.registration.voxel)
-    return P
 
 
 def _stats(x: np.ndarray) -> list[float]:

@@ -67,7 +67,7 @@ from hrc_drake.systems.robot_kinematics import RobotKinematics
 from hrc_drake.systems.surface_proximity import MeshProximityQuery, SurfaceProximity
 from hrc_drake.systems.task_priority_solver import TaskPrioritySolver
 from hrc_drake.systems.types import Kinematics
-from hrc_drake.systems.workpiece_pose_estimator import PoseErrorMonitor
+from hrc_drake.systems.workpiece_pose_estimator import PoseErrorMonitor, pose_vector
 from hrc_drake.systems.workpiece_stand import RelocationScript, WorkpieceStandTrajectory
 from hrc_drake.workpieces.door_panel import DoorPanelMesh, door_panel
 
@@ -113,13 +113,6 @@ class PoseToVector(LeafSystem):
         super().__init__()
         self._X = self.DeclareAbstractInputPort("X", AbstractValue.Make(RigidTransform()))
         self.DeclareVectorOutputPort("vector", 6, lambda c, o: o.SetFromVector(pose_vector(self._X.Eval(c))))
-
-
-def pose_vector(X: RigidTransform) -> np.ndarray:
-    M = X.GetAsMatrix4()
-    if not np.all(np.isfinite(M)):
-        return np.full(6, np.nan)
-    return np.concatenate([X.translation(), RollPitchYaw(X.rotation()).vector()])
 
 
 class SandingMonitor(LeafSystem):

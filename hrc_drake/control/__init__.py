@@ -9,6 +9,7 @@ Modules (one concept each):
   superellipse    modified superellipse boundary and gradient (003 Eqs 28, 45, 46, 49, 59)
   orientation     R = R_WN Rx(α) Ry(β) Rz(γ) parametrization, E(α, β), analytic and tool-frame
                   Jacobians, orientation of a vector (000 Table 1 line 2)
+  min_jerk        the minimum-jerk time law of the scripted paths (automatic cycle, hand)
 """
 
 from hrc_drake.control.orientation import (

@@ -46,8 +46,8 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem
 
-#: Peak of ds/du of the quintic time law.
-_PEAK = 1.875
+from hrc_drake.control.min_jerk import MIN_JERK_PEAK_RATE, min_jerk
+
 # Discrete state layout: [stage (1-4), point index, timer (s), start_O (3), initialized].
 _STAGE, _POINT, _TIMER = 0, 1, 2
 _START = slice(3, 6)
@@ -55,14 +55,13 @@ _INIT = 6
 
 
 def smooth_step(u: float) -> float:
-    """s(u) = 10u³ − 15u⁴ + 6u⁵ on [0, 1] (clamped outside)."""
-    u = min(max(u, 0.0), 1.0)
-    return u * u * u * (10.0 + u * (-15.0 + 6.0 * u))
+    """s(u) = 10u³ − 15u⁴ + 6u⁵ on [0, 1] (clamped outside): hrc_drake.control.min_jerk."""
+    return min_jerk(u)[0]
 
 
 def segment_duration(length: float, speed: float) -> float:
     """Duration (s) of a segment of `length` (m) whose peak speed under `smooth_step` is `speed`."""
-    return _PEAK * length / speed
+    return MIN_JERK_PEAK_RATE * length / speed
 
 
 class AutomaticCycle(LeafSystem):

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 from pydrake.common.value import AbstractValue, Value
@@ -99,17 +99,7 @@ class CameraNetwork(LeafSystem):
             camera_points=[0] * len(self._cams), camera_ok=[False] * len(self._cams),
             camera_positions=np.array([c.X_WC_calibrated[:3, 3] for c in self._cams]))))
         self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, float(offset), self._update)
-        k = len(self._cams)
-        st = {self.all_state_ticket()}
-        self.DeclareAbstractOutputPort("cloud", lambda: AbstractValue.Make(PointCloudFrame()),
-                                       lambda c, o: o.set_value(self._st(c)), prerequisites_of_calc=st)
-        self.DeclareVectorOutputPort("num_points", 1 + k, lambda c, o: o.SetFromVector(
-            np.r_[self._st(c).num_points, self._st(c).camera_points].astype(float)), prerequisites_of_calc=st)
-        self.DeclareVectorOutputPort("camera_ok", k, lambda c, o: o.SetFromVector(
-            np.asarray(self._st(c).camera_ok, float)), prerequisites_of_calc=st)
-        self.DeclareVectorOutputPort("wall_ms", 4, lambda c, o: o.SetFromVector(1e3 * np.array(
-            [self._st(c).render_wall_time, self._st(c).wall_time, self._st(c).render_cpu_time, self._st(c).cpu_time])),
-            prerequisites_of_calc=st)
+        declare_cloud_outputs(self, self._st, lambda c: self._st(c).num_points, len(self._cams))
 
     @property
     def cameras(self) -> list[CameraSpec]:
@@ -150,6 +140,27 @@ class CameraNetwork(LeafSystem):
 
     def _update(self, context, state) -> None:
         state.get_mutable_abstract_state(self._state_index).set_value(self.capture(context))
+
+
+def declare_cloud_outputs(system: LeafSystem, cloud_of: Callable[[Any], PointCloudFrame],
+                          num_points_of: Callable[[Any], int], k: int) -> None:
+    """The cloud output ports of a camera network with k cameras, from its abstract state:
+    "cloud" (abstract PointCloudFrame), "num_points" (1 + k: merged, then per camera), "camera_ok"
+    (k) and "wall_ms" (4: render wall, render + cloud wall, then the same in CPU time, ms).
+    `cloud_of(context)` gives the frame, `num_points_of(context)` the merged count."""
+    st = {system.all_state_ticket()}
+    system.DeclareAbstractOutputPort("cloud", lambda: AbstractValue.Make(PointCloudFrame()),
+                                     lambda c, o: o.set_value(cloud_of(c)), prerequisites_of_calc=st)
+    system.DeclareVectorOutputPort("num_points", 1 + k, lambda c, o: o.SetFromVector(
+        np.r_[num_points_of(c), cloud_of(c).camera_points].astype(float)), prerequisites_of_calc=st)
+    system.DeclareVectorOutputPort("camera_ok", k, lambda c, o: o.SetFromVector(
+        np.asarray(cloud_of(c).camera_ok, float)), prerequisites_of_calc=st)
+
+    def wall_ms(c, o) -> None:
+        f = cloud_of(c)
+        o.SetFromVector(1e3 * np.array([f.render_wall_time, f.wall_time, f.render_cpu_time, f.cpu_time]))
+
+    system.DeclareVectorOutputPort("wall_ms", 4, wall_ms, prerequisites_of_calc=st)
 
 
 def merge_cloud(images: list[tuple[np.ndarray | None, np.ndarray | None]], projectors: list[CameraProjector],

@@ -37,6 +37,8 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce, MultibodyPlan
 from pydrake.multibody.tree import Frame
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem
 
+from hrc_drake.control.min_jerk import min_jerk
+
 GRAVITY = 9.81
 
 
@@ -113,11 +115,6 @@ class OperatorScript:
         return max([s.t_detach for s in self.segments], default=0.0)
 
 
-def _min_jerk(s: float) -> tuple[float, float]:
-    s = min(max(s, 0.0), 1.0)
-    return 10 * s**3 - 15 * s**4 + 6 * s**5, 30 * s**2 - 60 * s**3 + 30 * s**4
-
-
 def hand_position(seg: HandSegment, anchor: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
     """p_h(t), ṗ_h(t) of a segment: minimum-jerk legs between consecutive waypoints, starting at
     `anchor` (the grip position when the hand grabbed the tool) at t_attach."""
@@ -132,7 +129,7 @@ def hand_position(seg: HandSegment, anchor: np.ndarray, t: float) -> tuple[np.nd
             if seg.interpolation == "linear":
                 h, hd = (t - t_prev) / dur, 1.0
             else:
-                h, hd = _min_jerk((t - t_prev) / dur)
+                h, hd = min_jerk((t - t_prev) / dur)
             return p_prev + (p_w - p_prev) * h, (p_w - p_prev) * hd / dur
         t_prev, p_prev = w.t, p_w
     return p_prev, np.zeros(3)

@@ -15,7 +15,7 @@ HandModel. The forearm is a low-polygon mesh (hrc_drake/vision/perception_proxie
 render.
 
 Input "body_poses" (the plant's body poses); output "geometry_pose" (FramePoseVector).
-The pose is discrete state (grip position, attached flag) updated every `period` (default the
+The pose is discrete state (the grip position) updated every `period` (default the
 sanding controller period, 10 ms), so the SceneGraph's pose update at every plant step reads a
 cached value instead of converting all body poses to Python (which cost ~0.1 ms per step).
 """
@@ -47,7 +47,6 @@ class OperatorHandGeometry(LeafSystem):
 
     Args:
         scene_graph: where the geometry is registered (before the diagram is built).
-        plant: the plant whose "body_poses" output is connected to the input.
         grip_frame: the tool frame the hand holds (a frame of `plant`).
         intervals: [(t_attach, t_detach), ...] while the hand holds the tool (s).
         hand_size: box dimensions (m); forearm_radius, forearm_length (m);
@@ -55,7 +54,7 @@ class OperatorHandGeometry(LeafSystem):
         segments: facets around the forearm mesh.
     """
 
-    def __init__(self, scene_graph: SceneGraph, plant: MultibodyPlant, grip_frame, intervals: Sequence[Sequence[float]],
+    def __init__(self, scene_graph: SceneGraph, grip_frame, intervals: Sequence[Sequence[float]],
                  hand_size: Sequence[float] = (0.10, 0.09, 0.045), forearm_radius: float = 0.04,
                  forearm_length: float = 0.28, forearm_direction_W: Sequence[float] = (0.0, -0.8, 0.6),
                  segments: int = 16, period: float = 0.01) -> None:
@@ -91,7 +90,7 @@ class OperatorHandGeometry(LeafSystem):
             scene_graph.AssignRole(self.source_id, gid, props)
             scene_graph.AssignRole(self.source_id, gid, MakePhongIllustrationProperties(SKIN.rgba))
         self._poses = self.DeclareAbstractInputPort("body_poses", AbstractValue.Make([RigidTransform()]))
-        self._xd = self.DeclareDiscreteState(np.r_[PARKED.translation(), 0.0])   # [p_WH (3), attached]
+        self._xd = self.DeclareDiscreteState(PARKED.translation())   # p_WH: the grip, or parked
         self.DeclarePeriodicDiscreteUpdateEvent(float(period), 0.0, self._update)
         self.DeclareAbstractOutputPort("geometry_pose", lambda: Value(FramePoseVector()), self._calc,
                                        prerequisites_of_calc={self.xd_ticket()})
@@ -102,22 +101,22 @@ class OperatorHandGeometry(LeafSystem):
     def _update(self, context: Context, discrete_state) -> None:
         if self.attached(context.get_time()):
             X_WB = self._poses.Eval(context)[self._body_index]
-            x = np.r_[X_WB.multiply(self._X_BG).translation(), 1.0]
+            x = X_WB.multiply(self._X_BG).translation()
         else:
-            x = np.r_[PARKED.translation(), 0.0]
+            x = PARKED.translation()
         discrete_state.get_mutable_vector(self._xd).SetFromVector(x)
 
     def _calc(self, context: Context, output) -> None:
         fpv = output.get_mutable_value()
         fpv.clear()
         x = context.get_discrete_state(self._xd).get_value()
-        fpv.set_value(self.frame_id, RigidTransform(x[:3]))   # world-aligned at the grip, or parked
+        fpv.set_value(self.frame_id, RigidTransform(x))   # world-aligned at the grip, or parked
 
 
 def add_operator_hand_geometry(builder: DiagramBuilder, scene_graph: SceneGraph, plant: MultibodyPlant,
                                grip_frame, intervals, **kwargs) -> OperatorHandGeometry:
     """Adds an OperatorHandGeometry and connects it to the plant and the scene graph."""
-    sys = builder.AddSystem(OperatorHandGeometry(scene_graph, plant, grip_frame, intervals, **kwargs))
+    sys = builder.AddSystem(OperatorHandGeometry(scene_graph, grip_frame, intervals, **kwargs))
     sys.set_name("operator_hand_geometry")
     builder.Connect(plant.get_body_poses_output_port(), sys.GetInputPort("body_poses"))
     builder.Connect(sys.GetOutputPort("geometry_pose"), scene_graph.get_source_pose_port(sys.source_id))

@@ -54,13 +54,12 @@ from pydrake.geometry import (FramePoseVector, GeometryFrame, GeometryInstance, 
                               SceneGraph)
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.sensors import RgbdSensor
 
-from hrc_drake.systems.camera_network import (CameraSpec, depth_render_camera, fault_state, intrinsics,
-                                              merge_cloud, model_params, tracker_params)
+from hrc_drake.systems.camera_network import (CameraSpec, add_camera_network, declare_cloud_outputs,
+                                              model_params, tracker_params)
 from hrc_drake.systems.vision_config import VisionConfig
 from hrc_drake.systems.workpiece_pose_estimator import EstimateOutputs
-from hrc_drake.vision.cloud import CameraProjector, PointCloudFrame
+from hrc_drake.vision.cloud import PointCloudFrame
 from hrc_drake.vision.tracker import TrackerState, tracker_step
 from hrc_drake.vision.workpiece_model import cached_model
 
@@ -144,6 +143,7 @@ class FramePipeline:
         b = DiagramBuilder()
         sg = b.AddSystem(SceneGraph())
         src = sg.RegisterSource("vision_worker")
+        sg.AddRenderer(cfg.renderer, MakeRenderEngineVtk(RenderEngineVtkParams()))
         self._frames = [sg.RegisterFrame(src, GeometryFrame(n)) for n in spec.frames]
         for g in spec.geometries:
             inst = GeometryInstance(RigidTransform(g.X_FG), g.shape, g.name)
@@ -152,51 +152,26 @@ class FramePipeline:
             props = PerceptionProperties()
             props.AddProperty("label", "id", RenderLabel(int(g.label)))
             sg.AssignRole(src, gid, props)
-        sg.AddRenderer(cfg.renderer, MakeRenderEngineVtk(RenderEngineVtkParams()))
-        cam = depth_render_camera(cfg)
-        self._sensors = []
-        for c in spec.cameras:
-            s = b.AddSystem(RgbdSensor(sg.world_frame_id(), RigidTransform(c.X_WC), cam, show_window=False))
-            b.Connect(sg.get_query_output_port(), s.query_object_input_port())
-            self._sensors.append(s)
+        # The same RgbdSensors + CameraNetwork as the inline pipeline (camera_network.add_camera_network).
+        self._net, _ = add_camera_network(b, sg, cfg)
         self._pose_port = b.ExportInput(sg.get_source_pose_port(src), "poses")
         self._diagram = b.Build()
         self._ctx = self._diagram.CreateDefaultContext()
-        self._sensor_ctx = [s.GetMyContextFromRoot(self._ctx) for s in self._sensors]
-        self._intr = intrinsics(cfg)
-        lo, hi = cfg.work_volume()
-        self._projectors = [CameraProjector(self._intr, c.X_WC_calibrated, lo, hi, cfg.depth_camera.pixel_stride)
-                            for c in spec.cameras]
-        self._masks: dict = {}
+        self._net_ctx = self._net.GetMyContextFromRoot(self._ctx)
         self.model = cached_model(spec.vertices, spec.triangles, spec.view_points_O, model_params(cfg))
         self.params = tracker_params(cfg)
 
-    def render(self, t: float, X_WF: np.ndarray) -> tuple[list, float, float]:
-        """(images [(depth or None, mask)], wall s, CPU s) of the cameras at time t."""
-        t0, c0 = time.perf_counter(), time.process_time()
+    def capture(self, t: float, X_WF: np.ndarray) -> PointCloudFrame:
+        """The CameraNetwork's frame (render + cloud) with the spec's frames at poses X_WF, time t."""
         fpv = FramePoseVector()
         for fid, X in zip(self._frames, X_WF):
             fpv.set_value(fid, RigidTransform(X))
         self._diagram.get_input_port(self._pose_port).FixValue(self._ctx, fpv)
-        images = []
-        for s, sc, c in zip(self._sensors, self._sensor_ctx, self.spec.cameras):
-            blocked, mask = fault_state(self.spec.cfg.faults, c.name, t, self._intr, self._masks)
-            if blocked:
-                images.append((None, None))
-                continue
-            img = s.depth_image_32F_output_port().Eval(sc)
-            images.append((np.asarray(img.data).reshape(img.height(), img.width()), mask))
-        return images, time.perf_counter() - t0, time.process_time() - c0
+        self._ctx.SetTime(t)
+        return self._net.capture(self._net_ctx)
 
     def process(self, req: FrameRequest) -> FrameResult:
-        t0, c0 = time.perf_counter(), time.process_time()
-        images, rw, rc = self.render(req.t_capture, req.X_WF)
-        cfg = self.spec.cfg
-        P, counts, ok = merge_cloud(images, self._projectors, cfg.noise, req.frame, cfg.registration.voxel)
-        frame = PointCloudFrame(points=P, t_capture=req.t_capture, camera_points=counts, camera_ok=ok,
-                                camera_positions=np.array([c.X_WC_calibrated[:3, 3] for c in self.spec.cameras]),
-                                frame=req.frame, wall_time=time.perf_counter() - t0, render_wall_time=rw,
-                                cpu_time=time.process_time() - c0, render_cpu_time=rc)
+        frame = self.capture(req.t_capture, req.X_WF)
         state = tracker_step(self.model, self.params, req.prior, frame, req.t_now)
         if not self.spec.return_points:
             frame = replace(frame, points=np.zeros((0, 3)))
@@ -285,19 +260,20 @@ class WorkerClient:
         with self._lock:
             self._ensure(sid, spec)
 
+    def _submit_locked(self, sid: str, spec: PipelineSpec, req: FrameRequest) -> None:
+        self._ensure(sid, spec)
+        self._send(("frame", sid, req))
+        self._sent.add(req.key)
+
     def submit(self, sid: str, spec: PipelineSpec, req: FrameRequest) -> None:
         with self._lock:
-            self._ensure(sid, spec)
-            self._send(("frame", sid, req))
-            self._sent.add(req.key)
+            self._submit_locked(sid, spec, req)
 
     def result(self, sid: str, spec: PipelineSpec, req: FrameRequest) -> FrameResult:
         """The result of `req` (submitted now if the worker does not have it)."""
         with self._lock:
             if req.key not in self._sent and req.key not in self._results:
-                self._ensure(sid, spec)
-                self._send(("frame", sid, req))
-                self._sent.add(req.key)
+                self._submit_locked(sid, spec, req)
             while req.key not in self._results:
                 try:
                     kind, key, payload = pickle.load(self._proc.stdout)
@@ -309,9 +285,7 @@ class WorkerClient:
                     self._inited.discard(key[0])
                     self._sent.discard(key)
                     if key == req.key:
-                        self._ensure(sid, spec)
-                        self._send(("frame", sid, req))
-                        self._sent.add(req.key)
+                        self._submit_locked(sid, spec, req)
                     continue                 # another system's request is resubmitted when asked for
                 self._results[key] = (kind, payload)
             self._sent.discard(req.key)
@@ -382,7 +356,6 @@ class VisionPipeline(EstimateOutputs):
         self._sid = f"{os.getpid()}-{id(self)}-{next(_KEYS)}"
         self._client = worker_client()
         self._client.init(self._sid, spec)
-        self._local: FramePipeline | None = None
         X0 = (X_WO_default or RigidTransform()).GetAsMatrix4()
         k = len(spec.cameras)
         self._query = self.DeclareAbstractInputPort("query", AbstractValue.Make(QueryObject()))
@@ -390,19 +363,10 @@ class VisionPipeline(EstimateOutputs):
             tracker=TrackerState(X_WO=X0), cloud=PointCloudFrame(camera_points=[0] * k, camera_ok=[False] * k))))
         self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, 0.0, self._update)
         self._declare_estimate_outputs()
-        st = {self.all_state_ticket()}
-        self.DeclareAbstractOutputPort("cloud", lambda: AbstractValue.Make(PointCloudFrame()),
-                                       lambda c, o: o.set_value(self._ps(c).cloud), prerequisites_of_calc=st)
-        self.DeclareVectorOutputPort("num_points", 1 + k, lambda c, o: o.SetFromVector(np.r_[
-            self._ps(c).tracker.num_points, (list(self._ps(c).cloud.camera_points) + [0] * k)[:k]].astype(float)),
-            prerequisites_of_calc=st)
-        self.DeclareVectorOutputPort("camera_ok", k, lambda c, o: o.SetFromVector(
-            np.asarray((list(self._ps(c).cloud.camera_ok) + [False] * k)[:k], float)), prerequisites_of_calc=st)
-        self.DeclareVectorOutputPort("wall_ms", 4, lambda c, o: o.SetFromVector(1e3 * np.array(
-            [self._ps(c).cloud.render_wall_time, self._ps(c).cloud.wall_time, self._ps(c).cloud.render_cpu_time,
-             self._ps(c).cloud.cpu_time])), prerequisites_of_calc=st)
+        # The cloud carries no points (the worker strips them): the merged count is the tracker's.
+        declare_cloud_outputs(self, lambda c: self._ps(c).cloud, lambda c: self._ps(c).tracker.num_points, k)
         self.DeclareVectorOutputPort("wait_ms", 1, lambda c, o: o.SetAtIndex(0, 1e3 * self._ps(c).wait_time),
-                                     prerequisites_of_calc=st)
+                                     prerequisites_of_calc={self.all_state_ticket()})
 
     # -------------------------------------------------------------- state helpers
     def _ps(self, context) -> PipelineState:
@@ -410,16 +374,6 @@ class VisionPipeline(EstimateOutputs):
 
     def _st(self, context) -> TrackerState:
         return self._ps(context).tracker
-
-    @property
-    def model(self):
-        """The registration model (built in this process on first use)."""
-        return self._local_pipeline().model
-
-    def _local_pipeline(self) -> FramePipeline:
-        if self._local is None:
-            self._local = FramePipeline(self._spec)
-        return self._local
 
     # -------------------------------------------------------------- event
     def _request(self, context, tracker: TrackerState, t_now: float) -> FrameRequest:

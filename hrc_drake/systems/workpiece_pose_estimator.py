@@ -52,7 +52,10 @@ frame, capture time of the held estimate, points in the last processed cloud, pr
 of the last update (ms)."""
 
 
-def _pose_vector(X: RigidTransform) -> np.ndarray:
+def pose_vector(X: RigidTransform) -> np.ndarray:
+    """6-vector xyz + Drake RollPitchYaw of X (NaN when X is non-finite)."""
+    if not np.all(np.isfinite(X.GetAsMatrix4())):
+        return np.full(6, np.nan)
     return np.concatenate([X.translation(), RollPitchYaw(X.rotation()).vector()])
 
 
@@ -112,7 +115,7 @@ class EstimateOutputs(LeafSystem):
         output.set_value(_rigid_transform(self._X(context)))
 
     def _calc_pose(self, context, output: BasicVector) -> None:
-        output.SetFromVector(_pose_vector(_rigid_transform(self._X(context))))
+        output.SetFromVector(pose_vector(_rigid_transform(self._X(context))))
 
     def _calc_rmse(self, context, output: BasicVector) -> None:
         r = self._st(context).inlier_rmse
@@ -223,4 +226,4 @@ class PoseErrorMonitor(LeafSystem):
         output.SetFromVector(np.concatenate([[np.linalg.norm(dp), ang], dp]))
 
     def _calc_true(self, context, output: BasicVector) -> None:
-        output.SetFromVector(_pose_vector(self._true(context)))
+        output.SetFromVector(pose_vector(self._true(context)))

@@ -103,9 +103,7 @@ def icp(model: WorkpieceModel, points_W: np.ndarray, T_OW0: np.ndarray,
     T = np.array(T_OW0, float)
     g = model.centroid
     grid = model.grid
-    m = max(st.gate for st in stages) if stages else 0.0
-    q0 = P_all @ T[:3, :3].T + T[:3, 3]
-    P_all = P_all[np.all((q0 >= grid.origin - m) & (q0 <= grid.upper + m), axis=1)]
+    P_all = P_all[_near_grid(model, P_all, T, max(st.gate for st in stages) if stages else 0.0)]
     iters = 0
     converged = False
     H = np.zeros((6, 6))
@@ -157,10 +155,7 @@ def icp_open3d(model: WorkpieceModel, points_W: np.ndarray, T_OW0: np.ndarray,
     reg = o3d.pipelines.registration
     P_all = np.asarray(points_W, float)
     T = np.array(T_OW0, float)
-    grid = model.grid
-    m = max(st.gate for st in stages) if stages else 0.0
-    q0 = P_all @ T[:3, :3].T + T[:3, 3]
-    P = P_all[np.all((q0 >= grid.origin - m) & (q0 <= grid.upper + m), axis=1)]
+    P = P_all[_near_grid(model, P_all, T, max(st.gate for st in stages) if stages else 0.0)]
     src = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(P))
     iters = 0
     for st in stages:
@@ -184,13 +179,23 @@ def register(method: str, model: WorkpieceModel, points_W: np.ndarray, T_OW0: np
     return icp(model, points_W, T_OW0, stages, tol)
 
 
+def _in_grid_box(model: WorkpieceModel, q_O: np.ndarray, margin: float) -> np.ndarray:
+    """Mask of the points q_O (model frame) within `margin` of the model's closest-point grid box."""
+    return np.all((q_O >= model.grid.origin - margin) & (q_O <= model.grid.upper + margin), axis=1)
+
+
+def _near_grid(model: WorkpieceModel, P_W: np.ndarray, T_OW: np.ndarray, margin: float) -> np.ndarray:
+    """Mask of the world points P_W that T_OW maps within `margin` of the grid box (farther ones
+    cannot get a correspondence within that gate)."""
+    return _in_grid_box(model, P_W @ T_OW[:3, :3].T + T_OW[:3, 3], margin)
+
+
 def evaluate(model: WorkpieceModel, points_W: np.ndarray, T_OW: np.ndarray, stage: IcpStage,
              iterations: int = 0, converged: bool = False) -> IcpResult:
     """Fitness, inlier rmse and Gauss-Newton matrix of the registration T_OW (inlier: |r| < kernel, within gate)."""
     P = np.asarray(points_W, float)
     q = P @ T_OW[:3, :3].T + T_OW[:3, 3]
-    lo, hi = model.grid.origin, model.grid.upper
-    near = np.all((q >= lo) & (q <= hi), axis=1)
+    near = _in_grid_box(model, q, 0.0)
     c, n, ok = model.grid.lookup(q)
     d = q - c
     r = np.einsum("ij,ij->i", d, n)
