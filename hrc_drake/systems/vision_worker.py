@@ -14,9 +14,9 @@ instant t_k the VisionPipeline
   2. reads the world poses of the frames that carry perception geometry (the SceneGraph's
      QueryObject at t_k) and sends the request for frame k: those poses, t_k, the tracker
      state, and t_(k+1) (the instant at which the estimate will be used, for the retry timing).
-The worker renders frame k with its own SceneGraph + VTK + RgbdSensors holding copies of the
-perception geometry, builds the cloud (faults, noise, crop, merge, voxel: camera_network
-.merge_cloud) and runs the tracker step (hrc_drake.vision.tracker.tracker_step), while the
+The worker renders frame k with its own SceneGraph holding copies of the perception geometry
+and the inline pipeline's RgbdSensors + CameraNetwork (camera_network.add_camera_network; its
+`capture` applies faults, noise, crop, merge and voxel) and runs the tracker step (hrc_drake.vision.tracker.tracker_step), while the
 simulation advances from t_k to t_(k+1). So the estimate in effect after t_(k+1) comes from the
 image of t_k, as inline. The worker is stateless: the tracker state lives in this system's
 context and travels with the request; a request the worker no longer has (e.g. a copied

@@ -39,7 +39,7 @@ from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from hrc_drake.vision.cloud import PointCloudFrame
-from hrc_drake.vision.tracker import TrackerParams, TrackerState, extrapolate, track_velocity, tracker_step
+from hrc_drake.vision.tracker import TrackerParams, TrackerState, extrapolate, tracker_step
 from hrc_drake.vision.workpiece_model import WorkpieceModel
 
 DIAGNOSTICS = ("mode", "failures", "num_inliers", "iterations", "num_global", "eig_min", "condition",
@@ -105,7 +105,7 @@ class EstimateOutputs(LeafSystem):
 
     def _X(self, context) -> np.ndarray:
         s = self._st(context)
-        vel = track_velocity(s, self._params) if (self._extrapolate and s.has_estimate) else None
+        vel = s.velocity if (self._extrapolate and s.has_estimate) else None
         if vel is None:
             return s.X_WO
         dt = min(context.get_time() - s.t_estimate, self._stale_time)

@@ -80,6 +80,8 @@ class TrackerState:
     failures: consecutive frames not accepted; mode: MODE_* of the last frame.
     history: ((t_capture, X_WO), ...) of the last accepted estimates of the current track, oldest
         first, at most velocity_window (the held one last); emptied on re-acquisition.
+    velocity: (ω_W, v_W) of the current track, `track_velocity` of the history, computed when the
+        history changes (at each accepted estimate), or None.
     frame: index of the last processed camera frame.
     num_global: global registrations run so far.
     eig_min, condition: conditioning of the last accepted registration (normalised eigenvalue).
@@ -100,6 +102,7 @@ class TrackerState:
     failures: int = 0
     mode: int = MODE_NONE
     history: tuple = ()
+    velocity: tuple | None = None
     frame: int = -1
     num_global: int = 0
     eig_min: float = 0.0
@@ -159,10 +162,8 @@ def track_velocity(state: TrackerState, params: TrackerParams) -> tuple[np.ndarr
 
 def predicted_pose(state: TrackerState, t: float, params: TrackerParams) -> np.ndarray:
     """Warm start for a frame captured at t: constant-velocity extrapolation when possible."""
-    if params.predict and t - state.t_estimate <= params.max_predict_gap:
-        vel = track_velocity(state, params)
-        if vel is not None:
-            return extrapolate(state.X_WO, vel[0], vel[1], t - state.t_estimate)
+    if params.predict and t - state.t_estimate <= params.max_predict_gap and state.velocity is not None:
+        return extrapolate(state.X_WO, state.velocity[0], state.velocity[1], t - state.t_estimate)
     return state.X_WO
 
 
@@ -183,11 +184,12 @@ def _success(state: TrackerState, res: IcpResult, frame: PointCloudFrame, mode: 
              params: TrackerParams) -> TrackerState:
     X_WO = np.linalg.inv(res.T_OW)
     c = conditioning(res)
-    return replace(state, X_WO=X_WO, has_estimate=True, t_estimate=frame.t_capture, valid=True,
-                   fitness=res.fitness, inlier_rmse=res.inlier_rmse, num_inliers=res.num_inliers,
-                   iterations=res.iterations, failures=0, mode=mode,
-                   history=(tuple(state.history) + ((frame.t_capture, X_WO),))[-max(2, params.velocity_window):],
-                   frame=frame.frame, eig_min=float(c.eigenvalues[0]), condition=c.condition)
+    new = replace(state, X_WO=X_WO, has_estimate=True, t_estimate=frame.t_capture, valid=True,
+                  fitness=res.fitness, inlier_rmse=res.inlier_rmse, num_inliers=res.num_inliers,
+                  iterations=res.iterations, failures=0, mode=mode,
+                  history=(tuple(state.history) + ((frame.t_capture, X_WO),))[-max(2, params.velocity_window):],
+                  frame=frame.frame, eig_min=float(c.eigenvalues[0]), condition=c.condition)
+    return replace(new, velocity=track_velocity(new, params))
 
 
 def tracker_step(model: WorkpieceModel, params: TrackerParams, state: TrackerState,
