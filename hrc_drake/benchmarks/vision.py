@@ -56,7 +56,7 @@ from hrc_drake.benchmarks.base import BenchCase
 from hrc_drake.systems.camera_network import add_vision, tracker_params
 from hrc_drake.systems.depth_noise import frame_rng
 from hrc_drake.systems.vision_config import CameraFaultConfig, VisionConfig
-from hrc_drake.systems.workpiece_pose_estimator import DIAGNOSTICS
+from hrc_drake.systems.workpiece_pose_estimator import DIAGNOSTIC_INDEX as _D
 from hrc_drake.vision.cloud import CameraProjector, voxel_downsample
 from hrc_drake.vision.global_registration import global_register
 from hrc_drake.vision.icp import conditioning, icp, so3_exp
@@ -71,7 +71,6 @@ GOALS = {"pos_mm": 1.0, "rot_deg": 0.5, "update_ms": 33.0, "realtime_factor": 1.
 X_PANEL = RigidTransform([0.75, 0.0, 0.28])
 #: KR6 joints placing the sander ~0.2 m above the panel's near half (an occluder for the cameras).
 KR6_Q_OVER_PANEL = np.array([0.0, -1.2, 1.9, 0.0, 0.9, 0.0])
-_D = {n: i for i, n in enumerate(DIAGNOSTICS)}
 
 
 @dataclass

@@ -40,7 +40,7 @@ from hrc_drake.cells.sanding import PoseSourcePorts, SandingCellParts, register_
 from hrc_drake.outputs import SignalRecorder
 from hrc_drake.systems.camera_network import add_vision
 from hrc_drake.systems.operator_occluder import add_operator_hand_geometry
-from hrc_drake.systems.workpiece_pose_estimator import DIAGNOSTICS
+from hrc_drake.systems.workpiece_pose_estimator import DIAGNOSTIC_INDEX as D
 
 MODE = "cameras"
 
@@ -60,7 +60,6 @@ def camera_pose_source(parts: SandingCellParts) -> PoseSourcePorts:
     body = plant.GetBodyByName("door_panel", parts.panel)
     cam = cfg.camera_config()
     ports = add_vision(parts.builder, plant, sg, body, parts.mesh, cam)
-    D = {n: i for i, n in enumerate(DIAGNOSTICS)}
     diag = ports["diagnostics"]
     # One row per camera frame; every port is the estimator's / network's state, so held=True:
     # row k = the values right after the update at the k-th camera instant.

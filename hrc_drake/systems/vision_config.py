@@ -300,7 +300,7 @@ class VisionConfig:
             if not (math.isfinite(f.t_start) and f.t_end >= f.t_start):
                 raise ConfigError(f"{prefix}.faults[{i}]: need finite t_start <= t_end")
             if f.kind == "mask":
-                u0, v0, u1, v1 = (list(f.region) + [None] * 4)[:4] if len(f.region) == 4 else (None,) * 4
-                if u0 is None or not (0 <= u0 < u1 <= 1 and 0 <= v0 < v1 <= 1):
+                r = list(f.region)
+                if len(r) != 4 or not (0 <= r[0] < r[2] <= 1 and 0 <= r[1] < r[3] <= 1):
                     raise ConfigError(f"{prefix}.faults[{i}].region: [u0, v0, u1, v1] with 0 <= u0 < u1 <= 1, "
                                       f"0 <= v0 < v1 <= 1 (got {f.region})")

@@ -50,6 +50,8 @@ of the point-to-plane information matrix and its condition number (hrc_drake.vis
 .conditioning), wall time of the last update (ms, diagnostic only), index of the last processed
 frame, capture time of the held estimate, points in the last processed cloud, process CPU time
 of the last update (ms)."""
+#: Index of each name in the "diagnostics" output.
+DIAGNOSTIC_INDEX = {name: i for i, name in enumerate(DIAGNOSTICS)}
 
 
 def pose_vector(X: RigidTransform) -> np.ndarray:
