@@ -452,7 +452,8 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     # --- the three levels (000 §3.2-3.4)
     l1c, l2c, l3c = cfg.level1, cfg.level2, cfg.level3
     level1 = builder.AddNamedSystem("level1_approach_boundary", ApproachAndBoundaryLevel(
-        n, l1c.eps_d, l1c.K_d1, l1c.K_b1, l1c.u1_plus, l1c.W, l1c.H, l1c.M, l1c.m, l1c.center))
+        n, l1c.eps_d, l1c.K_d1, l1c.K_b1, l1c.u1_plus, l1c.W, l1c.H, l1c.M, l1c.m, l1c.center,
+        activation=l1c.activation, T_s=T_s))
     builder.Connect(kin.GetOutputPort("kinematics"), level1.GetInputPort("kinematics"))
     builder.Connect(prox.GetOutputPort("d"), level1.GetInputPort("d"))
     builder.Connect(prox.GetOutputPort("n_W"), level1.GetInputPort("n_W"))
@@ -484,7 +485,8 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
 
     # --- solver, integrator, joint loop (000 Table 1 lines 27-34)
     solver = builder.AddNamedSystem("task_priority_solver",
-                                    TaskPrioritySolver(n, NUM_LEVELS, cfg.solver.sv_threshold))
+                                    TaskPrioritySolver(n, NUM_LEVELS, cfg.solver.sv_threshold,
+                                                       one_side_rows=(2,)))
     for i, lvl in enumerate((level1, level2, level3)):
         builder.Connect(lvl.GetOutputPort("task"), solver.GetInputPort(f"task_{i}"))
     lower = plant.GetPositionsFromArray(robot, plant.GetPositionLowerLimits())
@@ -546,9 +548,12 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     rob.add("vision_valid", vision_valid.get_output_port(0))
     rob.add("d_true", prox_true.GetOutputPort("d"))
     diag = level1.GetOutputPort("diagnostics")
-    for i, name in enumerate(("approach_phi", "approach_active", "boundary_sigma", "boundary_phi",
-                              "boundary_active")):
+    for i, name in ((0, "approach_phi"), (2, "boundary_sigma"), (3, "boundary_phi")):
         rob.add(name, diag, [i])
+    # Active rows of Level 1 as the solver applied them (with level1.activation = predictive the
+    # solver activates a row one step ahead; with paper, these are Eq 17's pos(φ)).
+    rob.add("approach_active", solver.GetOutputPort("one_side_active"), [0])
+    rob.add("boundary_active", solver.GetOutputPort("one_side_active"), [1])
     rob.add("tool_p_boundary", diag, [5, 6, 7])
     # L_g φ rows of Level 1 (000 Eq 18): with qdd_cmd they give 001 Eq 24's band T_s |L_g φ q̈_c|.
     rob.add("approach_Lg", level1.GetOutputPort("Lg_phi"), list(range(n)))

@@ -87,3 +87,111 @@ def superellipsoid_constraint(
     sigma = float(-1.0 + rm1 @ r)  # sum |d/a|^m, Eq 30
     C = (m * np.sign(d_B)) * rm1 / a  # = m sign(d)|d|^(m-1)/a^m, Eq 33
     return sigma, R.T @ C
+
+
+def superellipsoid_hessian_diagonal(
+    p: ArrayLike, center: ArrayLike, W: float, H: float, M: float, m: float
+) -> np.ndarray:
+    """Diagonal of ∂²σ/∂p² in the boundary frame (1/m²): m (m−1) |d_i|^(m−2) / a_i^m (the
+    Hessian of Eq 13 is diagonal in the superellipsoid's own axes)."""
+    a = _axes(W, H, M, m)
+    d = np.abs(np.asarray(p, dtype=float) - np.asarray(center, dtype=float))
+    return m * (m - 1.0) * d ** (m - 2.0) / a**m
+
+
+def superellipsoid_next_tick(
+    p_F: ArrayLike,
+    v_F: ArrayLike,
+    a0_F: ArrayLike,
+    center_F: ArrayLike,
+    R_BF: ArrayLike,
+    W: float,
+    H: float,
+    M: float,
+    m: float,
+    K: float,
+    T_s: float,
+) -> tuple[float, np.ndarray]:
+    """One-tick prediction of φ_b = σ_b + K σ̇_b (000 Eq 12) for hrc_drake/control/one_side.py.
+
+    The tool point moves as the command integrator makes it move (000 Table 1 lines 32-33,
+    velocity first): v' = v + T_s a, p' = p + T_s v', with a = a0 + J_v q̈_c (a0 = J̇_v q̇, the
+    acceleration at q̈_c = 0). Then φ' = σ(p') + K ∇σ(p')·v', and
+
+        φ' ≈ φ_free + T_s l·(J_v q̈_c),
+        φ_free = σ(p'_0) + K ∇σ(p'_0)·v'_0          (exact at q̈_c = 0: p'_0 = p + T_s v'_0,
+                                                      v'_0 = v + T_s a0)
+        l = (T_s + K) ∇σ(p'_0) + K T_s H(p'_0) v'_0   (∂φ'/∂a / T_s at q̈_c = 0)
+
+    so that only terms of order T_s³ |H| |J_v q̈_c|² are neglected.
+
+    Args:
+        p_F, v_F, a0_F: tool position (m), velocity (m/s), free acceleration (m/s²) in frame F.
+        center_F, R_BF, W, H, M, m: as ``superellipsoid_constraint``.
+        K: K_b1 of Eq 12 (s). T_s: controller period (s).
+
+    Returns:
+        (φ_free, l_F): l_F (3,) in frame F, so the task row is l_Fᵀ J_v.
+    """
+    a = _axes(W, H, M, m)
+    R = np.asarray(R_BF, dtype=float)
+    v1 = np.asarray(v_F, dtype=float) + T_s * np.asarray(a0_F, dtype=float)
+    p1 = np.asarray(p_F, dtype=float) + T_s * v1
+    d_B = R @ (p1 - np.asarray(center_F, dtype=float))
+    r = np.abs(d_B) / a
+    rm2 = r ** (m - 2.0)
+    sigma = float(-1.0 + (rm2 * r) @ r)
+    C = (m * np.sign(d_B)) * rm2 * r / a                 # ∇σ in B (Eq 15)
+    Hd = m * (m - 1.0) * rm2 / a**2                      # diag ∂²σ/∂p² in B
+    v_B = R @ v1
+    phi_free = sigma + K * float(C @ v_B)
+    l_B = (T_s + K) * C + K * T_s * Hd * v_B
+    return phi_free, R.T @ l_B
+
+
+def superellipsoid_distance_outside(
+    p: ArrayLike, center: ArrayLike, W: float, H: float, M: float, m: float,
+    iterations: int = 60,
+) -> np.ndarray:
+    """Euclidean distance (m) from each point p (N, 3) (boundary frame) to the superellipsoid
+    region σ ≤ 0 of Eq 13; 0 inside.
+
+    The closest surface point y of an outside point satisfies p − y = λ ∇σ(y), λ ≥ 0; in the
+    superellipsoid's axes this separates per coordinate, |p_i| = y_i + λ m y_i^(m−1)/a_i^m
+    (y_i ≥ 0, increasing in y_i), and Σ (y_i/a_i)^m decreases with λ, so both are found by
+    bisection (vectorized; ``iterations`` halvings give ~1e-18 relative width).
+    """
+    a = _axes(W, H, M, m)
+    P = np.atleast_2d(np.asarray(p, dtype=float)) - np.asarray(center, dtype=float)
+    q = np.abs(P)
+    out = np.zeros(q.shape[0])
+    outside = np.sum((q / a) ** m, axis=1) > 1.0
+    if not outside.any():
+        return out
+    q = q[outside]
+
+    def y_of(lam: np.ndarray) -> np.ndarray:
+        lo = np.zeros_like(q)
+        hi = q.copy()
+        for _ in range(iterations):
+            mid = 0.5 * (lo + hi)
+            f = mid + lam[:, None] * m * mid ** (m - 1.0) / a**m - q
+            lo = np.where(f < 0.0, mid, lo)
+            hi = np.where(f < 0.0, hi, mid)
+        return 0.5 * (lo + hi)
+
+    lam_lo = np.zeros(q.shape[0])
+    lam_hi = np.ones(q.shape[0])
+    while True:   # grow the bracket until the surface is inside it
+        s = np.sum((y_of(lam_hi) / a) ** m, axis=1)
+        if np.all(s <= 1.0):
+            break
+        lam_hi = np.where(s > 1.0, 4.0 * lam_hi, lam_hi)
+    for _ in range(iterations):
+        mid = 0.5 * (lam_lo + lam_hi)
+        s = np.sum((y_of(mid) / a) ** m, axis=1)
+        lam_lo = np.where(s > 1.0, mid, lam_lo)
+        lam_hi = np.where(s > 1.0, lam_hi, mid)
+    y = y_of(0.5 * (lam_lo + lam_hi))
+    out[outside] = np.linalg.norm(q - y, axis=1)
+    return out

@@ -12,6 +12,15 @@ The one-side SMC is `hrc_drake.control.smc.one_side_smc` with W = 1 (000 Eq 9 ha
 A_1 always has two rows (approach, boundary); an inactive constraint is a zero row (the trivial
 0 = 0 of Eq 9 / 001 Eq 13), which uses no degree of freedom in the task-priority solver.
 
+Activation (hrc_drake/control/one_side.py): "paper" is Eq 17 as written (rows active when φ > 0
+now, b = −u_1⁺). "predictive" (default) attaches the one-tick prediction of both rows to the
+TaskEquation and lets the solver activate a row whenever the command of all levels would make
+φ > 0 at the next tick; the row then holds φ_{k+1} = 0 (or, when already violated, brings φ back
+at the rate u_1⁺). Predictions: for φ_b, `superellipsoid_next_tick` (σ, ∇σ and the Hessian at the
+predicted position); for φ_d the surface is taken as its tangent plane over one tick,
+d' = d − n·T_s v', so φ_d' = ε_d − d + (T_s + K_d1) n·v' with v' = v + T_s (J̇_v q̇ + J_v q̈_c)
+(the surface curvature over one tick, T_s² v_t²/(2R), is neglected).
+
 Frames: n (from the tool point towards the nearest surface point, 000 Fig. 2) and J_v are in the
 world frame W (the robot base frame of the paper); R_w = R_WO is the workpiece rotation, and the
 superellipsoid is expressed in the workpiece frame O with centre `center_O` (000 footnote 3: the
@@ -36,8 +45,9 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import Context, LeafSystem, ValueProducer
 
+from hrc_drake.control.one_side import ACTIVATIONS, OneSideRows, predictive_rows
 from hrc_drake.control.smc import one_side_smc
-from hrc_drake.control.superellipsoid import superellipsoid_constraint
+from hrc_drake.control.superellipsoid import superellipsoid_constraint, superellipsoid_next_tick
 from hrc_drake.control.switching import pos
 from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, hold_equation, kinematics_usable
 from hrc_drake.systems.types import Kinematics, TaskEquation
@@ -71,7 +81,8 @@ def boundary_values(kin: Kinematics, X_WO: RigidTransform, K_b1: float, W: float
 def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO: RigidTransform,
                                eps_d: float, K_d1: float, K_b1: float, u1_plus: float,
                                W: float, H: float, M: float, m: float,
-                               center_O: np.ndarray, weights: ArrayLike = 1.0
+                               center_O: np.ndarray, weights: ArrayLike = 1.0,
+                               activation: str = "paper", T_s: float = 0.01,
                                ) -> tuple[TaskEquation, np.ndarray, np.ndarray]:
     """(A_1, b_1) of 000 Eq 17, the 8 diagnostics and L_g φ_1 (2, n), for valid, finite inputs.
 
@@ -84,6 +95,8 @@ def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO:
         W, H, M (m), m: superellipsoid semi-axes and exponent (Eq 13). center_O: its centre in O.
         weights: switching-gain weights W_in of 001 Eq 13 for the (approach, boundary) rows;
             1 reproduces 000 Eq 17, which has none.
+        activation: "paper" (Eq 17) or "predictive" (module docstring). T_s: controller period
+            (s), for the predictive rows.
     """
     J_v = np.asarray(kin.J, dtype=float)[:3]
     n = np.asarray(n_W, dtype=float)
@@ -92,12 +105,40 @@ def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO:
     # Eq 18: L_g φ_1 = [K_d1 nᵀ ; K_b1 Cᵀ R_wᵀ] J_v ; Eq 17 / Table 1 lines 16-17.
     Lg = np.vstack([K_d1 * (n @ J_v), K_b1 * (g_W @ J_v)])
     phi = np.array([phi_d, phi_b])
-    A, b = one_side_smc(phi, Lg, weights, u1_plus)
+    rows = None
+    if activation == "predictive":
+        rows = next_tick_rows(kin, d, n, X_WO, eps_d, K_d1, K_b1, u1_plus, W, H, M, m, center_O,
+                              weights, T_s, phi)
+        A, b = predictive_rows(rows)
+    else:
+        A, b = one_side_smc(phi, Lg, weights, u1_plus)
     active = pos(phi)
     diag = np.array([phi_d, float(active[0]), sigma_b, phi_b, float(active[1]), *p_w])
     task = TaskEquation(A=A, b=b, name="approach_and_boundary",
-                        diagnostics=dict(zip(DIAGNOSTICS, diag.tolist()), hold=0.0))
+                        diagnostics=dict(zip(DIAGNOSTICS, diag.tolist()), hold=0.0), one_side=rows)
     return task, diag, Lg
+
+
+def next_tick_rows(kin: Kinematics, d: float, n_W: np.ndarray, X_WO: RigidTransform,
+                   eps_d: float, K_d1: float, K_b1: float, u1_plus: float,
+                   W: float, H: float, M: float, m: float, center_O: np.ndarray,
+                   weights: ArrayLike, T_s: float, phi: np.ndarray) -> OneSideRows:
+    """The one-tick prediction (hrc_drake/control/one_side.py, P1) of the approach and boundary
+    rows (module docstring): φ_{k+1} ≈ φ_free + T_s L q̈_c."""
+    J_v = np.asarray(kin.J, dtype=float)[:3]
+    v1 = J_v @ np.asarray(kin.qd, dtype=float) + T_s * np.asarray(kin.a_bias_W, dtype=float)
+    n = np.asarray(n_W, dtype=float)
+    phi_d_free = eps_d - d + (T_s + K_d1) * float(n @ v1)
+    l_d = (T_s + K_d1) * n
+    R_WO = X_WO.rotation().matrix()
+    center_W = X_WO.translation() + R_WO @ np.asarray(center_O, dtype=float)
+    phi_b_free, l_b = superellipsoid_next_tick(kin.p_WT, J_v @ np.asarray(kin.qd, dtype=float),
+                                               kin.a_bias_W, center_W, R_WO.T, W, H, M, m,
+                                               K_b1, T_s)
+    w = np.broadcast_to(np.asarray(weights, dtype=float), (2,))
+    return OneSideRows(phi=np.asarray(phi, dtype=float), phi_free=np.array([phi_d_free, phi_b_free]),
+                       L=np.vstack([l_d @ J_v, l_b @ J_v]), T_s=float(T_s),
+                       reach_rate=w * float(u1_plus))
 
 
 class ApproachAndBoundaryLevel(LeafSystem):
@@ -115,7 +156,11 @@ class ApproachAndBoundaryLevel(LeafSystem):
     is evaluated by the command integrator at its period T_s, which samples the whole chain.
 
     `switching_weights` (approach, boundary): the W_in of 001 Eq 13, b_1 = −W pos(φ) u_1⁺.
-    The default (1, 1) is 000 Eq 17 exactly. The sliding mode on φ_b needs
+    The default (1, 1) is 000 Eq 17 exactly. `activation`, `T_s`: see the module docstring;
+    with "predictive" the "task" carries the rows' one-tick prediction and the solver decides
+    which rows are active (its "one_side_active" output; the "approach_active",
+    "boundary_active" diagnostics here are then the rows violated at this tick). In "paper"
+    mode the sliding mode on φ_b needs
     W u_1⁺ > L_f φ_b ≈ σ̇_b + K_b1 vᵀ∇²σ_b v (001 Eq 14), which with 000's u_1⁺ = 0.65,
     K_b1 = 1.6, m = 4 only holds for slow outward motion near the boundary (a few cm/s).
     """
@@ -123,8 +168,13 @@ class ApproachAndBoundaryLevel(LeafSystem):
     def __init__(self, n: int, eps_d: float, K_d1: float, K_b1: float, u1_plus: float,
                  W: float, H: float, M: float, m: float, center_O: Sequence[float],
                  hold_gain: float = DEFAULT_HOLD_GAIN,
-                 switching_weights: Sequence[float] = (1.0, 1.0)) -> None:
+                 switching_weights: Sequence[float] = (1.0, 1.0),
+                 activation: str = "paper", T_s: float = 0.01) -> None:
         super().__init__()
+        if activation not in ACTIVATIONS:
+            raise ValueError(f"activation must be one of {ACTIVATIONS}, got {activation!r}")
+        if not (np.isfinite(T_s) and T_s > 0.0):
+            raise ValueError(f"T_s must be > 0, got {T_s!r}")
         for name, val in (("W", W), ("H", H), ("M", M)):
             if not (np.isfinite(val) and val > 0.0):
                 raise ValueError(f"{name} must be > 0, got {val!r}")
@@ -139,6 +189,8 @@ class ApproachAndBoundaryLevel(LeafSystem):
         if not np.all(np.isfinite(w) & (w > 0.0)):
             raise ValueError(f"switching_weights must be two values > 0, got {switching_weights!r}")
         self._params["weights"] = w
+        self._params["activation"] = activation
+        self._params["T_s"] = float(T_s)
         self._kin = self.DeclareAbstractInputPort("kinematics",
                                                   AbstractValue.Make(Kinematics.empty(self._n)))
         self._d = self.DeclareVectorInputPort("d", 1)

@@ -11,6 +11,7 @@ hrc_drake/control/orientation.py) is applied on top of Drake's geometric Jacobia
     J     = [J_v ; E(α, β)^-1 R_WN^T J_ω,W]   analytic Jacobian of p           (000 Eq 2)
     J_n   = [R_WT^T J_v ; R_WT^T J_ω,W]       geometric Jacobian, tool frame   (000 Eq 20)
     ṗ     = J q̇,   tool twist in the tool frame v_n = J_n q̇ (linear first)
+    J̇_v q̇ = CalcBiasTranslationalAcceleration(q, q̇, tool point, W)          (000 Eq 3's J̇ q̇)
 
 Jacobians are taken with respect to the generalized velocities (kV); the control plant is
 expected to have q̇ = v (revolute/prismatic joints only), which is checked at construction.
@@ -132,6 +133,7 @@ class RobotKinematics(LeafSystem):
             return k
         plant, ctx = self._plant, self._plant_context
         plant.SetPositions(ctx, q)
+        plant.SetVelocities(ctx, qd)
         X_WT = self._frame.CalcPoseInWorld(ctx)
         J_W = plant.CalcJacobianSpatialVelocity(
             ctx, JacobianWrtVariable.kV, self._frame, self._origin, self._world, self._world)
@@ -149,8 +151,10 @@ class RobotKinematics(LeafSystem):
         JJ = P @ J_W
         J = JJ[:6]
         p = np.array([p_WT[0], p_WT[1], p_WT[2], alpha, beta, gamma])
+        a_bias = plant.CalcBiasTranslationalAcceleration(
+            ctx, JacobianWrtVariable.kV, self._frame, self._origin, self._world, self._world)
         return Kinematics(q=q, qd=qd, p=p, pd=J @ qd, J=J, J_n=JJ[6:], R_WT=R_WT, p_WT=p_WT,
-                          valid=not singular)
+                          valid=not singular, a_bias_W=np.asarray(a_bias, dtype=float).reshape(3))
 
     def _calc_kinematics(self, context: Context, output: AbstractValue) -> None:
         x = self._state_port.Eval(context)

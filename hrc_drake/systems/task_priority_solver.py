@@ -5,6 +5,12 @@ Resolves the stack A_i q̈_c = b_i, i = 1..K (level 1 = highest priority) with t
 hrc_drake.control.task_priority.solve_task_priority. The system knows nothing about robots: it
 reads K abstract `TaskEquation` inputs and outputs q̈_c and each level's contribution.
 
+One-side rows (hrc_drake/control/one_side.py): a TaskEquation that carries `one_side` (the
+predictive activation) has its inequality rows activated here, one-step-ahead, by
+`solve_with_one_side_rows`; the "one_side_active" output reports, for the levels declared with
+one-side rows, which rows were active in the final solve (for a level without a prediction: its
+non-zero rows, i.e. the paper's pos(φ) activation).
+
 Robustness (COMMON.md: bad input never becomes NaN joint commands): a level whose A or b has a
 non-finite entry is *dropped* for that evaluation (treated as an empty task, A of shape (0, n)),
 its "level_dropped" flag is 1 and its rank is reported as 0; the remaining levels are solved as
@@ -15,11 +21,13 @@ raises ValueError.
 from __future__ import annotations
 
 import math
+from typing import Sequence
 
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem, ValueProducer
 
+from hrc_drake.control.one_side import solve_with_one_side_rows
 from hrc_drake.control.task_priority import TaskPriorityResult, solve_task_priority
 from hrc_drake.systems.types import TaskEquation
 
@@ -34,11 +42,12 @@ class TaskPrioritySolver(LeafSystem):
             to q̈_c; a dropped or fully inactive level contributes zeros).
         "solver_rank" (K): rank of A_i N_{i-1} after the singular-value threshold.
         "level_dropped" (K): 1.0 where the level's equation was non-finite and was dropped.
+        "one_side_active" (sum of one_side_rows): 1.0 per active one-side row, levels in order.
     The result is computed once per change of any task input (cached) and shared by all outputs.
     """
 
     def __init__(self, n: int, num_levels: int, sv_threshold: float = 1e-6,
-                 sv_relative: bool = False) -> None:
+                 sv_relative: bool = False, one_side_rows: Sequence[int] = ()) -> None:
         """
         Args:
             n: number of joints (unknowns).
@@ -46,6 +55,8 @@ class TaskPrioritySolver(LeafSystem):
             sv_threshold: singular values of A_i N_{i-1} at or below this are neglected (000 §2.3
                 allows a threshold; the paper gives no value, 1e-6 is the control core's default).
             sv_relative: scale the threshold by ||A_i||_F (see solve_task_priority).
+            one_side_rows: per level (first levels; missing = 0), how many of its first rows are
+                one-side rows to report on "one_side_active".
         """
         super().__init__()
         if n <= 0 or num_levels <= 0:
@@ -57,6 +68,10 @@ class TaskPrioritySolver(LeafSystem):
         self._thr = float(sv_threshold)
         self._rel = bool(sv_relative)
         self._empty = TaskEquation.empty(self._n)
+        rows = [int(r) for r in one_side_rows] + [0] * (self._K - len(one_side_rows))
+        if len(rows) != self._K or any(r < 0 for r in rows):
+            raise ValueError(f"one_side_rows must give >= 0 rows for at most {self._K} levels")
+        self._one_side_rows = rows
         self._task_ports = [
             self.DeclareAbstractInputPort(f"task_{i}", AbstractValue.Make(TaskEquation.empty(n)))
             for i in range(self._K)
@@ -64,7 +79,7 @@ class TaskPrioritySolver(LeafSystem):
         tickets = {self.input_port_ticket(p.get_index()) for p in self._task_ports}
         zero = _SolverOutput(
             TaskPriorityResult(np.zeros(n), [np.zeros(n)] * self._K, [0] * self._K),
-            np.zeros(self._K))
+            np.zeros(self._K), np.zeros(sum(rows)))
         self._result_entry = self.DeclareCacheEntry(
             "task priority solution",
             _value_producer(zero, self._calc_result),
@@ -76,6 +91,9 @@ class TaskPrioritySolver(LeafSystem):
             self.DeclareVectorOutputPort(f"qdd_level{i + 1}", n, self._make_level_calc(i), dep)
         self.DeclareVectorOutputPort("solver_rank", self._K, self._calc_rank, dep)
         self.DeclareVectorOutputPort("level_dropped", self._K, self._calc_dropped, dep)
+        self.DeclareVectorOutputPort(
+            "one_side_active", sum(rows),
+            lambda c, out: out.SetFromVector(self._result(c).one_side_active), dep)
 
     @property
     def num_levels(self) -> int:
@@ -83,8 +101,15 @@ class TaskPrioritySolver(LeafSystem):
 
     def solve(self, tasks: list[TaskEquation]) -> tuple[TaskPriorityResult, np.ndarray]:
         """(result, dropped flags) for the given equations (the calculation behind the ports)."""
+        result, dropped, _ = self.solve_with_activity(tasks)
+        return result, dropped
+
+    def solve_with_activity(self, tasks: list[TaskEquation]
+                            ) -> tuple[TaskPriorityResult, np.ndarray, np.ndarray]:
+        """(result, dropped flags, one-side row activity) for the given equations."""
         n = self._n
         pairs = []
+        one_side = []
         dropped = np.zeros(self._K)
         for i, task in enumerate(tasks):
             A = np.asarray(task.A, dtype=float)
@@ -95,16 +120,40 @@ class TaskPrioritySolver(LeafSystem):
                 raise ValueError(
                     f"task_{i} ({task.name!r}): A must be (m, {n}) and b (m,), "
                     f"got A {A.shape}, b {b.shape}")
+            rows = task.one_side
             if A.shape[0] and not math.isfinite(A.sum() + b.sum()):
                 dropped[i] = 1.0
                 A, b = self._empty.A, self._empty.b
+                rows = None
+            if rows is not None and not math.isfinite(float(np.sum(rows.L) + np.sum(rows.phi_free))):
+                dropped[i] = 1.0
+                A, b, rows = self._empty.A, self._empty.b, None
             pairs.append((A, b))
-        return solve_task_priority(pairs, n, self._thr, self._rel), dropped
+            one_side.append(rows)
+        if any(r is not None for r in one_side):
+            result, active = solve_with_one_side_rows(pairs, one_side, n, self._thr, self._rel)
+        else:
+            result = solve_task_priority(pairs, n, self._thr, self._rel)
+            active = [np.zeros(0, dtype=bool)] * self._K
+        flags = []
+        for i, k in enumerate(self._one_side_rows):
+            if not k:
+                continue
+            if one_side[i] is not None:
+                flags.append(np.asarray(active[i][:k], dtype=float))
+            else:
+                A = pairs[i][0]
+                f = np.zeros(k)
+                m = min(k, A.shape[0])
+                f[:m] = np.any(A[:m] != 0.0, axis=1)
+                flags.append(f)
+        act = np.concatenate(flags) if flags else np.zeros(0)
+        return result, dropped, act
 
     def _calc_result(self, context: Context, value: AbstractValue) -> None:
         tasks = [port.Eval(context) for port in self._task_ports]
-        result, dropped = self.solve(tasks)
-        value.set_value(_SolverOutput(result, dropped))
+        result, dropped, active = self.solve_with_activity(tasks)
+        value.set_value(_SolverOutput(result, dropped, active))
 
     def _result(self, context: Context) -> "_SolverOutput":
         return self._result_entry.Eval(context)
@@ -127,11 +176,13 @@ class TaskPrioritySolver(LeafSystem):
 class _SolverOutput:
     """Cached value: the solver result plus the per-level dropped flags."""
 
-    __slots__ = ("result", "dropped")
+    __slots__ = ("result", "dropped", "one_side_active")
 
-    def __init__(self, result: TaskPriorityResult, dropped: np.ndarray) -> None:
+    def __init__(self, result: TaskPriorityResult, dropped: np.ndarray,
+                 one_side_active: np.ndarray) -> None:
         self.result = result
         self.dropped = dropped
+        self.one_side_active = one_side_active
 
 
 def _value_producer(model: object, calc) -> ValueProducer:

@@ -11,6 +11,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hrc_drake.control.one_side import OneSideRows
+
 
 @dataclass
 class Kinematics:
@@ -28,6 +30,9 @@ class Kinematics:
         p_WT: tool point position in world (3,), m (same as p[:3]).
         valid: False when the state or the Jacobian is not usable (non-finite, singular
             parametrization); levels must then output a holding equation.
+        a_bias_W: J̇_v q̇ (3,), m/s²: the tool point's acceleration in world at q̈ = 0 (the
+            term of 000 Eq 3 that the hybrid laws leave to their switching term; the predictive
+            one-side rows, hrc_drake/control/one_side.py, use it).
     """
 
     q: np.ndarray
@@ -39,6 +44,7 @@ class Kinematics:
     R_WT: np.ndarray
     p_WT: np.ndarray
     valid: bool = True
+    a_bias_W: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     @property
     def J_v(self) -> np.ndarray:
@@ -59,12 +65,17 @@ class TaskEquation:
 
     An inactive inequality level is an equation with zero rows (A of shape (0, n)) or zero rows
     inside A (001 Eq. 13: v2m(pos(φ)) turns inactive rows into 0 = 0).
+
+    one_side: for the predictive activation (hrc_drake/control/one_side.py), the one-tick
+    prediction of the level's inequality rows, which are then the first rows of A; the solver
+    activates them. None: A and b are final (the paper's activation).
     """
 
     A: np.ndarray
     b: np.ndarray
     name: str = ""
     diagnostics: dict[str, float] = field(default_factory=dict)
+    one_side: OneSideRows | None = None
 
     @staticmethod
     def empty(n: int, name: str = "") -> "TaskEquation":
