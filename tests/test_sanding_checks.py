@@ -204,8 +204,9 @@ def test_boundary_checks_pass_on_paper_like_signals():
     s, cfg = make_boundary()
     checks = boundary_checks(s, cfg, relocation_time=20.0)
     assert {c.name for c in checks} == {
-        "boundary_sigma_max", "boundary_active_intervals", "boundary_blocks_outward_force",
-        "boundary_relocated", "boundary_tracks_relocation", "boundary_active_after_relocation"}
+        "boundary_sigma_max", "boundary_outside_region", "boundary_active_intervals",
+        "boundary_blocks_outward_force", "boundary_relocated", "boundary_tracks_relocation",
+        "boundary_active_after_relocation"}
     failed = [c for c in checks if not c.passed]
     assert not failed, failed
     assert by_name(checks)["boundary_active_intervals"].value == 4
@@ -285,6 +286,10 @@ def make_manual_auto(T=60.0, manual=((8.0, 12.0), (40.0, 44.0)), t_rel=25.0, rel
          "robot/auto_point": np.array([r[3] for r in rows]),
          "robot/tool_p_W": np.array([r[4] for r in rows]),
          "robot/d": tool_O[:, 2], "robot/d_true": tool_O[:, 2].copy(),
+         # the disc's force vs d of models/tools/sanding_tool.sdf (contact below 10 mm)
+         "robot/pad_contact_force": np.interp(tool_O[:, 2], [0.0, 0.002, 0.006, 0.0095, 0.010],
+                                              [0.33, 0.34, 0.26, 0.05, 0.0]),
+         "robot/rigid_contact": np.zeros(len(rows)),
          "robot/boundary_sigma": sigma, "robot/tool_p_boundary": tool_O,
          "workpiece/time": t, "workpiece/X_true": np.array([r[5] for r in rows])}
     return s, cfg
@@ -304,8 +309,8 @@ def test_manual_auto_checks_pass_on_the_real_cycle(manual_auto):
     checks = manual_auto_checks(s, cfg, relocation_time=25.0)
     assert {c.name for c in checks} == {
         "modes_both_occur", "auto_stage_order", "auto_points_treated", "auto_resumes_stage",
-        "never_collides", "stays_inside_boundary", "auto_points_reached",
-        "auto_points_reached_after_relocation"}
+        "never_collides", "stays_inside_boundary", "outside_region_max", "auto_points_reached",
+        "auto_points_reached_after_relocation", "pad_contact_in_dwell", "rigid_parts_never_touch"}
     failed = [c for c in checks if not c.passed]
     assert not failed, failed
     assert by_name(checks)["modes_both_occur"].value == 4
@@ -328,6 +333,8 @@ def _first_run(mask):
     ("outside", "stays_inside_boundary"),
     ("dwell_off_point", "auto_points_reached"),
     ("points_not_moved", "auto_points_reached_after_relocation"),
+    ("pad_off_the_door", "pad_contact_in_dwell"),
+    ("rigid_touch", "rigid_parts_never_touch"),
 ])
 def test_manual_auto_checks_fail_when_behaviour_is_wrong(manual_auto, case, expected_fail):
     s0, cfg = manual_auto
@@ -354,6 +361,12 @@ def test_manual_auto_checks_fail_when_behaviour_is_wrong(manual_auto, case, expe
     elif case == "dwell_off_point":
         dw = (st == 3) & (mode == 0)
         s["robot/tool_p_W"][dw] += np.array([0.0, 0.0, 0.02])
+    elif case == "pad_off_the_door":
+        # the disc is off the door in the later dwells (tool held too far from the surface)
+        dw = np.nonzero((st == 3) & (mode == 0))[0]
+        s["robot/pad_contact_force"][dw[int(0.6 * len(dw)):]] = 0.0
+    elif case == "rigid_touch":
+        s["robot/rigid_contact"][3000] = 1.0
     elif case == "points_not_moved":
         # A controller that ignores the relocation: the tool keeps the old world positions.
         X = s["workpiece/X_true"]
@@ -402,35 +415,32 @@ def test_figures_are_written(tmp_path, manual_auto):
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_sigma_check_uses_eq24_with_the_applied_acceleration():
-    """001 Eq 24, Δφ = T_s |L_g φ q̈_c|: a kick of the lower levels on a switching tick widens the
-    band; a run-away beyond it, or any excess without such a kick, fails."""
+def test_sigma_check_limit_is_fixed_by_the_parameters():
+    """The σ_b limit is T_s u1⁺ (001 Eq 24, W = 1) whatever the run commanded: a large commanded
+    acceleration on the switching ticks does not widen it (a limit from the run's own signals
+    could not fail), and the distance outside the region is limited to OUTSIDE_MAX."""
     from hrc_drake.cells.sanding_config import SandingCellConfig
-    from hrc_drake.experiments.sanding_checks import _sigma_check, applied_band
+    from hrc_drake.experiments.sanding_checks import OUTSIDE_MAX, _outside_check, _sigma_check
 
     cfg = SandingCellConfig()
     N, n = 200, 6
-    lg = np.zeros((N, n))
-    lg[:, 0] = 2.0
-    qdd = np.zeros((N, n))
+    band = cfg.T_s * cfg.level1.u1_plus
     active = np.zeros(N)
     active[100:110] = 1.0
-    qdd[active > 0.5, 0] = -cfg.level1.u1_plus / 2.0       # L_g φ q̈ = −u⁺ on active ticks
-    sigma = np.full(N, -0.2)
-    sig = {"robot/time": np.arange(N) * cfg.T_s, "robot/boundary_Lg": lg, "robot/qdd_cmd": qdd,
-           "robot/boundary_active": active, "robot/boundary_sigma": sigma}
-    paper = cfg.T_s * cfg.level1.u1_plus
-    assert applied_band(sig, cfg, "robot/boundary_Lg", "robot/boundary_active") == pytest.approx(paper)
-    sig["robot/boundary_sigma"] = np.where(active > 0.5, 0.5 * paper, -0.2)
-    assert _sigma_check("s", sig, cfg, "").passed
-    sig["robot/boundary_sigma"] = np.where(active > 0.5, 3.0 * paper, -0.2)
-    assert not _sigma_check("s", sig, cfg, "").passed          # no kick: the paper's band applies
-    qdd2 = qdd.copy()
-    qdd2[110, 0] = 5.0 * cfg.level1.u1_plus                  # admittance kick right after release
-    sig["robot/qdd_cmd"] = qdd2
-    assert _sigma_check("s", sig, cfg, "").passed            # 3 band < T_s·10 u⁺
-    sig["robot/boundary_sigma"] = np.where(active > 0.5, 12.0, -0.2)
-    assert not _sigma_check("s", sig, cfg, "").passed          # run-away
+    qdd = np.zeros((N, n))
+    qdd[110, 0] = 50.0                                      # a violent kick right after release
+    sig = {"robot/time": np.arange(N) * cfg.T_s, "robot/boundary_Lg": np.full((N, n), 2.0),
+           "robot/qdd_cmd": qdd, "robot/boundary_active": active,
+           "robot/boundary_sigma": np.where(active > 0.5, 0.5 * band, -0.2)}
+    c = _sigma_check("s", sig, cfg, "")
+    assert c.passed and f"{band:.4g}" in c.limit
+    sig["robot/boundary_sigma"] = np.where(active > 0.5, 3.0 * band, -0.2)
+    assert not _sigma_check("s", sig, cfg, "").passed
+    sig.update({"workpiece/time": sig["robot/time"], "workpiece/X_true": np.zeros((N, 6)),
+                "robot/tool_p_W": np.zeros((N, 3)), "robot/outside_region": np.zeros(N)})
+    assert _outside_check("o", sig, cfg).passed
+    sig["robot/outside_region"][50] = 1.5 * OUTSIDE_MAX
+    assert not _outside_check("o", sig, cfg).passed
 
 
 def test_pose_estimate_metrics_and_note():

@@ -13,8 +13,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hrc_drake.control.one_side import ACTIVATIONS
 from hrc_drake.config import ConfigError, require_finite, require_nonnegative, require_positive
-from hrc_drake.systems.hand_model import HandParameters, OperatorScript
+from hrc_drake.systems.hand_model import HandParameters, OperatorConfig, OperatorScript
 from hrc_drake.systems.vision_config import CameraFaultConfig
 from hrc_drake.systems.vision_config import VisionConfig as CameraVisionConfig
 from hrc_drake.systems.workpiece_stand import RelocationScript
@@ -38,6 +39,11 @@ class Level1Config:
     #: from 0.30 m below the crown (under the skin everywhere in the patch, so only the approach
     #: constraint acts near the surface) to 0.40 m above it.
     center: list[float] = field(default_factory=lambda: [-0.15, -0.12, 0.05])
+    #: How the one-side rows of Eq 17 switch on (hrc_drake/control/one_side.py):
+    #: "predictive" (default, not in 000): a row is active when the constraint would be violated
+    #: at the next tick under the command of all levels, and then holds φ at 0; "paper": 000
+    #: Eq 17 exactly, a row is active when φ > 0 at the current tick, with b = −u1⁺.
+    activation: str = "predictive"
 
 
 @dataclass
@@ -268,6 +274,8 @@ class SandingCellConfig:
     tool: ToolConfig = field(default_factory=ToolConfig)
     workpiece: WorkpieceConfig = field(default_factory=WorkpieceConfig)
     hand: HandParameters = field(default_factory=HandParameters)
+    #: The scripted operator of the experiments (placed weight, push and speed scales).
+    operator: OperatorConfig = field(default_factory=OperatorConfig)
     vision: VisionConfig = field(default_factory=VisionConfig)
     faults: FaultsConfig = field(default_factory=FaultsConfig)
     visualization: VisualizationConfig = field(default_factory=VisualizationConfig)
@@ -292,6 +300,9 @@ class SandingCellConfig:
         if not l1.m > 1.0:
             raise ConfigError(f"level1.m: must be > 1 (got {l1.m})")
         _vec("level1.center", l1.center, 3)
+        if l1.activation not in ACTIVATIONS:
+            raise ConfigError(f"level1.activation: must be one of {', '.join(ACTIVATIONS)} "
+                              f"(got {l1.activation!r})")
 
         l2 = self.level2
         for k in ("K_p2", "K_d2", "u2_plus"):
@@ -374,6 +385,7 @@ class SandingCellConfig:
             require_nonnegative(f"hand.{k}", getattr(h, k))
         require_positive("hand.release_time", h.release_time)
         require_positive("hand.period", h.period)
+        self.operator.validate("operator")
 
         if self.vision.mode not in VISION_MODES:
             raise ConfigError(f"vision.mode: must be one of {', '.join(VISION_MODES)} "
@@ -467,6 +479,6 @@ __all__ = [
     "SandingCellConfig", "Level1Config", "Level2Config", "Level3Config", "AutomaticConfig",
     "SolverConfig", "RobotConfig", "ToolConfig", "WorkpieceConfig", "VisionConfig",
     "FaultsConfig", "VisualizationConfig", "OperatorHandConfig", "CameraVisionConfig",
-    "CameraFaultConfig", "HandParameters", "OperatorScript", "RelocationScript",
+    "CameraFaultConfig", "HandParameters", "OperatorConfig", "OperatorScript", "RelocationScript",
     "VISION_MODES", "register_vision_mode",
 ]

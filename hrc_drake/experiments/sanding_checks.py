@@ -19,7 +19,8 @@ from typing import Any, Sequence
 import numpy as np
 
 from hrc_drake.control.smc import chattering_band
-from hrc_drake.control.superellipsoid import superellipsoid_gradient, superellipsoid_sigma
+from hrc_drake.control.superellipsoid import (superellipsoid_distance_outside, superellipsoid_gradient,
+                                              superellipsoid_sigma)
 from hrc_drake.experiments.base import Check
 
 # --- approach experiment (Figs. 5-8) ---------------------------------------------------------
@@ -55,6 +56,11 @@ MIN_OUTWARD_ADMITTANCE_SPEED = 0.005
 #: below this ("the tool does not follow the outward force").
 MAX_OUTWARD_FOLLOW_RATIO = 0.2
 MIN_PUSH_SAMPLES = 10
+#: Largest distance of the tool outside the boundary region (m) any sanding run may show: the
+#: predictive activation keeps σ_b ≤ e (hrc_drake/control/one_side.py, P3), where e is the one-tick
+#: prediction error (sub-millimetre: docs/constraints.md); 1 mm is the bound asked of the cell for
+#: pushes up to 30 N at up to 0.3 m/s.
+OUTSIDE_MAX = 1.0e-3
 #: Time after the relocation start before the new boundary is compared (s): the stand is PD-driven.
 RELOCATION_SETTLE = 2.0
 #: Max error between the logged tool position in the boundary frame and the one from the true
@@ -69,6 +75,12 @@ DWELL_FRACTION = 0.95
 #: Extra distance allowed between the tool and a surface point while dwelling (m), on top of
 #: ε_d + Δφ_d (Level 1 stops the tool at ε_d from the surface, within its chattering band).
 REACH_EXTRA_TOL = 3.0e-3
+#: The sanding disc is in contact when its normal force on the door exceeds this (N): well above
+#: numerical noise, a sixth of the force at d = ε_d (models/tools/sanding_tool.sdf header table).
+PAD_CONTACT_MIN_FORCE = 0.05
+#: Least fraction of the automatic samples of the last half dwell_time of every completed stage 3
+#: with the disc in contact ("most of" the dwell; the first half is the end of the approach).
+PAD_CONTACT_FRACTION = 0.9
 
 
 # --------------------------------------------------------------------------------------------
@@ -326,41 +338,39 @@ def approach_checks(signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
 # --------------------------------------------------------------------------------------------
 # experiment 2: boundary
 
-def applied_band(signals: dict[str, np.ndarray], cfg: Any, lg_key: str, active_key: str
-                 ) -> float:
-    """001 Eq 24 in its general form, Δφ = T_s |L_g φ u|, with u = q̈_c the acceleration the
-    solver actually commanded (all levels), over the switching region of the constraint.
+def outside_region(signals: dict[str, np.ndarray], cfg: Any) -> np.ndarray:
+    """The tool's Euclidean distance outside the boundary region σ_b ≤ 0 (000 Eq 13) on the true
+    workpiece pose (m, 0 inside), per tick: the logged tool point against the superellipsoid
+    placed on the logged true pose (hrc_drake/control/superellipsoid.py)."""
+    _, p_O = sigma_true(signals, cfg)
+    l1 = cfg.level1
+    return superellipsoid_distance_outside(p_O, np.asarray(l1.center, dtype=float),
+                                           l1.W, l1.H, l1.M, l1.m)
 
-    Eq 24's second form, T_s u⁺ diag(W), assumes that the SMC's own action is all that moves φ
-    from one tick to the next. On the ticks at which the one-side constraint is inactive, the
-    lower-priority levels act in its direction too (000 Level 3's admittance pushes the tool
-    out by F/M_3 for one period while the operator pushes), so the band of the discrete loop is
-    T_s max |L_g φ q̈_c| over the ticks at which the constraint is active or has just been
-    (the switching region). On active ticks L_g φ q̈_c = −u⁺ and the value reduces to T_s u⁺.
-    """
-    T_s = float(cfg.T_s)
-    lg = _sig(signals, lg_key)
-    qdd = _sig(signals, "qdd_cmd")
-    act = _sig(signals, active_key) > 0.5
-    region = act | np.concatenate([[False], act[:-1]])
-    rate = np.abs(np.einsum("ni,ni->n", lg, qdd))
-    paper = _band(cfg)
-    return float(max(paper, T_s * np.max(rate[region]))) if region.any() else paper
+
+def _outside_signal(signals: dict[str, np.ndarray], cfg: Any) -> np.ndarray:
+    if _has(signals, "outside_region"):
+        return _sig(signals, "outside_region")
+    return outside_region(signals, cfg)
 
 
 def _sigma_check(name: str, signals: dict[str, np.ndarray], cfg: Any, description: str
                  ) -> Check:
+    """σ_b, as logged and recomputed on the true pose, against the fixed band T_s u1⁺ (001 Eq 24
+    with 000's W = 1; a limit from the parameters only, never from the run's signals)."""
     vals = [float(np.max(_sig(signals, "boundary_sigma")))]
     if _has(signals, "workpiece/X_true"):
         vals.append(float(np.max(sigma_true(signals, cfg)[0])))
     v = max(vals)
-    if _has(signals, "robot/boundary_Lg"):
-        band = applied_band(signals, cfg, "robot/boundary_Lg", "robot/boundary_active")
-        limit = f"<= T_s max|L_g φ_b q̈_c| = {band:.4g} (001 Eq 24; T_s u1+ = {_band(cfg):.4g})"
-    else:
-        band = _band(cfg)
-        limit = f"<= T_s u1+ = {band:.4g}"
-    return Check(name, v, limit, bool(v <= band), description)
+    band = _band(cfg)
+    return Check(name, v, f"<= T_s u1+ = {band:.4g}", bool(v <= band), description)
+
+
+def _outside_check(name: str, signals: dict[str, np.ndarray], cfg: Any) -> Check:
+    v = float(np.max(_outside_signal(signals, cfg))) if _has(signals, "workpiece/X_true") else float("nan")
+    return Check(name, v, f"<= {OUTSIDE_MAX:g} m", bool(v <= OUTSIDE_MAX),
+                 "the tool's distance outside the boundary region (Euclidean, on the true "
+                 f"workpiece pose) stays below {OUTSIDE_MAX * 1e3:g} mm during the whole run")
 
 
 def boundary_checks(signals: dict[str, np.ndarray], cfg: Any, relocation_time: float
@@ -370,12 +380,13 @@ def boundary_checks(signals: dict[str, np.ndarray], cfg: Any, relocation_time: f
     t = _sig(signals, "time")
     l1, l3 = cfg.level1, cfg.level3
 
-    # 1. σ_b <= 0 (+ band) during the whole run.
+    # 1. σ_b <= 0 (+ band) during the whole run, and at most OUTSIDE_MAX outside in metres.
     out.append(_sigma_check(
         "boundary_sigma_max", signals, cfg,
         "σ_b (000 Eq 13) of the tool, both as logged and recomputed from the true workpiece "
-        "pose, stays within the chattering band of φ_b during the whole run (Fig. 10 top); "
-        "the band is 001 Eq 24 with the applied acceleration (see applied_band)"))
+        "pose, stays within the one-tick band T_s u1+ of 001 Eq 24 during the whole run "
+        "(Fig. 10 top: σ_b < 0 throughout)"))
+    out.append(_outside_check("boundary_outside_region", signals, cfg))
 
     # 2. active in several separate intervals.
     act = _sig(signals, "boundary_active")
@@ -463,6 +474,53 @@ def stage_sequence(signals: dict[str, np.ndarray]) -> list[tuple[int, int, int, 
     return [(int(pt[a]), int(st[a]), a, b) for a, b in _runs(code)]
 
 
+def _pad_contact_checks(signals: dict[str, np.ndarray], cfg: Any, mode: np.ndarray) -> list[Check]:
+    """The sander sands (000 §1.2: treatment requires contact; §3.4 stage 3 dwells "to ensure that
+    the surface treatment is properly completed"): the disc presses on the door in every completed
+    automatic dwell, and the rigid parts (tcp = rigid tip, models/tools/sanding_tool.sdf) never
+    touch it."""
+    out: list[Check] = []
+    t = _sig(signals, "time")
+    dwell = float(cfg.automatic.dwell_time)
+    name = "pad_contact_in_dwell"
+    limit = f">= {PAD_CONTACT_FRACTION:g} of the samples"
+    desc = (f"over the last half dwell_time of every completed automatic stage 3, the sanding disc "
+            f"presses on the door (robot/pad_contact_force > {PAD_CONTACT_MIN_FORCE:g} N) in at "
+            f"least {PAD_CONTACT_FRACTION:.0%} of the automatic samples; value: the least fraction")
+    if not _has(signals, "pad_contact_force"):
+        out.append(_fail(name, limit, desc, "robot/pad_contact_force not logged"))
+    else:
+        force = _sig(signals, "pad_contact_force")
+        seq = stage_sequence(signals)
+        fractions = []
+        for (_, s0, a, b), nxt in zip(seq[:-1], seq[1:]):
+            if s0 != 3 or nxt[1] != 4:
+                continue
+            idx = np.arange(a, b)
+            idx = idx[(t[idx] >= t[b] - 0.5 * dwell) & ~mode[idx]]
+            if idx.size:
+                fractions.append(float(np.mean(force[idx] > PAD_CONTACT_MIN_FORCE)))
+        if not fractions:
+            out.append(_fail(name, limit, desc, "no completed automatic dwell"))
+        else:
+            v = min(fractions)
+            out.append(Check(name, v, limit, bool(v >= PAD_CONTACT_FRACTION),
+                             desc + f" ({len(fractions)} dwells)"))
+    name = "rigid_parts_never_touch"
+    limit = "== 0 samples, d_true > 0"
+    desc = ("the rigid tool parts (backing cup, housing, sensor) never touch the door "
+            "(robot/rigid_contact) and the true distance of the rigid tip stays positive; "
+            "value: samples with rigid contact")
+    if not (_has(signals, "rigid_contact") and _has(signals, "d_true")):
+        out.append(_fail(name, limit, desc, "robot/rigid_contact or robot/d_true not logged"))
+    else:
+        n_touch = int(np.count_nonzero(_sig(signals, "rigid_contact") > 0.5))
+        d_min = float(np.min(_sig(signals, "d_true")))
+        out.append(Check(name, float(n_touch), limit, n_touch == 0 and d_min > 0.0,
+                         desc + f" (min d_true {d_min * 1e3:.2f} mm)"))
+    return out
+
+
 def manual_auto_checks(signals: dict[str, np.ndarray], cfg: Any,
                        relocation_time: float | None = None,
                        settle_time: float = RELOCATION_SETTLE) -> list[Check]:
@@ -536,6 +594,7 @@ def manual_auto_checks(signals: dict[str, np.ndarray], cfg: Any,
                      "the tool-surface distance stays positive in both modes"))
     out.append(_sigma_check("stays_inside_boundary", signals, cfg,
                             "σ_b of the tool stays <= T_s u1+ in both modes"))
+    out.append(_outside_check("outside_region_max", signals, cfg))
 
     # 6. the automatic points are reached (also on the moved panel after the relocation).
     eps_d = float(cfg.level1.eps_d)
@@ -574,9 +633,10 @@ def manual_auto_checks(signals: dict[str, np.ndarray], cfg: Any,
             v = max(late)
             out.append(Check("auto_points_reached_after_relocation", v, limit, bool(v <= tol),
                              desc_r))
+    out += _pad_contact_checks(signals, cfg, mode)
     return out
 
 
 __all__: Sequence[str] = ("approach_checks", "boundary_checks", "manual_auto_checks",
                           "active_intervals", "rpy_to_rotation", "sigma_true", "stage_sequence",
-                          "approach_phi_from_signals", "workpiece_pose_at")
+                          "approach_phi_from_signals", "workpiece_pose_at", "outside_region", "OUTSIDE_MAX")
