@@ -14,6 +14,7 @@ level1:                   # §3.2, Eqs 10-18; §5.2 ii)
   H: 0.25                 # m, semi-axis along O y
   M: 0.35                 # m, semi-axis along O z
   center: [-0.15, -0.12, 0.05]   # m in O, not in 000
+  activation: predictive  # one-side rows: predictive (one step ahead, not in 000) | paper (000 Eq 17)
 level2:                   # §3.3, Eq 19; §5.2 iii)
   K_p2: 1.5
   K_d2: 1.8
@@ -63,6 +64,11 @@ hand:                     # operator's hand, not in 000
   max_torque: 5.0         # N m
   release_time: 0.15      # s
   period: 0.01            # s
+operator:                 # the experiments' scripted operator (hrc_drake/systems/hand_model.py OperatorConfig)
+  weight_mass: 0.175      # kg, §5.3 (weight placed on the tool, first experiment)
+  weight_time: 2.3        # s, §5.3
+  push_scale: 1.0         # not in 000: x the depth a push aims beyond a face (force = hand.stiffness x depth)
+  speed_scale: 1.0        # not in 000: x the hand's speeds (waypoint times / speed_scale)
 vision:                   # workpiece pose (hrc_drake/cells/sanding_vision.py); not in 000 except the sensors
   mode: cameras           # 3 Kinect-like RGB-D cameras + ICP (000 §1.3.2, §2.1, §5.1); ground_truth = plant pose
   stale_stop_time: 0.2    # s without a usable estimate -> Level 1 holds (tool stops), resumes when usable

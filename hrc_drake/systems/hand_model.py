@@ -156,6 +156,49 @@ class HandParameters:
     period: float = 0.01
 
 
+@dataclass
+class OperatorConfig:
+    """What the scripted operator of an experiment does, as configuration (000 §5.3 for the
+    weight; the rest not in 000). Read by the experiments' `operator_script(cfg)`
+    (hrc_drake/experiments/sanding.py); the hand's spring itself is HandParameters.
+
+    weight_mass: mass placed on the tool in the first experiment (kg; 000 §5.3: "a weight of
+        about 0.175 Kg"); 0 = no weight.
+    weight_time: when it is placed (s; 000 §5.3: "at around 2.3s").
+    push_scale: scales how far beyond a face of the allowed region (or below the surface) the
+        hand aims in a push, hence the force it builds up against the stopped tool,
+        F ≈ stiffness · push_scale · depth (still saturated at HandParameters.max_force);
+        0 = the hand stops at the faces without pushing. Not in 000.
+    speed_scale: scales the hand's speeds: the waypoint times of every hand segment, measured
+        from its t_attach, are divided by it (the segment's attach and detach times, tied to the
+        experiment's timeline, are kept). Not in 000.
+    """
+
+    weight_mass: float = 0.175
+    weight_time: float = 2.3
+    push_scale: float = 1.0
+    speed_scale: float = 1.0
+
+    def validate(self, prefix: str = "operator") -> None:
+        """Raises ConfigError("operator.<key>: ...") for the first invalid value."""
+        from hrc_drake.config import ConfigError
+
+        for key, positive in (("weight_mass", False), ("weight_time", False),
+                              ("push_scale", False), ("speed_scale", True)):
+            v = getattr(self, key)
+            ok = isinstance(v, (int, float)) and math.isfinite(v) and (v > 0 if positive else v >= 0)
+            if not ok:
+                raise ConfigError(f"{prefix}.{key}: must be {'> 0' if positive else '>= 0'} (got {v})")
+
+    def segment(self, seg: "HandSegment") -> "HandSegment":
+        """`seg` with its waypoint times compressed by speed_scale about t_attach."""
+        k = 1.0 / float(self.speed_scale)
+        wps = [HandWaypoint(t=seg.t_attach + (w.t - seg.t_attach) * k, p=list(w.p), absolute=w.absolute)
+               for w in seg.waypoints]
+        return HandSegment(t_attach=seg.t_attach, t_detach=seg.t_detach, waypoints=wps,
+                           yaw_torque=[list(r) for r in seg.yaw_torque], interpolation=seg.interpolation)
+
+
 class HandModel(LeafSystem):
     """Scripted operator hand + placed weights acting on the tool body (see module docstring).
 
