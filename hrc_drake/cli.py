@@ -4,6 +4,7 @@
     hrc-drake show-config NAME
     hrc-drake run NAME [--out DIR] [--duration S] [--set dotted.key=value ...] [--seed N]
                        [--no-figures] [--no-replay] [--meshcat] [--realtime-rate R]
+    hrc-drake compare-activation NAME [--out DIR] [--duration S] [--set dotted.key=value ...]
     hrc-drake bench [--quick] [--out FILE]
 
 Exit codes of `run`: 0 all checks passed, 1 a check failed, 2 bad usage or configuration.
@@ -53,6 +54,14 @@ def _parser() -> argparse.ArgumentParser:
                    help="serve a live Meshcat (prints its URL) and simulate in real time (cells with a scene)")
     r.add_argument("--realtime-rate", type=float, default=None,
                    help="target simulated s per wall s (default: 1 with --meshcat, else as fast as possible)")
+    ca = sub.add_parser("compare-activation",
+                        help="run a sanding experiment with level1.activation = predictive and = paper")
+    ca.add_argument("name")
+    ca.add_argument("--out", type=Path, default=None, help="output folder (default: runs/NAME-activation)")
+    ca.add_argument("--duration", type=float, default=None)
+    ca.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    ca.add_argument("--seed", type=int, default=0)
+    ca.add_argument("--replay", action="store_true", help="also write each run's replay.html")
     b = sub.add_parser("bench", help="time the control laws, systems and experiments")
     b.add_argument("--quick", action="store_true", help="fewer calls and short experiment runs")
     b.add_argument("--out", type=Path, default=Path("runs/bench/bench.json"), help="JSON file to write")
@@ -106,6 +115,22 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return outcome.exit_code
 
 
+def _cmd_compare_activation(args: argparse.Namespace) -> int:
+    from hrc_drake.experiments.compare_activation import compare_activations
+
+    out = args.out if args.out is not None else Path("runs") / f"{args.name}-activation"
+    code, cmp = compare_activations(args.name, out, duration=args.duration, overrides=args.overrides,
+                                    seed=args.seed, replay=args.replay)
+    print(f"{args.name}: level1.activation compared (figure {out / cmp['figure']})")
+    for mode, r in cmp["runs"].items():
+        m = r["metrics"]
+        fmt = lambda k, scale=1.0: "n/a" if m.get(k) is None else f"{scale * m[k]:.3f}"  # noqa: E731
+        print(f"  {mode:<10} min d_true {fmt('min_distance_true_m', 1e3)} mm, outside max "
+              f"{fmt('outside_region_max_m', 1e3)} mm, sigma_b max {fmt('boundary_sigma_max')}; "
+              + ("all checks pass" if r["passed"] else f"failed: {', '.join(r['failed_checks'])}"))
+    return code
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from hrc_drake.bench import run_bench
 
@@ -122,6 +147,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _cmd_show_config(args)
         if args.command == "run":
             return _cmd_run(args)
+        if args.command == "compare-activation":
+            return _cmd_compare_activation(args)
         if args.command == "bench":
             return _cmd_bench(args)
     except (UsageError, ConfigError) as e:

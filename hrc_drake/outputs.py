@@ -84,6 +84,12 @@ def write_signals(path: Path, signals: dict[str, np.ndarray]) -> None:
     np.savez_compressed(path, **{k: np.asarray(v, dtype=float) for k, v in signals.items()})
 
 
+def read_signals(path: Path) -> dict[str, np.ndarray]:
+    """Reads a signals.npz written by `write_signals`."""
+    with np.load(path) as data:
+        return {k: np.asarray(data[k]) for k in data.files}
+
+
 def _jsonable(x: Any) -> Any:
     if isinstance(x, dict):
         return {str(k): _jsonable(v) for k, v in x.items()}

@@ -721,3 +721,29 @@ def test_bench_cases_run():
     assert len(set(names)) == len(names) and any("tick" in n for n in names)
     for c in cs:
         c.fn()
+
+
+def test_solver_activates_predictive_one_side_rows_one_step_ahead():
+    """A level carrying OneSideRows (hrc_drake/control/one_side.py): the solver adds the row that
+    the lower level's command would violate at the next tick, holds it at φ_{k+1} = 0, and says so
+    on "one_side_active"; without a prediction, the level's non-zero rows are reported."""
+    from hrc_drake.control.one_side import OneSideRows
+    from hrc_drake.systems.task_priority_solver import TaskPrioritySolver
+    from hrc_drake.systems.types import TaskEquation
+
+    n, T_s = 2, 0.01
+    rows = OneSideRows(phi=np.array([-0.01, -0.5]), phi_free=np.array([-0.01, -0.5]),
+                       L=np.array([[1.0, 0.0], [0.0, 1.0]]), T_s=T_s, reach_rate=np.array([0.65, 0.65]))
+    level1 = TaskEquation(A=np.zeros((2, n)), b=np.zeros(2), name="l1", one_side=rows)
+    level2 = TaskEquation(A=np.eye(n), b=np.array([5.0, 5.0]), name="l2")
+    solver = TaskPrioritySolver(n, 2, one_side_rows=(2,))
+    ctx = solver.CreateDefaultContext()
+    solver.GetInputPort("task_0").FixValue(ctx, level1)
+    solver.GetInputPort("task_1").FixValue(ctx, level2)
+    qdd = solver.GetOutputPort("qdd_cmd").Eval(ctx)
+    assert list(solver.GetOutputPort("one_side_active").Eval(ctx)) == [1.0, 0.0]
+    assert rows.predicted(qdd)[0] == pytest.approx(0.0, abs=1e-12)   # held on φ = 0
+    assert qdd[1] == pytest.approx(5.0)                               # the free row lets level 2 act
+    paper = TaskEquation(A=np.array([[0.0, 0.0], [0.0, 2.0]]), b=np.array([0.0, -0.65]), name="l1")
+    solver.GetInputPort("task_0").FixValue(ctx, paper)
+    assert list(solver.GetOutputPort("one_side_active").Eval(ctx)) == [0.0, 1.0]

@@ -13,6 +13,7 @@ Nothing in the controller is tuned per experiment.
 from __future__ import annotations
 
 import copy
+import math
 from pathlib import Path
 from typing import Any
 
@@ -77,12 +78,55 @@ def _common_metrics(signals: dict[str, np.ndarray]) -> dict[str, float]:
         m["min_distance_true_m"] = float(np.min(signals["robot/d_true"]))
     if "robot/boundary_sigma" in signals:
         m["boundary_sigma_max"] = float(np.max(signals["robot/boundary_sigma"]))
+    if "robot/outside_region" in signals:
+        m["outside_region_max_m"] = float(np.max(signals["robot/outside_region"]))
+    if "robot/approach_phi" in signals:
+        m["approach_phi_max"] = float(np.nanmax(signals["robot/approach_phi"]))
+    for row in ("approach", "boundary"):
+        e = held_row_excess(signals, row)
+        if e is not None:
+            m[f"{row}_held_phi_excess_max"] = e
     if "robot/tracking_error" in signals:
         m["tracking_error_max_rad"] = float(np.max(np.abs(signals["robot/tracking_error"])))
     if "robot/hold" in signals:
         m["hold_ticks"] = float(np.sum(signals["robot/hold"] > 0.5))
     m.update(pose_estimate_metrics(signals))
     return m
+
+
+def held_row_excess(signals: dict[str, np.ndarray], row: str) -> float | None:
+    """The measured one-tick prediction error e of docs/constraints.md (P3): over the ticks at
+    which the `row` ("approach" or "boundary") of Level 1 was active while satisfied (φ_k <= 0,
+    so the row asked φ_{k+1} = 0), the largest φ_{k+1} > 0 logged at the next tick (0 if none)."""
+    key_a, key_p = f"robot/{row}_active", f"robot/{row}_phi"
+    if key_a not in signals or key_p not in signals or len(signals[key_p]) < 2:
+        return None
+    phi = np.asarray(signals[key_p], dtype=float)
+    held = (np.asarray(signals[key_a]) > 0.5)[:-1] & (phi[:-1] <= 0.0)
+    nxt = phi[1:][held]
+    nxt = nxt[np.isfinite(nxt)]
+    return float(max(0.0, np.max(nxt))) if nxt.size else 0.0
+
+
+def constraint_notes(metrics: dict[str, float], cfg: SandingCellConfig) -> list[str]:
+    """Summary notes where Level 1's constraints are not kept as 000 claims (the tool never
+    touches the surface, 000 §1.3.3; σ_b < 0 throughout, Fig. 10), with the activation law used."""
+    notes = []
+    mode = cfg.level1.activation
+    band = cfg.T_s * cfg.level1.u1_plus
+    d_min = metrics.get("min_distance_true_m")
+    if d_min is not None and d_min <= 0.0:
+        notes.append(f"differs from 000 §1.3.3 (the approach speed is zero at contact): the tool's rigid "
+                     f"tip reached {1e3 * d_min:.2f} mm from the door (level1.activation = {mode})")
+    s_max = metrics.get("boundary_sigma_max")
+    if s_max is not None and s_max > band:
+        notes.append(
+            f"differs from 000 Fig. 10 (sigma_b < 0 throughout): sigma_b max = {s_max:.4f} > T_s u1+ = "
+            f"{band:.4f}, the tool up to {1e3 * metrics.get('outside_region_max_m', float('nan')):.1f} mm "
+            f"outside the region (level1.activation = {mode}"
+            + ("; with 000 Eq 17 each tick at which phi_b <= 0 lets Level 3's admittance push the tool "
+               "out for one period, see docs/constraints.md)" if mode == "paper" else ")"))
+    return notes
 
 
 #: 000 §5.1: the camera network's maximum position error was "around 1 mm".
@@ -169,7 +213,12 @@ class SandingExperiment(Experiment):
                                   operator_script=self.operator_script(ctx.config),
                                   relocation_script=self.relocation_script(), seed=ctx.seed)
         res = run_sanding(cell, ctx)
+        from hrc_drake.experiments.sanding_checks import outside_region
+
+        # Derived after the run (vectorized closest-point bisection, on the true workpiece pose).
+        res.signals["robot/outside_region"] = outside_region(res.signals, ctx.config)
         res.metrics.update(_common_metrics(res.signals))
+        res.notes.extend(constraint_notes(res.metrics, ctx.config))
         res.notes.extend(pose_estimate_notes(res.metrics))
         self.extend_result(res, ctx)
         return res
@@ -184,7 +233,14 @@ class SandingExperiment(Experiment):
         return getattr(_checks_module(), f"{self.KIND}_checks")(signals, cfg, **self._relocation_kw())
 
     def figures(self, signals, cfg, fig_dir: Path) -> list[Path]:
-        return _figures(self.KIND, signals, cfg, fig_dir, **self._relocation_kw())
+        from hrc_drake.experiments.constraint_figures import constraints_figure
+
+        paths = _figures(self.KIND, signals, cfg, fig_dir, **self._relocation_kw())
+        paths.append(constraints_figure({cfg.level1.activation: signals}, cfg,
+                                        Path(fig_dir) / "constraints.png",
+                                        f"{self.name}: Level 1 constraints (level1.activation = "
+                                        f"{cfg.level1.activation})"))
+        return paths
 
 
 # ============================================================================================
@@ -198,7 +254,8 @@ class SandingApproach(SandingExperiment):
     - start: tool point 0.25 m above the skin at O (-0.15, 0, ·) (world (0.60, 0, 0.527)), tool
       axis on n (IK), nobody touches the tool (automatic mode holds the position: experiments 1
       and 2 use "only the manual operation", so automatic.enabled = false);
-    - t = 2.3 s: a 0.175 kg mass is placed on the tool axis and stays there; no hand.
+    - t = 2.3 s: a 0.175 kg mass is placed on the tool axis and stays there; no hand (mass and
+      time: operator.weight_mass, operator.weight_time of the cell config).
     - duration 25 s (the paper's graphs span about 25 s).
     Expected from 000's parameters: descent at F/C_3 = 1.72 N / 70 N s/m = 24.5 mm/s; the
     approach constraint φ_d = ε_d − d − K_d1 ḋ becomes active at d ≈ ε_d + K_d1·0.0245 = 63 mm
@@ -221,14 +278,17 @@ class SandingApproach(SandingExperiment):
     default_duration = 25.0
 
     KIND = "approach"
-    WEIGHT_TIME = 2.3
-    WEIGHT_MASS = 0.175
     START_O_XY = (-0.15, 0.0)
     START_HEIGHT = 0.25
 
     def operator_script(self, cfg: SandingCellConfig) -> OperatorScript:
-        return OperatorScript(weights=[PlacedWeight(t_on=self.WEIGHT_TIME, t_off=-1.0,
-                                                    mass=self.WEIGHT_MASS)])
+        """The placed weight of cfg.operator (weight_mass kg at weight_time s; 000 §5.3:
+        0.175 kg at about 2.3 s); no weight when weight_mass is 0."""
+        op = cfg.operator
+        if op.weight_mass <= 0.0:
+            return OperatorScript()
+        return OperatorScript(weights=[PlacedWeight(t_on=op.weight_time, t_off=-1.0,
+                                                    mass=op.weight_mass)])
 
 
 #: Tool geometry (models/tools/sanding_tool.sdf): the grip frame is 39 mm behind the tool point
@@ -290,46 +350,37 @@ class SandingBoundary(SandingExperiment):
     moving the tool up against the boundary at ~20 s, the boundary "activated during six
     intervals" (Fig. 10), not guiding during 60-75 s (Fig. 12), the door relocated at ~63 s,
     guiding away from the relocated door at ~87 s against the updated boundary.
-    Script here (hand displacements from where the hand grabbed the tool, world frame; at the
-    start the workpiece axes are the world axes; spring-damper hand of the cell config):
+    Script here (hand targets: the grip above tool-point positions given in O, at the panel's
+    home pose and then at its relocated pose; min-jerk legs with peak hand speeds of 0.1-0.2 m/s;
+    spring-damper hand of the cell config, K = hand.stiffness = 300 N/m). A push aims
+    operator.push_scale · F/K beyond the face of the region (or below the point where the approach
+    constraint stops the tool, ε_d above the skin), so that the hand builds up F against the
+    stopped tool: F/K = 1.7-6.7 cm for 5-20 N. Like a person who feels the stop and keeps pushing:
     - start: tool 0.12 m above the skin at O (-0.15, -0.05), tool on n; hand attached 1-58 s:
-      a yaw twist of 3 N m during 1-5 s (Fig. 11: yaw changed at the beginning), down to the
-      skin (the hand aims 2 cm below it: the approach constraint stops the tool at ε_d), a
-      sanding stroke along the skin, then three pushes out of the region, each followed by a
-      return inside: up (+z), along +x, along −y;
+      a yaw twist of 3 N m during 1-5 s (Fig. 11: yaw changed at the beginning), down onto the
+      skin pressing with 10 N (~2 s), three sanding strokes along the skin at up to 0.15 m/s
+      pressing with 10 N (~3-11 s: "guiding close to the workpiece"), up to 10 cm below the top
+      face (~14 s), then five pushes out of the region, each approached at up to 0.2 m/s, held
+      3 s and followed by a return well inside: top 10 N (~16-19 s), +x 15 N (~24-27 s),
+      −y 20 N (~32-35 s), −x 5 N (~40-43 s), +y 10 N (~48-51 s);
     - 58-75 s nobody guides (automatic mode holds the tool, automatic.enabled = false);
-      62-67 s the stand moves the door by (+0.05, +0.06) m and +0.15 rad of yaw;
-    - hand attached 75-89.5 s: up, slowly against the top of the relocated region, back in.
-    - duration 90 s.
-    (The exact waypoints are in `operator_script`: each push approaches the face at <= 3.3 cm/s
-    and aims 1.7-2 cm beyond it, ~2-4 N at the sensor; faster or harder pushes than this make
-    the tool leave the region, see below.)
+      63-68 s the stand moves the door by (+0.05, +0.06) m and +0.15 rad of yaw;
+    - hand attached 75-89.5 s: up, push 6 against the top of the relocated region with 15 N
+      (~78-81 s), back in.
+    - duration 90 s. operator.speed_scale divides the waypoint times (a faster hand).
 
-    Where the simulation disagrees with 000 (reported in the run's notes and metrics):
-    000 (Fig. 10) reports σ_b < 0 during the whole run; the simulation does not reach that, nor
-    σ_b <= T_s u1+ = 0.0065 (Eq 24 with the SMC's own action only), which no operator script that
-    pushes in manual mode can reach with 000's parameters. In the simulation, while the operator keeps pushing outwards against the boundary,
-    σ_b settles at σ_b ≈ K_b1 |∇σ_b| F_out T_s / (2 M_3) > 0: on every tick at which φ_b <= 0
-    Level 1 is an empty equation (000 Eq 17) and Level 3's admittance (Eq 22) accelerates the
-    tool outwards by F_out/M_3 during T_s; this raises φ_b = σ_b + K_b1 σ̇_b by
-    K_b1 |∇σ_b| F_out T_s / M_3 at once, which the one-side SMC then removes at the rate u1+
-    (whatever u1+ is, the saw-tooth averages half the kick, and φ_b ≈ 0 on average means σ_b
-    settles at that average). With 000's values (K_b1 = 1.6 s, M_3 = 10, T_s = 0.01 s) and
-    |∇σ_b| = m/W, m/H, m/M = 20, 16, 11.4 1/m on the faces, the band holds only for
-    F_out <= M_3 u1+/(K_b1 |∇σ_b|) = 0.2-0.36 N, below F_th = 1 N, i.e. below what switches
-    the manual mode on. Measured here: pushes of 1.8-3.8 N give σ_b max 0.016-0.046, i.e. the
-    tool 1.4-2.8 mm outside the superellipsoid (σ_b/|∇σ_b|), matching the estimate within 20 %.
-    The boundary does hold in the physical sense (the tool stops within ~3 mm of the surface
-    σ_b = 0 and does not follow the force, check "boundary_blocks_outward_force"), but not
-    within the φ_b band. Faster approaches are worse: the Cartesian deceleration the SMC can
-    command is u1+/(K_b1 |∇σ_b|) ≈ 0.02-0.036 m/s² at the faces and shrinks as |∇σ_b| grows
-    outside (∝ distance³ for m = 4), so a tool reaching the face at ~0.1 m/s runs away
-    (seen with a faster script: σ_b > 10).
-    The check "boundary_sigma_max" therefore uses 001 Eq 24 in its general form,
-    Δφ = T_s |L_g φ_b q̈_c| with the acceleration actually commanded on the switching ticks
-    (hrc_drake.experiments.sanding_checks.applied_band): it holds (σ_b max 0.046 against a band
-    of ~0.17, the tool at most ~3 mm outside), and it fails for a run-away like the fast script.
-    The strict paper value is in the metrics (boundary_sigma_max vs T_s u1+, boundary_outside_max_m).
+    Constraints (docs/constraints.md): with level1.activation = predictive (the default) the
+    boundary row activates one tick ahead of a violation and holds φ_b = 0, so σ_b stays below 0
+    as 000 Fig. 10 shows, whatever the push. With level1.activation = paper (000 Eq 17 as
+    written) it does not: on every tick at which φ_b <= 0 Level 1 is an empty equation and Level
+    3's admittance (Eq 22) accelerates the tool outwards by F_out/M_3 for one period, raising φ_b
+    by K_b1 |∇σ_b| F_out T_s / M_3 at once, which the one-side SMC removes at the rate u1+ only;
+    the band T_s u1+ = 0.0065 then holds only for F_out <= M_3 u1+/(K_b1 |∇σ_b|) = 0.2-0.36 N
+    (below F_th = 1 N), and the deceleration the row can command, u1+/(K_b1 |∇σ_b|) ≈ 0.02-0.036
+    m/s² at the faces, shrinks outside (|∇σ_b| ∝ distance³ for m = 4), so a hand reaching a face
+    at 0.1 m/s makes the tool run away. Both modes are checked against the same fixed limits
+    (σ_b <= T_s u1+, at most 1 mm outside); the paper mode fails them, and the run's notes say by
+    how much.
     """
 
     name = "sanding-boundary"
@@ -344,57 +395,96 @@ class SandingBoundary(SandingExperiment):
     RELOCATION_TARGET = [0.05, 0.06, 0.0, 0.15]
 
     def operator_script(self, cfg: SandingCellConfig) -> OperatorScript:
-        # Displacements of the hand from where it grabbed the tool (world = O axes at the start).
-        # The region around the start (O (-0.15, -0.05), 0.12 m above the skin): top face 0.28 m
-        # above, x faces 0.20 m either side, y faces 0.32 m (-y) and 0.18 m (+y) away. Each push
-        # aims 2-4 cm beyond the face (a person who feels the stop and keeps pushing lightly:
-        # 300 N/m x 3 cm ≈ 10 N), hand speeds below 0.1 m/s.
-        a = _segment(1.0, 58.0, [
-            (5.0, (0.0, 0.0, -0.06)),
-            (9.0, (0.0, 0.0, -0.112)),          # down to ~5 mm above the skin
-            (15.0, (0.10, -0.06, -0.105)),      # a sanding stroke along the skin
-            (20.0, (0.10, -0.06, 0.22)),        # up, to 5 cm below the top face
-            (24.0, (0.10, -0.06, 0.29)),        # push 1: slowly out through the top
-            (27.0, (0.10, -0.06, 0.29)),
-            (31.0, (0.0, 0.0, 0.05)),           # back inside
-            (34.0, (0.15, 0.0, 0.05)),
-            (38.0, (0.22, 0.0, 0.05)),          # push 2: +x
-            (41.0, (0.22, 0.0, 0.05)),
-            (44.0, (0.0, 0.0, 0.05)),
-            (48.0, (0.0, -0.27, 0.05)),
-            (52.0, (0.0, -0.34, 0.05)),         # push 3: -y
-            (55.0, (0.0, -0.34, 0.05)),
-            (58.0, (0.0, 0.0, 0.05)),
-        ], yaw_torque=[[1.0, 0.0], [1.5, 3.0], [4.5, 3.0], [5.0, 0.0]])
-        b = _segment(75.0, 89.5, [
-            (79.0, (0.0, 0.0, 0.17)),           # up, to 6 cm below the relocated top face
-            (83.0, (0.0, 0.0, 0.25)),           # push 4: slowly out through the new top
-            (86.0, (0.0, 0.0, 0.25)),
-            (89.5, (0.0, 0.0, 0.10)),
-        ])
-        return OperatorScript(segments=[a, b])
+        # Targets are tool-point positions in O (the panel at its home pose, then at the
+        # relocation target); the hand aims at the grip above them (absolute world waypoints).
+        # A push aims push_scale F/K beyond the face (or below the ε_d stop on the skin), so the
+        # hand's spring (K = hand.stiffness) builds up F against the stopped tool.
+        from hrc_drake.control.superellipsoid import superellipsoid_sigma
+        from hrc_drake.workpieces.door_panel import door_panel
+
+        mesh, l1, op = door_panel(), cfg.level1, cfg.operator
+        c = np.asarray(l1.center, float)
+        home, moved = (0.0, 0.0, 0.0, 0.0), tuple(self.RELOCATION_TARGET or (0.0, 0.0, 0.0, 0.0))
+
+        def depth(force: float) -> float:
+            return op.push_scale * force / cfg.hand.stiffness
+
+        def above(x: float, y: float, h: float) -> np.ndarray:
+            return mesh.skin_point(x, y) + h * mesh.skin_normal(x, y)
+
+        def press(x: float, y: float, force: float) -> np.ndarray:
+            return above(x, y, l1.eps_d - depth(force))
+
+        def beyond(p: np.ndarray, e: tuple[float, float, float], force: float) -> np.ndarray:
+            e = np.asarray(e, float)
+            lo, hi = 0.0, 2.0     # distance along e to the face σ_b = 0 (000 Eq 13), bisection
+            for _ in range(40):
+                mid = 0.5 * (lo + hi)
+                inside = superellipsoid_sigma(p + mid * e, c, l1.W, l1.H, l1.M, l1.m) < 0.0
+                lo, hi = (mid, hi) if inside else (lo, mid)
+            return p + (lo + depth(force)) * e
+
+        def grip_W(p_O: np.ndarray, q) -> np.ndarray:
+            n = mesh.skin_normal(float(p_O[0]), float(p_O[1]))
+            return workpiece_pose(cfg, q).multiply(p_O + GRIP_BEHIND_TCP * n)
+
+        def legs(t: float, start_W: np.ndarray, q, plan: list[tuple]) -> list[tuple]:
+            """plan: (p_O, peak speed m/s, hold s); min-jerk legs (peak = 1.875 x mean speed)."""
+            moves, cur = [], start_W
+            for p_O, v, hold in plan:
+                g = grip_W(p_O, q)
+                t += max(1.875 * float(np.linalg.norm(g - cur)) / v, 0.3)
+                moves.append((t, list(g), "abs"))
+                if hold > 0:
+                    t += hold
+                    moves.append((t, list(g), "abs"))
+                cur = g
+            return moves
+
+        start = above(*self.START_O_XY, self.START_HEIGHT)
+        inner = above(-0.15, -0.10, 0.17)                 # between pushes: well inside
+        below_top = beyond(above(-0.10, -0.08, 0.0), (0, 0, 1), 0.0) - np.array([0.0, 0.0, 0.10])
+        plan_a = [
+            (above(-0.15, -0.05, 0.06), 0.10, 0.0),       # down while twisting the yaw
+            (press(-0.15, -0.05, 10.0), 0.15, 2.0),       # onto the skin, pressing 10 N
+            (press(-0.05, -0.11, 10.0), 0.15, 0.0),       # sanding strokes along the skin
+            (press(-0.22, -0.02, 10.0), 0.15, 0.0),
+            (press(-0.10, -0.08, 10.0), 0.15, 0.5),
+            (below_top, 0.20, 0.0),                       # up, 10 cm below the top face
+            (beyond(below_top, (0, 0, 1), 10.0), 0.20, 3.0),   # push 1: top, 10 N
+            (inner, 0.20, 0.0),
+            (beyond(inner, (1, 0, 0), 15.0), 0.20, 3.0),       # push 2: +x, 15 N
+            (inner, 0.20, 0.0),
+            (beyond(inner, (0, -1, 0), 20.0), 0.20, 3.0),      # push 3: -y, 20 N
+            (inner, 0.20, 0.0),
+            (beyond(inner, (-1, 0, 0), 5.0), 0.20, 3.0),       # push 4: -x, 5 N
+            (inner, 0.20, 0.0),
+            (beyond(inner, (0, 1, 0), 10.0), 0.20, 3.0),       # push 5: +y, 10 N
+            (inner, 0.20, 0.0),
+        ]
+        a = _segment(1.0, 58.0, legs(1.0, grip_W(start, home), home, plan_a),
+                     yaw_torque=[[1.0, 0.0], [1.5, 3.0], [4.5, 3.0], [5.0, 0.0]])
+        # After the relocation: the hand grabs the tool where the robot held it in world while
+        # the door moved (at `inner` of the home pose) and pushes against the relocated top face.
+        inner_b = above(-0.15, -0.10, 0.20)
+        plan_b = [
+            (inner_b, 0.20, 0.0),
+            (beyond(inner_b, (0, 0, 1), 15.0), 0.20, 3.0),     # push 6: relocated top, 15 N
+            (inner_b, 0.20, 0.0),
+        ]
+        b = _segment(75.0, 89.5, legs(75.0, grip_W(inner, home), moved, plan_b))
+        return OperatorScript(segments=[op.segment(a), op.segment(b)])
 
     def extend_result(self, res: RunResult, ctx: RunContext) -> None:
         res.metrics.update(boundary_overshoot_metrics(res.signals, ctx.config))
-        m = res.metrics
-        if m["boundary_sigma_max"] <= ctx.config.T_s * ctx.config.level1.u1_plus:
-            return
-        res.notes.append(
-            f"differs from 000 Fig. 10 (sigma_b < 0 throughout): sigma_b max = "
-            f"{m['boundary_sigma_max']:.4f} > T_s u1+ = {ctx.config.T_s * ctx.config.level1.u1_plus:.4f}, "
-            f"the tool up to {1000 * m['boundary_outside_max_m']:.1f} mm outside the superellipsoid "
-            "while the operator pushes outwards: each tick at which phi_b <= 0 lets Level 3's "
-            "admittance push the tool out by F/M3 for one period (kick bound "
-            f"{m['boundary_sigma_kick_bound']:.3f}); the check uses 001 Eq 24 with the applied "
-            "acceleration, see SandingBoundary docstring")
 
 
 def boundary_overshoot_metrics(signals: dict[str, np.ndarray], cfg: SandingCellConfig) -> dict[str, float]:
-    """σ_b excess explained by the one-tick admittance kick (SandingBoundary docstring).
+    """The one-tick admittance kick that the paper's activation leaves (SandingBoundary docstring).
 
     kick(t) = K_b1 |∇σ_b| F_out⁺ T_s / M_3 with F_out the guidance force along the outward
-    gradient; returns the max σ_b, the max kick, the bound T_s u1+ + max kick and the largest
-    distance outside the superellipsoid, σ_b/|∇σ_b| (m).
+    gradient; returns the max σ_b, the max kick and T_s u1+ + max kick (diagnostics; the checks'
+    limits do not use them).
     """
     from hrc_drake.control.superellipsoid import superellipsoid_gradient
     from hrc_drake.experiments.sanding_checks import rpy_to_rotation, workpiece_pose_at
@@ -412,12 +502,10 @@ def boundary_overshoot_metrics(signals: dict[str, np.ndarray], cfg: SandingCellC
     F_W = np.einsum("nij,nj->ni", R_WT, signals["robot/F_guide"][:, :3])
     F_out = np.einsum("ni,ni->n", F_W, g_W / np.maximum(gn, 1e-12)[:, None])
     kick = l1.K_b1 * gn * np.maximum(F_out, 0.0) * cfg.T_s / l3.M3
-    outside = np.where(sigma > 0, sigma / np.maximum(gn, 1e-12), 0.0)
     band = cfg.T_s * l1.u1_plus
     return {"boundary_sigma_max": float(np.max(sigma)),
             "boundary_kick_max": float(np.max(kick)),
-            "boundary_sigma_kick_bound": float(band + np.max(kick)),
-            "boundary_outside_max_m": float(np.max(outside))}
+            "boundary_sigma_kick_bound": float(band + np.max(kick))}
 
 
 # ============================================================================================
@@ -433,16 +521,20 @@ class SandingManualAuto(SandingExperiment):
     Script here:
     - start: tool 0.15 m above the skin at O (-0.15, -0.12) (the boundary centre), tool on n;
       automatic from t = 0 over the two default points of automatic.points (cell config);
-    - hand attached 63-100 s: lifts the tool, takes it to another region (around O (-0.14, 0.02)),
-      strokes there 6 mm above the skin, lifts it and lets go: the cycle resumes its stage;
+    - hand attached 63-100 s: lifts the tool 5 cm, takes it to another region (around
+      O (-0.14, 0.02)) at up to 0.2 m/s, presses it onto the skin there with 10 N (the hand aims
+      operator.push_scale · 10 N / hand.stiffness = 3.3 cm below the ε_d stop) and sands with
+      back-and-forth strokes at 0.1 m/s until 0.5 s before letting go, lifts it and lets go: the
+      cycle resumes its stage;
     - 176-181 s the stand moves the door by (+0.04, −0.05) m and −0.12 rad of yaw while the
       automatic cycle runs (the cycle follows the moved points);
-    - hand attached 200-210 s: guides the tool down towards another region of the moved door.
-    - duration 210 s.
+    - hand attached 200-210 s: guides the tool to another region of the moved door, presses it
+      onto the skin with 10 N and strokes there at 0.1 m/s.
+    - duration 210 s. operator.speed_scale divides the waypoint times (a faster hand).
 
     SandingManualAuto(short=True) is the same experiment compressed to 105 s for the test suite
-    (automatic.approach_distance 0.04 m instead of 0.08 m, two strokes instead of seven, manual
-    at 38-56 s and 98-105 s, relocation at 80-85 s); the full run is the registered one. The
+    (automatic.approach_distance 0.04 m instead of 0.08 m, manual at 38-56 s and 98-105 s,
+    relocation at 80-85 s); the full run is the registered one. The
     dwell is not shortened: with K_d1 = 2.5 s the approach constraint lets d − ε_d decay with a
     2.5 s time constant, and a 2 s dwell ends with the tool still 14 mm from the point.
     """
@@ -479,32 +571,52 @@ class SandingManualAuto(SandingExperiment):
 
     def operator_script(self, cfg: SandingCellConfig) -> OperatorScript:
         # Manual 1: the operator grabs the tool (wherever the cycle has it), lifts it, takes it to
-        # another region and strokes there 6 mm above the skin at 3-4 cm/s, lifts it and lets go.
-        # Every leg is a continuous motion of at least 3 cm/s: the operator's force is then
-        # C_3 v >= 2 N, clear of F_th = 1 N (a hand moving at 1.4 cm/s would exert F_th and the
-        # mode would flip between manual and automatic at every tick: 000 has no hysteresis).
-        # Absolute waypoints are grip positions above given skin points of the panel at its home
-        # pose (manual 1 is before the relocation).
+        # another region, presses it onto the skin there with 10 N (the hand aims
+        # push_scale F/K below the ε_d stop, K = hand.stiffness) and sands with back-and-forth
+        # strokes at 0.1 m/s until shortly before letting go, lifts it and lets go: the cycle
+        # resumes its stage. Legs at constant speed ("linear"): while pressing, the force stays
+        # far above F_th = 1 N and the mode stays manual (000 has no hysteresis on F_th).
+        # Absolute waypoints are grip positions above given skin points of the panel (manual 1
+        # at its home pose, manual 2 at the relocated one).
+        op = cfg.operator
+        h_press = cfg.level1.eps_d - op.push_scale * 10.0 / cfg.hand.stiffness
+        g = lambda x, y, h, q=(0.0, 0.0, 0.0, 0.0): np.asarray(_grip_above_skin(cfg, x, y, h, q))  # noqa: E731
+
+        def linear(t: float, cur: np.ndarray, plan: list[tuple], t_end: float = math.inf):
+            """plan: (grip position, speed m/s); stops before a leg that would end after t_end."""
+            moves = []
+            for p, v in plan:
+                dt = max(float(np.linalg.norm(p - cur)) / v, 0.2)
+                if t + dt > t_end:
+                    break
+                t += dt
+                moves.append((t, list(p), "abs"))
+                cur = p
+            return moves, t, cur
+
         t0, t1 = self.MANUAL_1
-        g = lambda x, y, h, q=(0.0, 0.0, 0.0, 0.0): _grip_above_skin(cfg, x, y, h, q)  # noqa: E731
         A, B, C, D = (-0.08, 0.02), (-0.20, 0.06), (-0.08, -0.04), (-0.20, 0.04)
-        h = 0.006
-        strokes = [B, C, D, A, B, C, D][: self.STROKES]
-        moves = [(t0 + 1.5, (0.0, 0.0, 0.05)),             # lift off the point being treated
-                 (t0 + 6.5, g(*A, 0.05), "abs"),            # to another region
-                 (t0 + 8.0, g(*A, h), "abs")]               # down to 6 mm above the skin
-        tk = t0 + 8.0
-        for P in strokes:                                   # strokes at 3-4 cm/s
-            tk += 4.0
-            moves.append((tk, g(*P, h), "abs"))
-        moves.append((t1 - 0.5, g(*strokes[-1], 0.05), "abs"))  # lift, then let go
+        moves = [(t0 + 0.5, (0.0, 0.0, 0.05))]              # lift off the point being treated
+        t, cur = t0 + 2.0, g(*A, 0.05)                       # to another region (<= 0.2 m/s)
+        moves.append((t, list(cur), "abs"))
+        m, t, cur = linear(t, cur, [(g(*A, h_press), 0.1)])  # down onto the skin
+        moves += m
+        lift_time = (0.05 - h_press) / 0.1
+        m, t, cur = linear(t, cur, [(g(*P, h_press), 0.1) for P in [B, C, D, A] * 40],
+                           t_end=t1 - 0.5 - lift_time)       # strokes at 0.1 m/s, 10 N
+        moves += m
+        x_last, y_last = ([A] + [B, C, D, A] * 40)[len(m)]
+        moves.append((t1 - 0.5, list(g(x_last, y_last, 0.05)), "abs"))   # lift, then let go
         a = _segment(t0, t1, moves, interpolation="linear")
-        # Manual 2 (after the relocation): towards another region of the moved door.
+        # Manual 2 (after the relocation): towards another region of the moved door, down onto
+        # it and sanding strokes there.
         s0, s1 = self.MANUAL_2
         q = tuple(self.RELOCATION_TARGET)
-        b = _segment(s0, s1 + 1.0, [
-            (s0 + 4.0, g(-0.25, -0.20, 0.05, q), "abs"),
-            (s0 + 5.5, g(-0.25, -0.20, h, q), "abs"),
-            (s1 + 1.0, g(-0.12, -0.26, h, q), "abs"),
-        ], interpolation="linear")
-        return OperatorScript(segments=[a, b])
+        t, cur = s0 + 1.5, g(-0.25, -0.20, 0.05, q)
+        moves = [(t, list(cur), "abs")]
+        m, t, cur = linear(t, cur, [(g(-0.25, -0.20, h_press, q), 0.1)]
+                           + [(g(*P, h_press, q), 0.1) for P in [(-0.12, -0.26), (-0.25, -0.20)] * 20],
+                           t_end=s1 + 1.0)
+        moves += m
+        b = _segment(s0, s1 + 1.0, moves, interpolation="linear")
+        return OperatorScript(segments=[op.segment(a), op.segment(b)])

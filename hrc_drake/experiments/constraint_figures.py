@@ -1,0 +1,73 @@
+"""Figure of Level 1's two constraints against their fixed limits (docs/constraints.md).
+
+Three panels over time, one line per run (e.g. one per level1.activation):
+  σ_b (000 Eq 13) of the tool with the band T_s u1⁺ (001 Eq 24) and 0 (000 Fig. 10: σ_b < 0);
+  the tool's distance outside the boundary region (mm) with the checks' limit (OUTSIDE_MAX);
+  the true distance of the tool's rigid tip to the door (mm) with ε_d and 0 (000 §1.3.3), and the
+  sanding disc's contact force when it is logged.
+Reads only logged signals (shared/spec/outputs.md) and the cell config.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from hrc_drake.experiments.sanding_checks import OUTSIDE_MAX, outside_region
+
+COLORS = {"predictive": "#0072BD", "paper": "#D95319"}
+DPI = 110
+
+
+def constraints_figure(runs: Mapping[str, dict[str, np.ndarray]], cfg: Any, path: Path,
+                       title: str = "") -> Path:
+    """Writes the figure for `runs` (label -> signals) to `path` and returns it."""
+    fig = Figure(figsize=(9.0, 8.0))
+    FigureCanvasAgg(fig)
+    ax = fig.subplots(3, 1, sharex=True)
+    band = cfg.T_s * cfg.level1.u1_plus
+    eps_mm = 1e3 * cfg.level1.eps_d
+    pad_ax = None
+    for label, s in runs.items():
+        t = s["robot/time"]
+        c = COLORS.get(label)
+        ax[0].plot(t, s["robot/boundary_sigma"], color=c, lw=0.9, label=label)
+        out = s["robot/outside_region"] if "robot/outside_region" in s else outside_region(s, cfg)
+        ax[1].plot(t, 1e3 * out, color=c, lw=0.9, label=label)
+        d = s["robot/d_true"] if "robot/d_true" in s else s["robot/d"]
+        ax[2].plot(t, 1e3 * d, color=c, lw=0.9, label=f"{label}: d (rigid tip)")
+        if "robot/pad_contact_force" in s:
+            if pad_ax is None:
+                pad_ax = ax[2].twinx()
+                pad_ax.set_ylabel("disc contact force (N)")
+            pad_ax.plot(t, s["robot/pad_contact_force"], color=c, lw=0.6, ls=":",
+                        label=f"{label}: disc force")
+    ax[0].axhline(band, color="k", ls="--", lw=0.8, label=f"T_s u1+ = {band:.4g}")
+    ax[0].axhline(0.0, color="0.5", lw=0.6)
+    ax[0].set_ylabel("σ_b")
+    lo = min(float(np.nanmin(s["robot/boundary_sigma"])) for s in runs.values())
+    hi = max(float(np.nanmax(s["robot/boundary_sigma"])) for s in runs.values())
+    ax[0].set_ylim(max(lo, -1.05) - 0.05, max(hi, band) + 0.05 * (max(hi, band) - max(lo, -1.05)) + 1e-3)
+    ax[1].axhline(1e3 * OUTSIDE_MAX, color="k", ls="--", lw=0.8, label=f"limit {1e3 * OUTSIDE_MAX:g} mm")
+    ax[1].set_ylabel("outside the region (mm)")
+    ax[2].axhline(eps_mm, color="k", ls="--", lw=0.8, label=f"ε_d = {eps_mm:g} mm")
+    ax[2].axhline(0.0, color="r", lw=0.8, label="surface")
+    ax[2].set_ylabel("distance to the door (mm)")
+    dmax = max(float(np.nanmax(1e3 * (s["robot/d_true"] if "robot/d_true" in s else s["robot/d"])))
+               for s in runs.values())
+    ax[2].set_ylim(-2.0, min(dmax, 40.0) + 2.0)
+    ax[2].set_xlabel("t (s)")
+    for a in ax:
+        a.grid(True, lw=0.3)
+        a.legend(loc="upper right", fontsize=7)
+    if title:
+        ax[0].set_title(title, fontsize=10)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=DPI)
+    return path
