@@ -302,7 +302,14 @@ def approach_checks(signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
         t0 = t[int(np.argmax(manual))] + ADMITTANCE_SETTLE_TAUS * M3z / C3z
         t1 = (t[k_act] if k_act is not None else end) - ADMITTANCE_WINDOW_MARGIN
         win = (t >= t0) & (t <= t1) & manual
-        if t1 - t0 < ADMITTANCE_MIN_WINDOW or win.sum() < 3:
+        if k_act is not None and t[k_act] <= t0:
+            # The approach constraint acted before the admittance settled (a load heavy enough
+            # that K_d1 F/C3 + ε_d exceeds the distance, e.g. 1 kg from 0.25 m with 000's values):
+            # Fig. 5a's free descent does not exist; the constrained phase is approach_rate_bound's.
+            out.append(Check("approach_admittance_follow", float("nan"), limit, True,
+                             f"{desc} [not applicable: the approach constraint was active from "
+                             f"t = {t[k_act]:.2f} s, before the admittance settled at {t0:.2f} s]"))
+        elif t1 - t0 < ADMITTANCE_MIN_WINDOW or win.sum() < 3:
             out.append(_fail("approach_admittance_follow", limit, desc,
                              f"window [{t0:.2f}, {t1:.2f}] s too short"))
         else:
