@@ -320,9 +320,11 @@ def test_meshcat_overlays_and_replay():
 
 
 def test_pad_panel_contact_is_hydroelastic_on_the_true_mesh():
-    """Pad 3 mm into the skin: a hydroelastic contact surface (no point pair) whose force the
-    guidance sensor measures, pushing the tool back along its axis. Pad in the window opening
-    (inside the panel's convex hull, outside the mesh): no contact at all."""
+    """Rigid tip 3 mm above the skin, the sanding disc (protruding 10 mm beyond it,
+    models/tools/sanding_tool.sdf) pressed 7 mm: one hydroelastic contact surface (no point pair)
+    whose force the guidance sensor measures, pushing the tool back along its axis (≈ 0.3 N, the
+    disc's documented force). Tool in the window opening (inside the panel's convex hull, outside
+    the mesh): no contact at all."""
     from hrc_drake.cells.sanding import solve_start_configuration
     from hrc_drake.experiments.sanding import workpiece_pose
 
@@ -333,7 +335,7 @@ def test_pad_panel_contact_is_hydroelastic_on_the_true_mesh():
     n_W = -X_WO.rotation().matrix()[:, 2]
     x0, x1, y0, y1 = mesh.params.window
     out = []
-    for p_O in (mesh.skin_point(-0.15, -0.05) - 0.003 * mesh.skin_normal(-0.15, -0.05),
+    for p_O in (mesh.skin_point(-0.15, -0.05) + 0.003 * mesh.skin_normal(-0.15, -0.05),
                 np.array([0.5 * (x0 + x1), 0.5 * (y0 + y1), -0.03])):
         cfg = manual_cfg()
         cfg.robot.q0 = list(solve_start_configuration(cp, tcp, X_WO.multiply(p_O), n_W, cfg.robot.q0))
@@ -346,5 +348,5 @@ def test_pad_panel_contact_is_hydroelastic_on_the_true_mesh():
         F = ft.GetOutputPort("wrench_true").Eval(ft.GetMyContextFromRoot(root))
         out.append((cr.num_hydroelastic_contacts(), cr.num_point_pair_contacts(), F[2]))
     assert out[0][0] == 1 and out[0][1] == 0
-    assert out[0][2] < -5.0   # the surface pushes the tool back (against its +z)
+    assert -1.0 < out[0][2] < -0.1   # the disc pushes the tool back (against its +z), gently
     assert out[1][:2] == (0, 0)

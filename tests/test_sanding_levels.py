@@ -772,3 +772,43 @@ def test_closed_loop_approach_reproduces_first_experiment(approach_signals):
     checks = approach_checks(s, sanding_cfg())
     failed = [c for c in checks if not c.passed]
     assert not failed, failed
+
+
+def test_level1_predictive_rows_predict_the_next_tick():
+    """activation = "predictive" (hrc_drake/control/one_side.py): the task carries the one-tick
+    prediction of both rows; φ_{k+1}(q̈_c) matches φ evaluated on the motion of the command
+    integrator (v' = v + T_s (J̇_v q̇ + J_v q̈_c), p' = p + T_s v'), the approach row on the tangent
+    plane d' = d − n·T_s v'; rows not violated now are left to the solver (zero rows)."""
+    from hrc_drake.control.superellipsoid import superellipsoid_constraint, superellipsoid_hessian_diagonal
+
+    center = np.array([0.45, 0.05, 0.25])
+    sys = ApproachAndBoundaryLevel(N, center_O=center, activation="predictive", T_s=T_S, **L1)
+    kin = random_kinematics(4, p=np.array([0.6, 0.1, 0.4, 0.0, 0.0, 0.2]))
+    kin.a_bias_W = np.array([0.05, -0.02, 0.1])
+    d, n_W = 0.05, np.array([0.0, 0.0, -1.0])
+    task, diag, hold = eval_level1(sys, kin, d, n_W)
+    rows = task.one_side
+    assert hold == 0.0 and rows is not None
+    assert diag[0] <= 0.0 and diag[3] <= 0.0 and not task.A.any()
+    rng = np.random.default_rng(5)
+    J_v = kin.J[:3]
+    for _ in range(3):
+        qdd = rng.normal(scale=2.0, size=N)
+        v1 = J_v @ kin.qd + T_S * (kin.a_bias_W + J_v @ qdd)
+        p1 = kin.p_WT + T_S * v1
+        phi_d = L1["eps_d"] - (d - n_W @ (T_S * v1)) + L1["K_d1"] * n_W @ v1
+        s, g = superellipsoid_constraint(p1, center, np.eye(3), L1["W"], L1["H"], L1["M"], L1["m"])
+        phi_b = s + L1["K_b1"] * g @ v1
+        pred = rows.predicted(qdd)
+        assert pred[0] == pytest.approx(phi_d, abs=1e-12)
+        # Neglected (superellipsoid_next_tick): terms of order T_s³ |∇²σ| |J_v q̈_c|².
+        Hd = superellipsoid_hessian_diagonal(p1, center, L1["W"], L1["H"], L1["M"], L1["m"])
+        a = J_v @ qdd
+        bound = 2.0 * (0.5 * T_S + L1["K_b1"]) * T_S**3 * np.max(Hd) * float(a @ a)
+        assert abs(pred[1] - phi_b) <= bound
+    # Violated now (approaching much faster than (d − ε_d)/K_d1): active at once, b per (P2).
+    kin.qd = 20.0 * np.linalg.pinv(J_v) @ np.array([0.0, 0.0, -0.05])
+    kin.pd = kin.J @ kin.qd
+    task, diag, _ = eval_level1(sys, kin, 0.01, n_W)
+    assert diag[0] > 0.0 and task.A[0].any()
+    assert task.b[0] == pytest.approx(task.one_side.rhs()[0])

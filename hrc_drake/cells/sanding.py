@@ -63,6 +63,7 @@ from hrc_drake.systems.command_integrator import CommandIntegrator
 from hrc_drake.systems.force_torque_sensor import ForceTorqueSensor
 from hrc_drake.systems.hand_model import HandModel, OperatorScript
 from hrc_drake.systems.joint_tracking import add_joint_tracking
+from hrc_drake.systems.pad_contact import PadContact
 from hrc_drake.systems.robot_kinematics import RobotKinematics
 from hrc_drake.systems.surface_proximity import MeshProximityQuery, SurfaceProximity
 from hrc_drake.systems.task_priority_solver import TaskPrioritySolver
@@ -567,6 +568,11 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     rob.add("tracking_error", tracking.GetOutputPort("tracking_error"))
     rob.add("hold", monitor.GetOutputPort("hold"))
     rob.add("tool_z_W", monitor.GetOutputPort("tool_z_W"))
+    # Sanding-disc normal force on the door (N) and contact of the rigid tool parts (0/1).
+    pad = builder.AddNamedSystem("pad_contact", PadContact.for_tool(plant, scene_graph, tool, panel))
+    builder.Connect(plant.get_contact_results_output_port(), pad.get_input_port(0))
+    rob.add("pad_contact_force", pad.GetOutputPort("pad_contact_force"))
+    rob.add("rigid_contact", pad.GetOutputPort("rigid_contact"))
 
     wp = SignalRecorder(builder, "workpiece", T_s)
     wp.add("X_true", true_pose.GetOutputPort("X_WO_vector"))

@@ -66,8 +66,9 @@ class RobotKinematics(LeafSystem):
         """
         Args:
             control_plant: finalized plant of robot + tool only (world = robot base frame's world).
-            tool_frame: frame of ``control_plant`` at the tool point (TCP): origin at the pad surface
-                centre, z axis out of the pad.
+            tool_frame: frame of ``control_plant`` at the tool point (TCP): in the sanding cell the
+                rigid tip (end of the sander's backing, the disc protrudes beyond it), z out of
+                the tool.
             R_WN: constant orientation reference of the cell (COMMON.md: default Rx(π)).
             min_cos_beta: |cos β| below this marks the representation singularity (valid=False).
                 Default: hrc_drake.control.orientation.COS_BETA_MIN (1e-6).
