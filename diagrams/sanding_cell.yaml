@@ -35,6 +35,8 @@ automatic:                # §3.4.2; no values in 000
   fast_speed: 0.10        # m/s
   slow_speed: 0.02        # m/s
   dwell_time: 5.0         # s
+  reach_distance: 0.005   # m: stages 2-3 wait until the tool tip is this close to the point (0 = time based)
+  reach_timeout: 10.0     # s: longest wait, then the dwell starts anyway
 solver:
   sv_threshold: 1.0e-6    # not in 000
 robot:                    # KR6 R900 sixx at the world origin; joint servo not in 000
@@ -72,6 +74,7 @@ operator:                 # the experiments' scripted operator (hrc_drake/system
 vision:                   # workpiece pose (hrc_drake/cells/sanding_vision.py); not in 000 except the sensors
   mode: cameras           # 3 Kinect-like RGB-D cameras + ICP (000 §1.3.2, §2.1, §5.1); ground_truth = plant pose
   stale_stop_time: 0.2    # s without a usable estimate -> Level 1 holds (tool stops), resumes when usable
+  pose_smoothing: 0.05    # s, two first-order filters before the controllers (0 = none; pose_smoother.py)
   cameras:                # hrc_drake/systems/vision_config.py; cell choices in sanding_config.sanding_cameras
     rate_hz: 30.0
     pipeline: process     # render + cloud + ICP in a worker process (second core)

@@ -107,6 +107,13 @@ def _cmd_run(args: argparse.Namespace) -> int:
             line += (f"; camera updates {m['vision_update_ms_median']:.1f} ms median wall, "
                      f"{100 * m['vision_updates_over_33ms_fraction']:.0f} % over 33 ms")
         print(line)
+    if "outside_region_max_m" in m and "min_distance_true_m" in m:
+        act = s["parameters"].get("level1", {}).get("activation", "?")
+        print(f"  constraints (level1.activation = {act}): tool tip at least "
+              f"{1e3 * m['min_distance_true_m']:.2f} mm from the door, at most "
+              f"{1e3 * m['outside_region_max_m']:.2f} mm outside the region"
+              + (f", disc force at the door up to {m['pad_contact_force_max_N']:.2f} N"
+                 if "pad_contact_force_max_N" in m else ""))
     for note in s["notes"]:
         print(f"  note: {note}")
     print(f"outputs in {outcome.out_dir.resolve()}: signals.npz, summary.json"

@@ -1,10 +1,9 @@
 """The three sanding experiments of 000 §5.3, run and checked (checks from sanding_checks.py).
 
 - sanding-approach: the full 25 s run.
-- sanding-boundary: the full 90 s run. σ_b settles slightly above 0 while the operator pushes
-  (one admittance tick between SMC activations, documented in SandingBoundary); its check uses
-  001 Eq 24 with the applied acceleration, and this test also asserts that the excess stays below
-  the kick bound and within a few mm of the surface.
+- sanding-boundary: the full 90 s run, the operator pushing the faces with 5-20 N at up to
+  0.2 m/s; with the default level1.activation (predictive, docs/constraints.md) σ_b stays below
+  the fixed band T_s u1+ and the tool never leaves the region.
 - sanding-manual-auto: the documented shortened run (SandingManualAuto(short=True), 105 s); the
   full 210 s run is `hrc-drake run sanding-manual-auto`.
 """
@@ -17,8 +16,7 @@ import numpy as np
 import pytest
 
 from hrc_drake.experiments.base import RunContext
-from hrc_drake.experiments.sanding import (SandingApproach, SandingBoundary, SandingManualAuto,
-                                           boundary_overshoot_metrics)
+from hrc_drake.experiments.sanding import SandingApproach, SandingBoundary, SandingManualAuto
 
 pytestmark = pytest.mark.slow
 
@@ -45,21 +43,25 @@ def test_sanding_approach(tmp_path):
     # The tool starts ~0.25 m above the panel and ends at rest between eps_d and eps_d + band.
     assert s["robot/d"][0] == pytest.approx(0.25, abs=1e-3)
     assert cfg.level1.eps_d <= s["robot/d"][-1] <= cfg.level1.eps_d + cfg.T_s * cfg.level1.u1_plus
+    # At rest the rigid tip keeps its margin and the sanding disc is pressed on the door.
+    assert np.all(s["robot/d_true"] > 0.0) and not np.any(s["robot/rigid_contact"] > 0.5)
+    assert np.all(s["robot/pad_contact_force"][t > t[-1] - 1.0] > 0.05)
 
 
 def test_sanding_boundary(tmp_path):
     exp = SandingBoundary()
     cfg, res, checks = _run(exp, tmp_path)
+    assert cfg.level1.activation == "predictive"
     failed = [f"{c.name}={c.value:.4g} ({c.limit})" for c in checks.values() if not c.passed]
     assert not failed, failed
-    m = boundary_overshoot_metrics(res.signals, cfg)
-    assert m["boundary_sigma_max"] <= m["boundary_sigma_kick_bound"]
-    assert m["boundary_outside_max_m"] < 5e-3
-    assert checks["boundary_active_intervals"].value >= 4
-    assert checks["boundary_relocated"].passed and checks["boundary_blocks_outward_force"].passed
-    # The difference from 000 Fig. 10 (σ_b > T_s u1+ while pushed) is stated in the run's notes.
-    assert m["boundary_sigma_max"] > cfg.T_s * cfg.level1.u1_plus
-    assert any(n.startswith("differs from 000 Fig. 10") for n in res.notes), res.notes
+    m = res.metrics
+    assert m["boundary_sigma_max"] <= cfg.T_s * cfg.level1.u1_plus
+    assert m["outside_region_max_m"] == 0.0
+    assert checks["boundary_active_intervals"].value >= 6         # 000 Fig. 10: six intervals
+    # The operator pushed: the hand force reached the scripted 5-20 N while the boundary held.
+    F = np.linalg.norm(res.signals["operator/F_hand_W"][:, :3], axis=1)
+    assert np.max(F) >= 18.0
+    assert not any(n.startswith("differs from 000 Fig. 10") for n in res.notes), res.notes
 
 
 def test_sanding_manual_auto_short(tmp_path):

@@ -448,10 +448,10 @@ CYCLE = dict(approach_distance=0.05, fast_speed=0.1, slow_speed=0.02, dwell_time
 
 
 def run_cycle(duration, mode_fn=lambda t: 0.0, X_fn=lambda t: RigidTransform([0.5, 0.0, 0.1]),
-              tool_fn=None, p0=(0.5, 0.0, 0.3), hold_fn=None):
+              tool_fn=None, p0=(0.5, 0.0, 0.3), hold_fn=None, **extra):
     """Cycle alone; the tool follows p_ref exactly (one tick late) unless tool_fn(t, p_ref);
     hold_fn(t) feeds the "hold" input (unconnected when None)."""
-    cyc = AutomaticCycle(POINTS, None, **CYCLE)
+    cyc = AutomaticCycle(POINTS, None, **CYCLE, **extra)
     sim = Simulator(cyc)
     ctx = sim.get_mutable_context()
     tool = np.asarray(p0, float)
@@ -812,3 +812,38 @@ def test_level1_predictive_rows_predict_the_next_tick():
     task, diag, _ = eval_level1(sys, kin, 0.01, n_W)
     assert diag[0] > 0.0 and task.A[0].any()
     assert task.b[0] == pytest.approx(task.one_side.rhs()[0])
+
+
+def test_cycle_waits_for_the_tool_to_reach_the_point_before_the_dwell():
+    """reach_distance: stage 2 ends only when the tool is within reach_distance of P_k (the tool
+    lags here like one slowed by Level 1's approach constraint), and the dwell is then complete;
+    the wait is capped by reach_timeout."""
+    X = RigidTransform([0.5, 0.0, 0.1])
+    P0 = X.multiply(np.array(POINTS[0]))
+
+    def lagging(t, p_ref, tool=[np.array([0.5, 0.0, 0.3])]):
+        tool[0] = tool[0] + 0.01 * (p_ref - tool[0])          # first-order lag, τ ≈ 1 s
+        return tool[0].copy()
+
+    def stage_runs(log):
+        runs = []
+        for t, _, s_, p_, _, tool in log:
+            if not runs or runs[-1][0] != (int(p_), int(s_)):
+                runs.append([(int(p_), int(s_)), t, tool])
+        return runs
+
+    _, log = run_cycle(15.0, tool_fn=lagging, reach_distance=0.004, reach_timeout=10.0)
+    runs = stage_runs(log)
+    start3 = next(r for r in runs if r[0] == (0, 3))
+    assert np.linalg.norm(start3[2] - P0) <= 0.004 + 1e-9          # at the point when dwelling
+    t_end3 = next(r for r in runs if r[0] == (0, 4))[1]
+    assert t_end3 - start3[1] == pytest.approx(CYCLE["dwell_time"], abs=2.5 * T_S)
+    # Time based (no reach_distance): stage 3 starts while the tool is still far behind.
+    _, log = run_cycle(15.0, tool_fn=lambda t, p, tool=[np.array([0.5, 0.0, 0.3])]:
+                       (tool.__setitem__(0, tool[0] + 0.01 * (p - tool[0])), tool[0].copy())[1])
+    start3_tb = next(r for r in stage_runs(log) if r[0] == (0, 3))
+    assert np.linalg.norm(start3_tb[2] - P0) > 0.004
+    # A point never reached: the wait ends after reach_timeout and the cycle goes on.
+    _, log = run_cycle(12.0, tool_fn=lambda t, p: np.array([0.5, 0.0, 0.3]),
+                       reach_distance=0.004, reach_timeout=1.0)
+    assert (0, 4) in [r[0] for r in stage_runs(log)]

@@ -8,7 +8,9 @@ around 0.015 milliseconds". Cases:
   - "sanding kinematics (Drake)": lines 3-4, RobotKinematics.compute on the control plant;
   - "sanding tick, Drake systems": one forced discrete update of the controller sub-diagram
     (RobotKinematics, SurfaceProximity, the three levels, PositionLatch, TaskPrioritySolver,
-    CommandIntegrator) after a new robot state, i.e. everything a 10 ms tick runs;
+    CommandIntegrator) after a new robot state, i.e. everything a 10 ms tick runs, once per
+    level1.activation (docs/constraints.md; predictive adds the one-tick prediction and, when a
+    row is activated one step ahead, a second solve);
   - "SurfaceProximity query": the open3d nearest-point query on the door-panel mesh;
   - "Drake DoDifferentialInverseKinematics": Drake's QP-based differential IK for a 6-D tool
     velocity on the same control plant (a comparison point, not part of the method).
@@ -84,7 +86,7 @@ def control_math_tick(cfg, kin, X_WO, state: dict) -> np.ndarray:
     return q_c
 
 
-def _drake_tick_case(cfg, quick: bool):
+def _drake_tick_case(cfg, quick: bool, activation: str):
     from pydrake.common.value import AbstractValue
     from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
     from pydrake.systems.framework import DiagramBuilder
@@ -116,7 +118,8 @@ def _drake_tick_case(cfg, quick: bool):
     b.Connect(kin.GetOutputPort("tool_p_W"), prox.GetInputPort("tool_p_W"))
     l1c, l2c, l3c = cfg.level1, cfg.level2, cfg.level3
     l1 = b.AddSystem(ApproachAndBoundaryLevel(n, l1c.eps_d, l1c.K_d1, l1c.K_b1, l1c.u1_plus,
-                                              l1c.W, l1c.H, l1c.M, l1c.m, l1c.center))
+                                              l1c.W, l1c.H, l1c.M, l1c.m, l1c.center,
+                                              activation=activation, T_s=T_s))
     l2 = b.AddSystem(SurfaceOrientationLevel(n, T_s, l2c.K_p2, l2c.K_d2, l2c.u2_plus, R_WN))
     l3 = b.AddSystem(OperationModeLevel(n, T_s, l3c.M3, l3c.C3, l3c.F_th, l3c.u3m_plus,
                                         l3c.u3a_plus, l3c.K_p3, l3c.K_d3))
@@ -133,7 +136,7 @@ def _drake_tick_case(cfg, quick: bool):
     b.Connect(l3.GetOutputPort("mode"), latch.GetInputPort("mode"))
     b.Connect(kin.GetOutputPort("tool_p_W"), latch.GetInputPort("tool_p_W"))
     b.Connect(latch.GetOutputPort("p_ref_position"), l3.GetInputPort("p_ref_position"))
-    solver = b.AddSystem(TaskPrioritySolver(n, 3, cfg.solver.sv_threshold))
+    solver = b.AddSystem(TaskPrioritySolver(n, 3, cfg.solver.sv_threshold, one_side_rows=(2,)))
     for i, lv in enumerate((l1, l2, l3)):
         b.Connect(lv.GetOutputPort("task"), solver.GetInputPort(f"task_{i}"))
     integ = b.AddSystem(CommandIntegrator(n, T_s, cfg.robot.q0))
@@ -151,7 +154,8 @@ def _drake_tick_case(cfg, quick: bool):
         values = diagram.EvalUniquePeriodicDiscreteUpdate(ctx)
         ctx.SetDiscreteState(values)
 
-    return BenchCase("sanding tick, Drake systems (kinematics+proximity+3 levels+solver+integrator)",
+    return BenchCase("sanding tick, Drake systems (kinematics+proximity+3 levels+solver+integrator; "
+                     f"level1.activation={activation})",
                      tick, calls=200 if quick else 2000, group="sanding")
 
 
@@ -178,7 +182,9 @@ def cases(quick: bool) -> list[BenchCase]:
     p = np.array([[-0.1, -0.1, 0.05]])
     out.append(BenchCase("SurfaceProximity nearest-point query (door panel, open3d)",
                          lambda: query.query(p), calls=calls, group="sanding"))
-    out.append(_drake_tick_case(cfg, quick))
+    from hrc_drake.control.one_side import ACTIVATIONS
+
+    out.extend(_drake_tick_case(cfg, quick, a) for a in ACTIVATIONS)
 
     ctx = cp.CreateDefaultContext()
     cp.SetPositions(ctx, q)

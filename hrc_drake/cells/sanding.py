@@ -64,6 +64,7 @@ from hrc_drake.systems.force_torque_sensor import ForceTorqueSensor
 from hrc_drake.systems.hand_model import HandModel, OperatorScript
 from hrc_drake.systems.joint_tracking import add_joint_tracking
 from hrc_drake.systems.pad_contact import PadContact
+from hrc_drake.systems.pose_smoother import PoseSmoother
 from hrc_drake.systems.robot_kinematics import RobotKinematics
 from hrc_drake.systems.surface_proximity import MeshProximityQuery, SurfaceProximity
 from hrc_drake.systems.task_priority_solver import TaskPrioritySolver
@@ -425,6 +426,15 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     parts = SandingCellParts(cfg, builder, plant, scene_graph, robot, tool, stand, panel, mesh,
                              true_pose, meshcat, operator_script)
     pose_src = POSE_SOURCES[cfg.vision.mode](parts)
+    # The pose the controllers read: smoothed (hrc_drake/systems/pose_smoother.py), so that the
+    # camera network's 30 Hz steps do not become acceleration spikes in the backward differences.
+    if cfg.vision.pose_smoothing > 0.0:
+        smoother = builder.AddNamedSystem("workpiece_pose_smoother",
+                                          PoseSmoother(T_s, cfg.vision.pose_smoothing))
+        builder.Connect(pose_src.X_WO, smoother.GetInputPort("X_in"))
+        X_WO_ctrl = smoother.GetOutputPort("X_WO")
+    else:
+        X_WO_ctrl = pose_src.X_WO
 
     kin = builder.AddNamedSystem("robot_kinematics", RobotKinematics(control_plant, tcp_c, R_WN))
     builder.Connect(plant.get_state_output_port(robot), kin.GetInputPort("state"))
@@ -440,7 +450,7 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
 
     prox = builder.AddNamedSystem("surface_proximity", SurfaceProximity(
         mesh.vertices, mesh.triangles, cfg.workpiece.proximity_normal))
-    builder.Connect(pose_src.X_WO, prox.GetInputPort("X_WO"))
+    builder.Connect(X_WO_ctrl, prox.GetInputPort("X_WO"))
     builder.Connect(kin.GetOutputPort("tool_p_W"), prox.GetInputPort("tool_p_W"))
     prox_true = builder.AddNamedSystem("surface_proximity_true", SurfaceProximity(
         mesh.vertices, mesh.triangles, "geometric"))
@@ -458,7 +468,7 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     builder.Connect(kin.GetOutputPort("kinematics"), level1.GetInputPort("kinematics"))
     builder.Connect(prox.GetOutputPort("d"), level1.GetInputPort("d"))
     builder.Connect(prox.GetOutputPort("n_W"), level1.GetInputPort("n_W"))
-    builder.Connect(pose_src.X_WO, level1.GetInputPort("X_WO"))
+    builder.Connect(X_WO_ctrl, level1.GetInputPort("X_WO"))
     builder.Connect(vision_valid.get_output_port(0), level1.GetInputPort("vision_valid"))
 
     level2 = builder.AddNamedSystem("level2_orientation", SurfaceOrientationLevel(
@@ -476,8 +486,10 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     if a.enabled:
         normals = a.normals or [list(mesh.skin_normal(p[0], p[1])) for p in a.points]
         cycle = builder.AddNamedSystem("automatic_cycle", AutomaticCycle(
-            a.points, normals, a.approach_distance, a.fast_speed, a.slow_speed, a.dwell_time, T_s))
-        builder.Connect(pose_src.X_WO, cycle.GetInputPort("X_WO"))
+            a.points, normals, a.approach_distance, a.fast_speed, a.slow_speed, a.dwell_time, T_s,
+            reach_distance=a.reach_distance if a.reach_distance > 0 else None,
+            reach_timeout=a.reach_timeout))
+        builder.Connect(X_WO_ctrl, cycle.GetInputPort("X_WO"))
     else:
         cycle = builder.AddNamedSystem("position_latch", PositionLatch(T_s))
     builder.Connect(level3.GetOutputPort("mode"), cycle.GetInputPort("mode"))
@@ -610,7 +622,7 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
             prefix="visualizer"))
         ov = builder.AddNamedSystem("overlays", SandingOverlays(
             meshcat, l1c.center, l1c.W, l1c.H, l1c.M, l1c.m, period=cfg.visualization.overlay_period))
-        builder.Connect(pose_src.X_WO, ov.GetInputPort("X_WO"))
+        builder.Connect(X_WO_ctrl, ov.GetInputPort("X_WO"))
         builder.Connect(kin.GetOutputPort("tool_p_W"), ov.GetInputPort("tool_p_W"))
         builder.Connect(prox.GetOutputPort("n_W"), ov.GetInputPort("n_W"))
         builder.Connect(prox.GetOutputPort("closest_p_W"), ov.GetInputPort("closest_p_W"))

@@ -81,6 +81,11 @@ class AutomaticConfig:
     approach_distance: stage-1 point at this distance from the surface point (m).
     fast_speed, slow_speed: peak speeds of stage 1 and of stages 2/4 (m/s).
     dwell_time: stage 3 duration (s).
+    reach_distance: stages 2-3 wait, after their motion, until the tool point (the rigid tip) is
+        within this distance of the surface point before the dwell starts (m; 0 = time based,
+        as before; must exceed level1.eps_d, where Level 1 stops the tool). Default 5 mm: the
+        disc (protruding 10 mm, models/tools/sanding_tool.sdf) is then pressed >= 5 mm.
+    reach_timeout: the longest such wait (s); then the dwell starts anyway.
     """
 
     enabled: bool = True
@@ -91,6 +96,8 @@ class AutomaticConfig:
     fast_speed: float = 0.10
     slow_speed: float = 0.02
     dwell_time: float = 5.0
+    reach_distance: float = 0.005
+    reach_timeout: float = 10.0
 
 
 @dataclass
@@ -221,12 +228,17 @@ class VisionConfig:
         estimator's stale_time (vision.cameras.stale_time is replaced by it). Not in 000;
         chosen 0.2 s = 6 camera frames.
     operator_hand: the operator's hand and forearm as seen by the cameras.
+    pose_smoothing: time constant (s) of each of the two first-order filters between the pose
+        source and the controllers (hrc_drake/systems/pose_smoother.py; 0 = none). Not in 000:
+        the camera estimate changes in 30 Hz steps whose backward differences would jerk the
+        tool; 0.05 s lags a moving door by 0.1 s.
     """
 
     mode: str = "ground_truth"
     cameras: CameraVisionConfig = field(default_factory=sanding_cameras)
     stale_stop_time: float = 0.2
     operator_hand: OperatorHandConfig = field(default_factory=OperatorHandConfig)
+    pose_smoothing: float = 0.05
 
 
 @dataclass
@@ -322,6 +334,11 @@ class SandingCellConfig:
         require_positive("automatic.fast_speed", a.fast_speed)
         require_positive("automatic.slow_speed", a.slow_speed)
         require_nonnegative("automatic.dwell_time", a.dwell_time)
+        require_nonnegative("automatic.reach_distance", a.reach_distance)
+        require_nonnegative("automatic.reach_timeout", a.reach_timeout)
+        if 0.0 < a.reach_distance <= l1.eps_d:
+            raise ConfigError(f"automatic.reach_distance: must exceed level1.eps_d = {l1.eps_d} "
+                              f"(Level 1 stops the tool there; got {a.reach_distance}; 0 = time based)")
         if a.enabled and not a.points:
             raise ConfigError("automatic.points: at least one point is needed when automatic.enabled")
         for i, p in enumerate(a.points):
@@ -391,6 +408,7 @@ class SandingCellConfig:
             raise ConfigError(f"vision.mode: must be one of {', '.join(VISION_MODES)} "
                               f"(got {self.vision.mode!r})")
         require_positive("vision.stale_stop_time", self.vision.stale_stop_time)
+        require_nonnegative("vision.pose_smoothing", self.vision.pose_smoothing)
         if self.vision.stale_stop_time < self.vision.cameras.period:
             raise ConfigError(f"vision.stale_stop_time: must be >= one camera period "
                               f"({self.vision.cameras.period:.4f} s; got {self.vision.stale_stop_time})")

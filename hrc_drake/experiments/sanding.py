@@ -80,6 +80,8 @@ def _common_metrics(signals: dict[str, np.ndarray]) -> dict[str, float]:
         m["boundary_sigma_max"] = float(np.max(signals["robot/boundary_sigma"]))
     if "robot/outside_region" in signals:
         m["outside_region_max_m"] = float(np.max(signals["robot/outside_region"]))
+    if "robot/pad_contact_force" in signals:
+        m["pad_contact_force_max_N"] = float(np.max(signals["robot/pad_contact_force"]))
     if "robot/approach_phi" in signals:
         m["approach_phi_max"] = float(np.nanmax(signals["robot/approach_phi"]))
     for row in ("approach", "boundary"):

@@ -26,8 +26,14 @@ Readings chosen (the paper gives no trajectory law, speeds or distances):
   the segment timer to 0; on resuming, the current stage restarts from where the operator left
   the tool (stage 3: back to P_k at slow speed, then the full dwell again, so the treatment
   time at the point is always complete).
-- The stage ends when its timer has reached T (time based), whether or not the tool got there:
-  Level 1 keeps the tool at ε_d from the surface, so P_k itself is never reached exactly.
+- Stages 1 and 4 end when their timer has reached T (time based). Stages 2 and 3 (with
+  `reach_distance`) also wait, after their motion, until the tool point is within reach_distance
+  of P_k before the dwell starts ("the tool is taken to the point", then "kept still", §3.4.2):
+  Level 1 lets the tool approach the surface only as fast as (d − ε_d)/K_d1 (000 Eq 10), so a
+  purely time-based dwell would start, and could end, with the tool still centimetres away. The
+  wait is capped by `reach_timeout` (then the dwell starts anyway). Level 1 keeps the tool at ε_d
+  from the surface, so P_k itself is never reached exactly: reach_distance must exceed ε_d.
+  reach_distance None = purely time based.
 - The "p_ref_position" output depends on the discrete state, X_WO and tool_p_W (before the
   first tick it is the tool position itself), never on "mode", so the loop
   Level 3 mode → cycle → Level 3 has no direct feedthrough.
@@ -48,10 +54,12 @@ from pydrake.systems.framework import BasicVector, Context, DiscreteValues, Leaf
 
 from hrc_drake.control.min_jerk import MIN_JERK_PEAK_RATE, min_jerk
 
-# Discrete state layout: [stage (1-4), point index, timer (s), start_O (3), initialized].
+# Discrete state layout: [stage (1-4), point index, timer (s), start_O (3), initialized,
+# waited for the tool (s), reached in this stage (0/1)].
 _STAGE, _POINT, _TIMER = 0, 1, 2
 _START = slice(3, 6)
 _INIT = 6
+_WAIT, _REACHED = 7, 8
 
 
 def smooth_step(u: float) -> float:
@@ -72,12 +80,15 @@ class AutomaticCycle(LeafSystem):
              unconnected = 0).
     Outputs: "p_ref_position" (3, world), "auto_stage" (1: 1-4), "auto_point" (1: 0-based index
              into `points_O`).
-    Discrete state (period T_s): [stage, point, timer, segment start in O (3), initialized].
+    Discrete state (period T_s): [stage, point, timer, segment start in O (3), initialized,
+    wait (s), reached].
+    `reach_distance` (m, None = time based) and `reach_timeout` (s): see the module docstring.
     """
 
     def __init__(self, points_O: Sequence[ArrayLike], normals_O: Sequence[ArrayLike] | None,
                  approach_distance: float, fast_speed: float, slow_speed: float,
-                 dwell_time: float, T_s: float) -> None:
+                 dwell_time: float, T_s: float, reach_distance: float | None = None,
+                 reach_timeout: float = 10.0) -> None:
         super().__init__()
         P = np.asarray(points_O, dtype=float)
         if P.ndim != 2 or P.shape[1] != 3 or P.shape[0] == 0 or not np.all(np.isfinite(P)):
@@ -99,6 +110,12 @@ class AutomaticCycle(LeafSystem):
             v = float(val)
             if not np.isfinite(v) or v < 0.0 or (strict and v == 0.0):
                 raise ValueError(f"{name} must be {'> 0' if strict else '>= 0'}, got {val!r}")
+        if reach_distance is not None and not (np.isfinite(reach_distance) and reach_distance > 0.0):
+            raise ValueError(f"reach_distance must be > 0 or None, got {reach_distance!r}")
+        if not (np.isfinite(reach_timeout) and reach_timeout >= 0.0):
+            raise ValueError(f"reach_timeout must be >= 0, got {reach_timeout!r}")
+        self._reach = None if reach_distance is None else float(reach_distance)
+        self._reach_timeout = float(reach_timeout)
         self._P = P
         self._A = P + float(approach_distance) * Nn
         self._fast = float(fast_speed)
@@ -109,7 +126,7 @@ class AutomaticCycle(LeafSystem):
         self._X_WO = self.DeclareAbstractInputPort("X_WO", AbstractValue.Make(RigidTransform()))
         self._tool = self.DeclareVectorInputPort("tool_p_W", 3)
         self._hold = self.DeclareVectorInputPort("hold", 1)
-        x0 = np.zeros(7)
+        x0 = np.zeros(9)
         x0[_STAGE] = 1.0
         self._state = self.DeclareDiscreteState(x0)
         self.DeclarePeriodicDiscreteUpdateEvent(self._T_s, 0.0, self._update)
@@ -174,12 +191,23 @@ class AutomaticCycle(LeafSystem):
                 x[_START] = X_WO.inverse().multiply(tool)
                 x[_TIMER] = 0.0
                 x[_INIT] = 1.0
+                x[_WAIT] = x[_REACHED] = 0.0
         else:
             stage, point = int(round(x[_STAGE])), int(round(x[_POINT]))
-            _, T_total = self._stage_duration(stage, point, x[_START])
-            if x[_TIMER] >= T_total:
+            T_move, T_total = self._stage_duration(stage, point, x[_START])
+            gated = (self._reach is not None and stage in (2, 3) and x[_REACHED] < 0.5
+                     and x[_TIMER] >= T_move)
+            if gated and tool_ok and float(np.linalg.norm(X_WO.inverse().multiply(tool)
+                                                          - self._P[point])) <= self._reach:
+                x[_REACHED] = 1.0
+                gated = False
+            if gated and x[_WAIT] < self._reach_timeout:
+                x[_WAIT] += self._T_s      # motion done, the tool not yet at P_k: wait
+            elif x[_TIMER] >= T_total:
                 x[_START] = self._stage_target(stage, point)
                 x[_TIMER] = 0.0
+                x[_WAIT] = 0.0
+                x[_REACHED] = 1.0 if stage == 2 and x[_REACHED] > 0.5 else 0.0
                 if stage < 4:
                     x[_STAGE] = stage + 1
                 else:
