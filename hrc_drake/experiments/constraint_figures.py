@@ -20,6 +20,9 @@ from matplotlib.figure import Figure
 from hrc_drake.experiments.sanding_checks import OUTSIDE_MAX, outside_region
 
 COLORS = {"predictive": "#0072BD", "paper": "#D95319"}
+#: Largest σ_b and distance outside (mm) drawn; a run that goes further is annotated instead.
+SIGMA_SHOWN = 0.5
+OUTSIDE_SHOWN_MM = 30.0
 DPI = 110
 
 
@@ -51,9 +54,20 @@ def constraints_figure(runs: Mapping[str, dict[str, np.ndarray]], cfg: Any, path
     ax[0].set_ylabel("σ_b")
     lo = min(float(np.nanmin(s["robot/boundary_sigma"])) for s in runs.values())
     hi = max(float(np.nanmax(s["robot/boundary_sigma"])) for s in runs.values())
-    ax[0].set_ylim(max(lo, -1.05) - 0.05, max(hi, band) + 0.05 * (max(hi, band) - max(lo, -1.05)) + 1e-3)
+    top = min(max(hi, 10 * band), SIGMA_SHOWN)       # a run-away is drawn off scale, with its max
+    ax[0].set_ylim(max(lo, -1.05) - 0.05, top + 0.05 * (top - max(lo, -1.05)))
     ax[1].axhline(1e3 * OUTSIDE_MAX, color="k", ls="--", lw=0.8, label=f"limit {1e3 * OUTSIDE_MAX:g} mm")
     ax[1].set_ylabel("outside the region (mm)")
+    out_max = 0.0
+    for label, s in runs.items():
+        out = s["robot/outside_region"] if "robot/outside_region" in s else outside_region(s, cfg)
+        out_max = max(out_max, float(np.nanmax(out)))
+        s_max = float(np.nanmax(s["robot/boundary_sigma"]))
+        if s_max > top or 1e3 * float(np.nanmax(out)) > OUTSIDE_SHOWN_MM:
+            ax[1].annotate(f"{label}: max {s_max:.3g} in σ_b, {1e3 * float(np.nanmax(out)):.0f} mm outside "
+                           "(off scale)", xy=(0.01, 0.85), xycoords="axes fraction", fontsize=8,
+                           color=COLORS.get(label))
+    ax[1].set_ylim(-0.1, min(max(1e3 * out_max, 2e3 * OUTSIDE_MAX), OUTSIDE_SHOWN_MM) * 1.05)
     ax[2].axhline(eps_mm, color="k", ls="--", lw=0.8, label=f"ε_d = {eps_mm:g} mm")
     ax[2].axhline(0.0, color="r", lw=0.8, label="surface")
     ax[2].set_ylabel("distance to the door (mm)")

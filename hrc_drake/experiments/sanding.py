@@ -265,13 +265,12 @@ class SandingApproach(SandingExperiment):
     Paper difference: 000 reports the activation at about 6.3 s; with its ε_d, K_d1, C_3 and a
     0.175 kg weight the activation distance is 63 mm, reached ~7.6 s after the weight is placed
     from 250 mm (6.3 s would need ~38 mm/s, i.e. ~0.27 kg, or a start at ~160 mm).
-    Measured: activation at 10.07 s, d < 5 mm at 19.6 s and < 4 mm at 21.9 s (000: "at about
-    22s the robot arm approximately reaches the security distance"), d = 3.6 mm at 25 s, still
-    creeping down by < 0.1 mm/s. The rest distance is not exactly ε_d: while the weight keeps
-    pushing, every tick with φ_d <= 0 lets the admittance add F T_s/M_3 = 1.7 mm/s of approach
-    speed (a kick of K_d1 F T_s/M_3 = 4.3 mm in φ_d, inside the band T_s u1+ = 6.5 mm); the
-    saw-tooth makes d tend to ε_d − K_d1 F T_s/(2 M_3) ≈ −0.15 mm (light pad contact, which the
-    sensor then measures) over a much longer run than the paper's.
+    Measured (level1.activation = predictive, the cameras): see the README (Constraints under real
+    pushes) for the activation time and the rest distance; the rigid tip comes to rest at ε_d,
+    not below it (the one-tick admittance kick of 000 Eq 17, K_d1 F T_s/M_3 = 4.3 mm in φ_d with
+    0.175 kg, 25 mm with 1 kg, is what `level1.activation = paper` leaves: there the tool settles
+    around ε_d − K_d1 F T_s/(2 M_3) and, from about 1 kg, presses the rigid tip into the door;
+    docs/constraints.md).
     """
 
     name = "sanding-approach"
@@ -539,6 +538,10 @@ class SandingManualAuto(SandingExperiment):
     relocation at 80-85 s); the full run is the registered one. The
     dwell is not shortened: with K_d1 = 2.5 s the approach constraint lets d − ε_d decay with a
     2.5 s time constant, and a 2 s dwell ends with the tool still 14 mm from the point.
+    Treatment (000 §1.2, §3.4 stage 3): the cycle starts each dwell once the rigid tip is within
+    automatic.reach_distance = 5 mm of the point (hrc_drake/systems/automatic_cycle.py), so the
+    disc, protruding 10 mm beyond the tip, is pressed on the door during every dwell (checks
+    pad_contact_in_dwell, rigid_parts_never_touch).
     """
 
     name = "sanding-manual-auto"
