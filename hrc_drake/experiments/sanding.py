@@ -557,7 +557,6 @@ class SandingManualAuto(SandingExperiment):
     RELOCATION_START = 176.0
     RELOCATION_TARGET = [0.04, -0.05, 0.0, -0.12]
     MANUAL_2 = (200.0, 210.0)
-    STROKES = 7
 
     def __init__(self, short: bool = False) -> None:
         self.short = bool(short)
@@ -566,7 +565,6 @@ class SandingManualAuto(SandingExperiment):
             self.MANUAL_1 = (38.0, 56.0)
             self.RELOCATION_START = 80.0
             self.MANUAL_2 = (98.0, 105.0)
-            self.STROKES = 2
 
     def configure(self, cfg: SandingCellConfig) -> SandingCellConfig:
         cfg = super().configure(cfg)
