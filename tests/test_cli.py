@@ -98,3 +98,17 @@ def test_sanding_run_prints_the_pose_estimate(tmp_path, capsys):
     assert 0.0 < m["pose_error_median_mm"] <= m["pose_error_max_mm"] < 5.0
     assert m["pose_usable_fraction"] == 1.0 and m["vision_frames"] >= 15
     assert f"max {m['pose_error_max_mm']:.2f} mm" in text and "camera updates" in text
+
+
+@pytest.mark.parametrize("argv, needle", [
+    (["compare-activation", "sanding-approach", "--set", "level1.activation=paper"], "level1.activation"),
+    (["compare-activation", "dc-motor-smc"], "level1.activation"),
+    (["compare-activation", "no-such-experiment"], "unknown experiment"),
+    (["compare-activation", "sanding-approach", "--set", "level1.W=-1"], "level1.W"),
+])
+def test_compare_activation_rejects_bad_input_before_simulating(argv, needle, tmp_path, capsys):
+    from hrc_drake.cli import main
+
+    assert main([*argv, "--out", str(tmp_path / "cmp")]) == 2
+    assert needle in capsys.readouterr().err
+    assert not (tmp_path / "cmp").exists()

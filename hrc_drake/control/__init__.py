@@ -5,6 +5,8 @@ Modules (one concept each):
   task_priority   task-priority recursion (000 Eqs 4-6, 001 Eqs 5-7)
   smc             SMC laws as task right-hand sides (001 Eqs 10, 13, 22-24, 40, 41; 000 Eqs 9, 19,
                   22, 23; 003 Eqs 43, 44, 56, 58)
+  one_side        one-side constraints in discrete time: the paper's activation and the predictive
+                  (one-step-ahead) activation with its solver loop (docs/constraints.md)
   superellipsoid  superellipsoid boundary and gradient (000 Eqs 13, 15; 003 Eqs 30, 31, 33)
   superellipse    modified superellipse boundary and gradient (003 Eqs 28, 45, 46, 49, 59)
   orientation     R = R_WN Rx(α) Ry(β) Rz(γ) parametrization, E(α, β), analytic and tool-frame
