@@ -10,7 +10,8 @@ from hrc_drake.control.one_side import OneSideRows, solve_with_one_side_rows
 from hrc_drake.control.smc import admittance_rhs, one_side_smc
 from hrc_drake.control.superellipsoid import (superellipsoid_constraint, superellipsoid_distance_outside,
                                               superellipsoid_gradient, superellipsoid_hessian_diagonal,
-                                              superellipsoid_next_tick, superellipsoid_sigma)
+                                              superellipsoid_next_tick, superellipsoid_ray_distance,
+                                              superellipsoid_sigma)
 from hrc_drake.control.task_priority import solve_task_priority
 
 AXES = (0.2, 0.25, 0.35)
@@ -68,6 +69,16 @@ def test_distance_outside_is_the_euclidean_distance_to_the_region():
     assert superellipsoid_sigma(S[0], c, *AXES, M_EXP) == pytest.approx(0.0, abs=1e-12)
     brute = np.min(np.linalg.norm(S - P[3], axis=1))
     assert d[3] == pytest.approx(brute, abs=2e-4) and d[3] <= brute + 1e-12
+
+
+def test_ray_distance_reaches_the_surface():
+    c = np.array([0.1, -0.05, 0.2])
+    assert superellipsoid_ray_distance(c + [0.1, 0, 0], [1, 0, 0], c, *AXES, M_EXP) == pytest.approx(0.1, abs=1e-12)
+    assert superellipsoid_ray_distance(c, [0, 0, -2.0], c, *AXES, M_EXP) == pytest.approx(0.35, abs=1e-12)
+    p, e = c + np.array([0.05, 0.1, -0.1]), np.array([1.0, 1.0, 1.0]) / np.sqrt(3.0)
+    s = superellipsoid_ray_distance(p, e, c, *AXES, M_EXP)
+    assert superellipsoid_sigma(p + s * e, c, *AXES, M_EXP) == pytest.approx(0.0, abs=1e-9)
+    assert superellipsoid_ray_distance(c + [0.3, 0, 0], [1, 0, 0], c, *AXES, M_EXP) == 0.0   # outside
 
 
 def _push_against_face(activation: str, F: float, x0: float, steps: int = 600):

@@ -568,7 +568,7 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     rob.add("approach_active", solver.GetOutputPort("one_side_active"), [0])
     rob.add("boundary_active", solver.GetOutputPort("one_side_active"), [1])
     rob.add("tool_p_boundary", diag, [5, 6, 7])
-    # L_g φ rows of Level 1 (000 Eq 18): with qdd_cmd they give 001 Eq 24's band T_s |L_g φ q̈_c|.
+    # L_g φ rows of Level 1 (000 Eq 18), as the paper's law uses them (diagnostics).
     rob.add("approach_Lg", level1.GetOutputPort("Lg_phi"), list(range(n)))
     rob.add("boundary_Lg", level1.GetOutputPort("Lg_phi"), list(range(n, 2 * n)))
     rob.add("o_ref", level2.GetOutputPort("o_ref"))
@@ -628,7 +628,7 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
         builder.Connect(prox.GetOutputPort("closest_p_W"), ov.GetInputPort("closest_p_W"))
         builder.Connect(level3.GetOutputPort("p_ref"), ov.GetInputPort("p_ref"))
         builder.Connect(level3.GetOutputPort("mode"), ov.GetInputPort("mode"))
-        builder.Connect(diag, ov.GetInputPort("diagnostics"))
+        builder.Connect(solver.GetOutputPort("one_side_active"), ov.GetInputPort("constraint_active"))
         systems["overlays"] = ov
 
     diagram = builder.Build()

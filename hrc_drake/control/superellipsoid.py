@@ -133,20 +133,36 @@ def superellipsoid_next_tick(
     Returns:
         (φ_free, l_F): l_F (3,) in frame F, so the task row is l_Fᵀ J_v.
     """
-    a = _axes(W, H, M, m)
     R = np.asarray(R_BF, dtype=float)
+    c = np.asarray(center_F, dtype=float)
     v1 = np.asarray(v_F, dtype=float) + T_s * np.asarray(a0_F, dtype=float)
     p1 = np.asarray(p_F, dtype=float) + T_s * v1
-    d_B = R @ (p1 - np.asarray(center_F, dtype=float))
-    r = np.abs(d_B) / a
-    rm2 = r ** (m - 2.0)
-    sigma = float(-1.0 + (rm2 * r) @ r)
-    C = (m * np.sign(d_B)) * rm2 * r / a                 # ∇σ in B (Eq 15)
-    Hd = m * (m - 1.0) * rm2 / a**2                      # diag ∂²σ/∂p² in B
-    v_B = R @ v1
-    phi_free = sigma + K * float(C @ v_B)
-    l_B = (T_s + K) * C + K * T_s * Hd * v_B
-    return phi_free, R.T @ l_B
+    sigma, g_F = superellipsoid_constraint(p1, c, R, W, H, M, m)        # σ, ∇σ at p'_0 (Eqs 13, 15)
+    Hd = superellipsoid_hessian_diagonal(R @ (p1 - c), np.zeros(3), W, H, M, m)
+    phi_free = sigma + K * float(g_F @ v1)
+    l_F = (T_s + K) * g_F + K * T_s * (R.T @ (Hd * (R @ v1)))
+    return phi_free, l_F
+
+
+def superellipsoid_ray_distance(
+    p: ArrayLike, direction: ArrayLike, center: ArrayLike, W: float, H: float, M: float, m: float,
+    iterations: int = 60,
+) -> float:
+    """Distance (m) from a point p inside the region σ ≤ 0 (boundary frame) along the unit vector
+    `direction` to the superellipsoid surface σ = 0 of Eq 13 (bisection; the region is convex, so
+    the ray leaves it once). 0 when p is not inside."""
+    a = _axes(W, H, M, m)
+    c = np.asarray(center, dtype=float)
+    p = np.asarray(p, dtype=float)
+    e = np.asarray(direction, dtype=float)
+    e = e / np.linalg.norm(e)
+    if superellipsoid_sigma(p, c, W, H, M, m) >= 0.0:
+        return 0.0
+    lo, hi = 0.0, 2.0 * float(np.linalg.norm(p - c) + np.linalg.norm(a))   # hi is outside
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if superellipsoid_sigma(p + mid * e, c, W, H, M, m) < 0.0 else (lo, mid)
+    return 0.5 * (lo + hi)
 
 
 def superellipsoid_distance_outside(

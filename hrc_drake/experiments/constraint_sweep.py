@@ -10,16 +10,16 @@ every controller value 000 §5.2's) under a set of short cases:
 - weights: a mass of 0.175 (000 §5.3), 0.5, 1 or 2 kg is placed on the tool 0.2 s after the start,
   the tool point (the rigid tip) 4 mm above the skin, the sanding disc already on it; its weight
   m g drives the tool down onto the panel (Level 3 admittance, 000 Eq 20) against the approach
-  constraint; 3 s.
+  constraint; 4 s.
 - pushes: the hand (HandModel spring, hand.stiffness N/m, its saturation hand.max_force set to the
   push level F) moves its target at 0.3 m/s from where it grabbed the tool, 5 mm inside a face of
   the region (or 4 mm above the skin), to F/stiffness + 3 cm beyond the face (or the surface), so
   that once the tool is stopped the spring saturates and the sustained push is F; it holds the
-  push for 1.5 s and lets go. F in {2, 5, 10, 20, 30} N against the top face (+z of O), a side face
+  push for 2 s and lets go. F in {2, 5, 10, 20, 30} N against the top face (+z of O), a side face
   (±x of O), a front face (±y of O, the sign alternating with F) and down onto the panel.
   The start is that close to the face because both constraints slow the tool down well inside
   (on φ = 0, σ_b and d − ε_d decay with the time constants K_b1 = 1.6 s and K_d1 = 2.5 s): from
-  further inside a 1.5 s push would end before the tool reaches the face and would test the
+  further inside a 2 s push would end before the tool reaches the face and would test the
   approach, not the push against the face.
 
 Per case: the minimum true distance of the tool point to the surface (m, `robot/d_true`), the
@@ -58,9 +58,9 @@ PUSH_EXTRA = 0.03
 #: Timing (s): the hand grabs the tool / the weight is placed at T_START; a push is held
 #: PUSH_HOLD after the target stops; RELEASE_TAIL after letting go; weight cases last WEIGHT_DURATION.
 T_START = 0.2
-PUSH_HOLD = 1.5
+PUSH_HOLD = 2.0
 RELEASE_TAIL = 0.2
-WEIGHT_DURATION = 3.0
+WEIGHT_DURATION = 4.0
 #: Skin point of O (m) above which the weight and down cases start.
 DOWN_XY_O = (-0.15, -0.05)
 
@@ -107,6 +107,7 @@ def base_config(activation: str | None = None) -> SandingCellConfig:
 def _start_and_push(cfg: SandingCellConfig, case: Case) -> tuple[np.ndarray, np.ndarray, float]:
     """(tool start in W, unit push direction in W, distance from the start to where the tool
     must stop: the face or ε_d above the skin) for a case."""
+    from hrc_drake.control.superellipsoid import superellipsoid_ray_distance
     from hrc_drake.experiments.sanding import workpiece_pose
     from hrc_drake.workpieces.door_panel import door_panel
 
@@ -129,10 +130,8 @@ def _start_and_push(cfg: SandingCellConfig, case: Case) -> tuple[np.ndarray, np.
         p_O[2] = mesh.skin_point(p_O[0], p_O[1])[2] + 0.10
     e = np.zeros(3)
     e[axis] = sign
-    # Distance along e to the surface σ_b = 0 from p_O (the other coordinates fixed).
-    rest = np.sum(np.abs((np.delete(p_O, axis) - np.delete(c, axis)) / np.delete(semi, axis)) ** l1.m)
-    face = c[axis] + sign * semi[axis] * max(1.0 - rest, 0.0) ** (1.0 / l1.m)
-    return X_WO.multiply(p_O), R_WO @ e, abs(face - p_O[axis])
+    gap = superellipsoid_ray_distance(p_O, e, c, l1.W, l1.H, l1.M, l1.m)   # to the face σ_b = 0
+    return X_WO.multiply(p_O), R_WO @ e, gap
 
 
 def case_setup(case: Case, cfg: SandingCellConfig) -> tuple[SandingCellConfig, Any, float]:

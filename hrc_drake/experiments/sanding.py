@@ -400,7 +400,7 @@ class SandingBoundary(SandingExperiment):
         # relocation target); the hand aims at the grip above them (absolute world waypoints).
         # A push aims push_scale F/K beyond the face (or below the ε_d stop on the skin), so the
         # hand's spring (K = hand.stiffness) builds up F against the stopped tool.
-        from hrc_drake.control.superellipsoid import superellipsoid_sigma
+        from hrc_drake.control.superellipsoid import superellipsoid_ray_distance
         from hrc_drake.workpieces.door_panel import door_panel
 
         mesh, l1, op = door_panel(), cfg.level1, cfg.operator
@@ -418,12 +418,8 @@ class SandingBoundary(SandingExperiment):
 
         def beyond(p: np.ndarray, e: tuple[float, float, float], force: float) -> np.ndarray:
             e = np.asarray(e, float)
-            lo, hi = 0.0, 2.0     # distance along e to the face σ_b = 0 (000 Eq 13), bisection
-            for _ in range(40):
-                mid = 0.5 * (lo + hi)
-                inside = superellipsoid_sigma(p + mid * e, c, l1.W, l1.H, l1.M, l1.m) < 0.0
-                lo, hi = (mid, hi) if inside else (lo, mid)
-            return p + (lo + depth(force)) * e
+            face = superellipsoid_ray_distance(p, e, c, l1.W, l1.H, l1.M, l1.m)   # to σ_b = 0
+            return p + (face + depth(force)) * e
 
         def grip_W(p_O: np.ndarray, q) -> np.ndarray:
             n = mesh.skin_normal(float(p_O[0]), float(p_O[1]))
@@ -484,15 +480,13 @@ def boundary_overshoot_metrics(signals: dict[str, np.ndarray], cfg: SandingCellC
     """The one-tick admittance kick that the paper's activation leaves (SandingBoundary docstring).
 
     kick(t) = K_b1 |∇σ_b| F_out⁺ T_s / M_3 with F_out the guidance force along the outward
-    gradient; returns the max σ_b, the max kick and T_s u1+ + max kick (diagnostics; the checks'
-    limits do not use them).
+    gradient; returns its maximum, a diagnostic of the run (the checks' limits never use it).
     """
     from hrc_drake.control.superellipsoid import superellipsoid_gradient
     from hrc_drake.experiments.sanding_checks import rpy_to_rotation, workpiece_pose_at
 
     l1, l3 = cfg.level1, cfg.level3
     t = signals["robot/time"]
-    sigma = signals["robot/boundary_sigma"]
     p_O = signals["robot/tool_p_boundary"]
     c = np.asarray(l1.center, float)
     g_O = np.array([superellipsoid_gradient(p, c, l1.W, l1.H, l1.M, l1.m) for p in p_O])
@@ -503,10 +497,7 @@ def boundary_overshoot_metrics(signals: dict[str, np.ndarray], cfg: SandingCellC
     F_W = np.einsum("nij,nj->ni", R_WT, signals["robot/F_guide"][:, :3])
     F_out = np.einsum("ni,ni->n", F_W, g_W / np.maximum(gn, 1e-12)[:, None])
     kick = l1.K_b1 * gn * np.maximum(F_out, 0.0) * cfg.T_s / l3.M3
-    band = cfg.T_s * l1.u1_plus
-    return {"boundary_sigma_max": float(np.max(sigma)),
-            "boundary_kick_max": float(np.max(kick)),
-            "boundary_sigma_kick_bound": float(band + np.max(kick))}
+    return {"boundary_kick_max": float(np.max(kick))}
 
 
 # ============================================================================================

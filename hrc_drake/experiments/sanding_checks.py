@@ -487,7 +487,6 @@ def _pad_contact_checks(signals: dict[str, np.ndarray], cfg: Any, mode: np.ndarr
     automatic dwell, and the rigid parts (tcp = rigid tip, models/tools/sanding_tool.sdf) never
     touch it."""
     out: list[Check] = []
-    t = _sig(signals, "time")
     dwell = float(cfg.automatic.dwell_time)
     name = "pad_contact_in_dwell"
     limit = f">= {PAD_CONTACT_FRACTION:g} of the samples"
@@ -498,15 +497,8 @@ def _pad_contact_checks(signals: dict[str, np.ndarray], cfg: Any, mode: np.ndarr
         out.append(_fail(name, limit, desc, "robot/pad_contact_force not logged"))
     else:
         force = _sig(signals, "pad_contact_force")
-        seq = stage_sequence(signals)
-        fractions = []
-        for (_, s0, a, b), nxt in zip(seq[:-1], seq[1:]):
-            if s0 != 3 or nxt[1] != 4:
-                continue
-            idx = np.arange(a, b)
-            idx = idx[(t[idx] >= t[b] - 0.5 * dwell) & ~mode[idx]]
-            if idx.size:
-                fractions.append(float(np.mean(force[idx] > PAD_CONTACT_MIN_FORCE)))
+        fractions = [float(np.mean(force[idx] > PAD_CONTACT_MIN_FORCE))
+                     for _, idx in completed_dwell_windows(signals, mode, dwell)]
         if not fractions:
             out.append(_fail(name, limit, desc, "no completed automatic dwell"))
         else:
@@ -514,17 +506,32 @@ def _pad_contact_checks(signals: dict[str, np.ndarray], cfg: Any, mode: np.ndarr
             out.append(Check(name, v, limit, bool(v >= PAD_CONTACT_FRACTION),
                              desc + f" ({len(fractions)} dwells)"))
     name = "rigid_parts_never_touch"
-    limit = "== 0 samples, d_true > 0"
+    limit = "== 0 samples"
     desc = ("the rigid tool parts (backing cup, housing, sensor) never touch the door "
-            "(robot/rigid_contact) and the true distance of the rigid tip stays positive; "
-            "value: samples with rigid contact")
-    if not (_has(signals, "rigid_contact") and _has(signals, "d_true")):
-        out.append(_fail(name, limit, desc, "robot/rigid_contact or robot/d_true not logged"))
+            "(robot/rigid_contact, the plant's contacts; never_collides checks the rigid tip's "
+            "true distance); value: samples with rigid contact")
+    if not _has(signals, "rigid_contact"):
+        out.append(_fail(name, limit, desc, "robot/rigid_contact not logged"))
     else:
         n_touch = int(np.count_nonzero(_sig(signals, "rigid_contact") > 0.5))
-        d_min = float(np.min(_sig(signals, "d_true")))
-        out.append(Check(name, float(n_touch), limit, n_touch == 0 and d_min > 0.0,
-                         desc + f" (min d_true {d_min * 1e3:.2f} mm)"))
+        out.append(Check(name, float(n_touch), limit, n_touch == 0, desc))
+    return out
+
+
+def completed_dwell_windows(signals: dict[str, np.ndarray], mode: np.ndarray, dwell: float
+                            ) -> list[tuple[int, np.ndarray]]:
+    """[(point, sample indices)] of every stage 3 completed by the cycle (stage 4 follows): its
+    automatic samples in the last half dwell_time, where the tool should be at its point."""
+    t = _sig(signals, "time")
+    seq = stage_sequence(signals)
+    out = []
+    for (p0, s0, a, b), nxt in zip(seq[:-1], seq[1:]):
+        if s0 != 3 or nxt[1] != 4:
+            continue
+        idx = np.arange(a, b)
+        idx = idx[(t[idx] >= t[b] - 0.5 * dwell) & ~mode[idx]]
+        if idx.size:
+            out.append((p0, idx))
     return out
 
 
@@ -609,13 +616,7 @@ def manual_auto_checks(signals: dict[str, np.ndarray], cfg: Any,
     p_WO, R_WO = workpiece_pose_at(signals, t)
     tool = _sig(signals, "tool_p_W")
     dwell_runs = []
-    for (p0, s0, a, b), nxt in zip(seq[:-1], seq[1:]):
-        if s0 != 3 or nxt[1] != 4:
-            continue  # only stage-3 runs completed by the cycle (then stage 4 starts)
-        idx = np.arange(a, b)
-        idx = idx[(t[idx] >= t[b] - 0.5 * dwell) & ~mode[idx]]
-        if idx.size == 0:
-            continue
+    for p0, idx in completed_dwell_windows(signals, mode, dwell):
         P_W = p_WO[idx] + np.einsum("nij,j->ni", R_WO[idx], points[p0])
         dist = float(np.max(np.linalg.norm(tool[idx] - P_W, axis=1)))
         dwell_runs.append((float(t[idx[0]]), dist))

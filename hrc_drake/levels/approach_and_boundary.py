@@ -126,14 +126,14 @@ def next_tick_rows(kin: Kinematics, d: float, n_W: np.ndarray, X_WO: RigidTransf
     """The one-tick prediction (hrc_drake/control/one_side.py, P1) of the approach and boundary
     rows (module docstring): φ_{k+1} ≈ φ_free + T_s L q̈_c."""
     J_v = np.asarray(kin.J, dtype=float)[:3]
-    v1 = J_v @ np.asarray(kin.qd, dtype=float) + T_s * np.asarray(kin.a_bias_W, dtype=float)
+    v = J_v @ np.asarray(kin.qd, dtype=float)
+    a0 = np.asarray(kin.a_bias_W, dtype=float)
     n = np.asarray(n_W, dtype=float)
-    phi_d_free = eps_d - d + (T_s + K_d1) * float(n @ v1)
+    phi_d_free = eps_d - d + (T_s + K_d1) * float(n @ (v + T_s * a0))
     l_d = (T_s + K_d1) * n
     R_WO = X_WO.rotation().matrix()
     center_W = X_WO.translation() + R_WO @ np.asarray(center_O, dtype=float)
-    phi_b_free, l_b = superellipsoid_next_tick(kin.p_WT, J_v @ np.asarray(kin.qd, dtype=float),
-                                               kin.a_bias_W, center_W, R_WO.T, W, H, M, m,
+    phi_b_free, l_b = superellipsoid_next_tick(kin.p_WT, v, a0, center_W, R_WO.T, W, H, M, m,
                                                K_b1, T_s)
     w = np.broadcast_to(np.asarray(weights, dtype=float), (2,))
     return OneSideRows(phi=np.asarray(phi, dtype=float), phi_free=np.array([phi_d_free, phi_b_free]),

@@ -181,14 +181,11 @@ class OperatorConfig:
 
     def validate(self, prefix: str = "operator") -> None:
         """Raises ConfigError("operator.<key>: ...") for the first invalid value."""
-        from hrc_drake.config import ConfigError
+        from hrc_drake.config import require_nonnegative, require_positive
 
-        for key, positive in (("weight_mass", False), ("weight_time", False),
-                              ("push_scale", False), ("speed_scale", True)):
-            v = getattr(self, key)
-            ok = isinstance(v, (int, float)) and math.isfinite(v) and (v > 0 if positive else v >= 0)
-            if not ok:
-                raise ConfigError(f"{prefix}.{key}: must be {'> 0' if positive else '>= 0'} (got {v})")
+        for key in ("weight_mass", "weight_time", "push_scale"):
+            require_nonnegative(f"{prefix}.{key}", getattr(self, key))
+        require_positive(f"{prefix}.speed_scale", self.speed_scale)
 
     def segment(self, seg: "HandSegment") -> "HandSegment":
         """`seg` with its waypoint times compressed by speed_scale about t_attach."""

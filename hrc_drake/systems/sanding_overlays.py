@@ -14,8 +14,9 @@ Every update is also written into the Meshcat recording (time_in_recording = sim
 replay.html of a run shows the overlays.
 
 Inputs (all vector ports optional except X_WO and tool_p_W): "X_WO" (abstract RigidTransform),
-"tool_p_W" (3), "n_W" (3), "closest_p_W" (3), "p_ref" (6), "mode" (1), "diagnostics" (8: the
-ApproachAndBoundaryLevel diagnostics, approach_active at 1, boundary_active at 4).
+"tool_p_W" (3), "n_W" (3), "closest_p_W" (3), "p_ref" (6), "mode" (1), "constraint_active" (2:
+approach, boundary; the rows of Level 1 as the solver applied them, TaskPrioritySolver
+"one_side_active", so that a row activated one step ahead shows as active).
 """
 
 from __future__ import annotations
@@ -88,7 +89,7 @@ class SandingOverlays(LeafSystem):
         self._closest = self.DeclareVectorInputPort("closest_p_W", 3)
         self._pref = self.DeclareVectorInputPort("p_ref", 6)
         self._mode = self.DeclareVectorInputPort("mode", 1)
-        self._diag = self.DeclareVectorInputPort("diagnostics", 8)
+        self._active = self.DeclareVectorInputPort("constraint_active", 2)
         self.DeclarePeriodicPublishEvent(period, 0.0, self._publish)
         self.DeclareForcedPublishEvent(self._publish)
 
@@ -122,9 +123,9 @@ class SandingOverlays(LeafSystem):
         X_WO: RigidTransform = self._X.Eval(context)
         if np.all(np.isfinite(X_WO.GetAsMatrix4())):
             mc.SetTransform(f"{p}/boundary", X_WO, t)
-        diag = self._vec(self._diag, context)
-        approach_on = bool(diag is not None and diag[1] > 0.5)
-        boundary_on = bool(diag is not None and diag[4] > 0.5)
+        active = self._vec(self._active, context)
+        approach_on = bool(active is not None and active[0] > 0.5)
+        boundary_on = bool(active is not None and active[1] > 0.5)
         self._set_visible(f"{p}/boundary/idle", not boundary_on, t)
         self._set_visible(f"{p}/boundary/active", boundary_on, t)
         tool = self._vec(self._tool, context)
