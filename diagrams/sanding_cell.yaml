@@ -1,7 +1,7 @@
 # Sanding cell of 000_a0458bdf489b65e5.txt (KR6 + guidance F/T sensor + sander + car-door panel).
-# Loaded into hrc_drake.cells.sanding_config.SandingCellConfig with yaml_load_typed.
+# Loaded into hrc_drake.cells.sanding.config.SandingCellConfig with yaml_load_typed.
 # Controller values: 000 §5.2. Everything marked "not in 000" is a choice of this project
-# (reasons in hrc_drake/cells/sanding_config.py).
+# (reasons in hrc_drake/cells/sanding/config.py).
 T_s: 0.01                 # s, §5.2 i)
 plant_dt: 0.002           # s, not in 000 (MultibodyPlant discrete step, SAP; why: sanding_config.py)
 level1:                   # §3.2, Eqs 10-18; §5.2 ii)
@@ -66,16 +66,16 @@ hand:                     # operator's hand, not in 000
   max_torque: 5.0         # N m
   release_time: 0.15      # s
   period: 0.01            # s
-operator:                 # the experiments' scripted operator (hrc_drake/systems/hand_model.py OperatorConfig)
+operator:                 # the experiments' scripted operator (hrc_drake/systems/operator/hand_model.py OperatorConfig)
   weight_mass: 0.175      # kg, §5.3 (weight placed on the tool, first experiment)
   weight_time: 2.3        # s, §5.3
   push_scale: 1.0         # not in 000: x the depth a push aims beyond a face (force = hand.stiffness x depth)
   speed_scale: 1.0        # not in 000: x the hand's speeds (waypoint times / speed_scale)
-vision:                   # workpiece pose (hrc_drake/cells/sanding_vision.py); not in 000 except the sensors
+vision:                   # workpiece pose (hrc_drake/cells/sanding/camera_pose_source.py); not in 000 except the sensors
   mode: cameras           # 3 Kinect-like RGB-D cameras + ICP (000 §1.3.2, §2.1, §5.1); ground_truth = plant pose
   stale_stop_time: 0.2    # s without a usable estimate -> Level 1 holds (tool stops), resumes when usable
   pose_smoothing: 0.05    # s, two first-order filters before the controllers (0 = none; pose_smoother.py)
-  cameras:                # hrc_drake/systems/vision_config.py; cell choices in sanding_config.sanding_cameras
+  cameras:                # hrc_drake/perception/vision_config.py; cell choices in sanding_config.sanding_cameras
     rate_hz: 30.0
     pipeline: process     # render + cloud + ICP in a worker process (second core)
     extrapolate: true     # latency compensation with the track's velocity

@@ -123,7 +123,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare_activation(args: argparse.Namespace) -> int:
-    from hrc_drake.experiments.compare_activation import compare_activations
+    from hrc_drake.cells.sanding.compare_activation import compare_activations
 
     out = args.out if args.out is not None else Path("runs") / f"{args.name}-activation"
     code, cmp = compare_activations(args.name, out, duration=args.duration, overrides=args.overrides,

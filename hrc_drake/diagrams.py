@@ -17,15 +17,15 @@ from hrc_drake.paths import DIAGRAMS_DIR
 
 
 def _dc_motor() -> Diagram:
-    from hrc_drake.cells.dc_motor import build_dc_motor_cell
-    from hrc_drake.cells.dc_motor_config import DcMotorConfig
+    from hrc_drake.cells.dc_motor.cell import build_dc_motor_cell
+    from hrc_drake.cells.dc_motor.config import DcMotorConfig
 
     return build_dc_motor_cell(DcMotorConfig()).diagram
 
 
 def _sanding() -> Diagram:
-    from hrc_drake.cells.sanding import build_sanding_cell
-    from hrc_drake.cells.sanding_config import SandingCellConfig
+    from hrc_drake.cells.sanding.cell import build_sanding_cell
+    from hrc_drake.cells.sanding.config import SandingCellConfig
     from hrc_drake.config import load_config
     from hrc_drake.paths import diagram_config
 

@@ -9,7 +9,7 @@ import pytest
 
 from hrc_drake.cli import main
 from hrc_drake.config import ConfigError, apply_overrides
-from hrc_drake.cells.dc_motor_config import DcMotorConfig
+from hrc_drake.cells.dc_motor.config import DcMotorConfig
 
 
 def test_list_names_every_experiment(capsys):

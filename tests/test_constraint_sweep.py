@@ -1,6 +1,6 @@
 """The Level 1 constraints of the sanding cell (000_a0458bdf489b65e5.txt §3.2) under weights on
 the tool and hand pushes against every face of the allowed region and down onto the panel
-(hrc_drake/experiments/constraint_sweep.py), in the default mode (level1.activation as in
+(hrc_drake/cells/sanding/constraint_sweep.py), in the default mode (level1.activation as in
 diagrams/sanding_cell.yaml): the tool point never reaches the surface and never gets more than
 1 mm outside the superellipsoid. The limits are fixed here, not taken from the runs."""
 
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import pytest
 
-from hrc_drake.experiments.constraint_sweep import cases, run_all
+from hrc_drake.cells.sanding.constraint_sweep import cases, run_all
 
 pytestmark = pytest.mark.slow
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from hrc_drake.cells.dc_motor import build_dc_motor_cell
-from hrc_drake.cells.dc_motor_config import DcMotorConfig
+from hrc_drake.cells.dc_motor.cell import build_dc_motor_cell
+from hrc_drake.cells.dc_motor.config import DcMotorConfig
 from hrc_drake.config import ConfigError
 from hrc_drake.control.dc_motor_smc import (
     DcMotorParameters,
@@ -17,8 +17,8 @@ from hrc_drake.control.dc_motor_smc import (
     one_side_voltage,
 )
 from hrc_drake.experiments.base import RunContext
-from hrc_drake.experiments.dc_motor_smc import DcMotorSmc
-from hrc_drake.systems.dc_motor_controller import CONVENTIONAL, ONE_SIDE, DcMotorSmcController
+from hrc_drake.cells.dc_motor.experiments import DcMotorSmc
+from hrc_drake.systems.controller.dc_motor_controller import CONVENTIONAL, ONE_SIDE, DcMotorSmcController
 
 
 def test_motor_equations_match_eqs_42_43():

@@ -1,5 +1,5 @@
 """The scripted operator as configuration (`operator` of diagrams/sanding_cell.yaml,
-hrc_drake/systems/hand_model.py OperatorConfig): settable with --set, shown by show-config, read by
+hrc_drake/systems/operator/hand_model.py OperatorConfig): settable with --set, shown by show-config, read by
 the experiments' operator scripts (000_a0458bdf489b65e5.txt §5.3)."""
 
 import numpy as np
@@ -7,7 +7,7 @@ import pytest
 
 from hrc_drake.cli import main
 from hrc_drake.config import apply_overrides
-from hrc_drake.experiments.sanding import SandingApproach, SandingBoundary, SandingManualAuto
+from hrc_drake.cells.sanding.experiments import SandingApproach, SandingBoundary, SandingManualAuto
 
 
 def test_yaml_defaults_are_the_papers_weight():

@@ -1,4 +1,4 @@
-"""PadContact (hrc_drake/systems/pad_contact.py) on the sanding tool of models/tools/sanding_tool.sdf
+"""PadContact (hrc_drake/systems/sensors/pad_contact.py) on the sanding tool of models/tools/sanding_tool.sdf
 pressed onto a flat rigid-hydroelastic box: the disc force follows the table of the SDF header, the
 rigid tip touches only when the tcp reaches the surface."""
 
@@ -14,8 +14,8 @@ from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, Multibod
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from hrc_drake.cells.sanding import TOOL_SDF
-from hrc_drake.systems.pad_contact import PadContact
+from hrc_drake.cells.sanding.cell import TOOL_SDF
+from hrc_drake.systems.sensors.pad_contact import PadContact
 
 #: Tool point (rigid tip) from the sensor mounting face, and the disc's protrusion beyond it (m).
 FLANGE_TO_TCP = 0.080

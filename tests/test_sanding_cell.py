@@ -11,14 +11,14 @@ import pytest
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.analysis import Simulator
 
-from hrc_drake.cells.sanding import build_control_plant, build_sanding_cell
-from hrc_drake.cells.sanding_config import SandingCellConfig
+from hrc_drake.cells.sanding.cell import build_control_plant, build_sanding_cell
+from hrc_drake.cells.sanding.config import SandingCellConfig
 from hrc_drake.config import ConfigError, apply_overrides, load_config
 from hrc_drake.paths import diagram_config
-from hrc_drake.systems.hand_model import (HandModel, HandParameters, HandSegment, HandWaypoint,
+from hrc_drake.systems.operator.hand_model import (HandModel, HandParameters, HandSegment, HandWaypoint,
                                           OperatorScript, PlacedWeight)
-from hrc_drake.systems.surface_proximity import MeshProximityQuery, SurfaceProximity
-from hrc_drake.systems.workpiece_stand import RelocationMove, RelocationScript
+from hrc_drake.systems.sensors.surface_proximity import MeshProximityQuery, SurfaceProximity
+from hrc_drake.systems.references.workpiece_stand import RelocationMove, RelocationScript
 from hrc_drake.workpieces.door_panel import door_panel
 
 CONTRACT_ROBOT = ["q", "qd", "q_cmd", "qd_cmd", "qdd_cmd", "qdd_level1", "qdd_level2", "qdd_level3",
@@ -119,7 +119,7 @@ def _hand_eval(script: OperatorScript, t: float, grip_z: float = 0.0):
     from pydrake.multibody.plant import MultibodyPlant
     from pydrake.multibody.parsing import Parser
     from pydrake.multibody.tree import BodyIndex
-    from hrc_drake.cells.sanding import TOOL_SDF
+    from hrc_drake.cells.sanding.cell import TOOL_SDF
 
     plant = MultibodyPlant(0.0)
     (tool,) = Parser(plant).AddModels(str(TOOL_SDF))
@@ -325,8 +325,8 @@ def test_pad_panel_contact_is_hydroelastic_on_the_true_mesh():
     whose force the guidance sensor measures, pushing the tool back along its axis (≈ 0.3 N, the
     disc's documented force). Tool in the window opening (inside the panel's convex hull, outside
     the mesh): no contact at all."""
-    from hrc_drake.cells.sanding import solve_start_configuration
-    from hrc_drake.experiments.sanding import workpiece_pose
+    from hrc_drake.cells.sanding.cell import solve_start_configuration
+    from hrc_drake.cells.sanding.experiments import workpiece_pose
 
     cfg0 = manual_cfg()
     cp, tcp = build_control_plant()

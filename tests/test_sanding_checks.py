@@ -12,20 +12,20 @@ from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.analysis import Simulator
 
 from hrc_drake.control.superellipsoid import superellipsoid_sigma
-from hrc_drake.experiments.sanding_checks import (
+from hrc_drake.cells.sanding.checks import (
     active_intervals,
     approach_checks,
     boundary_checks,
     manual_auto_checks,
     rpy_to_rotation,
 )
-from hrc_drake.experiments.sanding_figures import (
+from hrc_drake.cells.sanding.figures import (
     approach_figures,
     boundary_figures,
     manual_auto_figures,
     superellipsoid_mesh,
 )
-from hrc_drake.systems.automatic_cycle import AutomaticCycle
+from hrc_drake.systems.references.automatic_cycle import AutomaticCycle
 
 T_S = 0.01
 G = 9.81
@@ -419,8 +419,8 @@ def test_sigma_check_limit_is_fixed_by_the_parameters():
     """The σ_b limit is T_s u1⁺ (001 Eq 24, W = 1) whatever the run commanded: a large commanded
     acceleration on the switching ticks does not widen it (a limit from the run's own signals
     could not fail), and the distance outside the region is limited to OUTSIDE_MAX."""
-    from hrc_drake.cells.sanding_config import SandingCellConfig
-    from hrc_drake.experiments.sanding_checks import OUTSIDE_MAX, _outside_check, _sigma_check
+    from hrc_drake.cells.sanding.config import SandingCellConfig
+    from hrc_drake.cells.sanding.checks import OUTSIDE_MAX, _outside_check, _sigma_check
 
     cfg = SandingCellConfig()
     N, n = 200, 6
@@ -444,7 +444,7 @@ def test_sigma_check_limit_is_fixed_by_the_parameters():
 
 
 def test_pose_estimate_metrics_and_note():
-    from hrc_drake.experiments.sanding import pose_estimate_metrics, pose_estimate_notes
+    from hrc_drake.cells.sanding.experiments import pose_estimate_metrics, pose_estimate_notes
 
     n = 200
     err = np.zeros((n, 2))

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from hrc_drake.experiments.base import RunContext
-from hrc_drake.experiments.sanding import SandingApproach, SandingBoundary, SandingManualAuto
+from hrc_drake.cells.sanding.experiments import SandingApproach, SandingBoundary, SandingManualAuto
 
 pytestmark = pytest.mark.slow
 

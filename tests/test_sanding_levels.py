@@ -25,8 +25,8 @@ from hrc_drake.levels.approach_and_boundary import ApproachAndBoundaryLevel
 from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN
 from hrc_drake.levels.operation_mode import OperationModeLevel
 from hrc_drake.levels.surface_orientation import SurfaceOrientationLevel
-from hrc_drake.systems.automatic_cycle import AutomaticCycle, segment_duration
-from hrc_drake.systems.types import Kinematics, TaskEquation
+from hrc_drake.systems.references.automatic_cycle import AutomaticCycle, segment_duration
+from hrc_drake.systems.controller.types import Kinematics, TaskEquation
 
 N = 6
 T_S = 0.01
@@ -756,7 +756,7 @@ def approach_signals():
 def test_closed_loop_approach_reproduces_first_experiment(approach_signals):
     """Ideal tool, 000 §5.2 gains: the weight drives the tool down at F/C3, Level 1 takes over,
     the tool stops at ε_d; Level 2 keeps the axis on n; yaw does not move (000 Figs. 5-7)."""
-    from hrc_drake.experiments.sanding_checks import approach_checks
+    from hrc_drake.cells.sanding.checks import approach_checks
 
     s = approach_signals
     d = s["robot/d"]

@@ -18,12 +18,12 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from hrc_drake.cells.sanding import POSE_SOURCES, build_sanding_cell
-from hrc_drake.cells.sanding_config import SandingCellConfig
+from hrc_drake.cells.sanding.cell import POSE_SOURCES, build_sanding_cell
+from hrc_drake.cells.sanding.config import SandingCellConfig
 from hrc_drake.config import ConfigError, apply_overrides
-from hrc_drake.experiments.sanding import SandingBoundary, SandingManualAuto
+from hrc_drake.cells.sanding.experiments import SandingBoundary, SandingManualAuto
 from hrc_drake.paths import MODELS_DIR
-from hrc_drake.systems.workpiece_stand import RelocationMove, RelocationScript
+from hrc_drake.systems.references.workpiece_stand import RelocationMove, RelocationScript
 from hrc_drake.vision.tracker import MODE_GLOBAL
 from hrc_drake.workpieces.door_panel import door_panel
 

@@ -43,16 +43,16 @@ from hrc_drake.benchmarks.systems import (
 )
 from hrc_drake.control.orientation import rotation_from_angles
 from hrc_drake.control.task_priority import solve_task_priority
-from hrc_drake.systems.command_integrator import CommandIntegrator
-from hrc_drake.systems.force_torque_sensor import ForceTorqueSensor
-from hrc_drake.systems.joint_tracking import (
+from hrc_drake.systems.controller.command_integrator import CommandIntegrator
+from hrc_drake.systems.sensors.force_torque_sensor import ForceTorqueSensor
+from hrc_drake.systems.controller.joint_tracking import (
     JointTrackingReference,
     add_joint_tracking,
     pd_gains_for_bandwidth,
 )
-from hrc_drake.systems.robot_kinematics import RobotKinematics
-from hrc_drake.systems.task_priority_solver import TaskPrioritySolver
-from hrc_drake.systems.types import Kinematics, TaskEquation
+from hrc_drake.systems.controller.robot_kinematics import RobotKinematics
+from hrc_drake.systems.controller.task_priority_solver import TaskPrioritySolver
+from hrc_drake.systems.controller.types import Kinematics, TaskEquation
 
 RNG_SEED = 7
 
@@ -728,8 +728,8 @@ def test_solver_activates_predictive_one_side_rows_one_step_ahead():
     the lower level's command would violate at the next tick, holds it at φ_{k+1} = 0, and says so
     on "one_side_active"; without a prediction, the level's non-zero rows are reported."""
     from hrc_drake.control.one_side import OneSideRows
-    from hrc_drake.systems.task_priority_solver import TaskPrioritySolver
-    from hrc_drake.systems.types import TaskEquation
+    from hrc_drake.systems.controller.task_priority_solver import TaskPrioritySolver
+    from hrc_drake.systems.controller.types import TaskEquation
 
     n, T_s = 2, 0.01
     rows = OneSideRows(phi=np.array([-0.01, -0.5]), phi_free=np.array([-0.01, -0.5]),
@@ -750,13 +750,13 @@ def test_solver_activates_predictive_one_side_rows_one_step_ahead():
 
 
 def test_pose_smoother_turns_steps_into_a_smooth_pose_and_holds_on_bad_input():
-    """hrc_drake/systems/pose_smoother.py: a 0.1 mm / 0.05° step of the input reaches the output
+    """hrc_drake/systems/signals/pose_smoother.py: a 0.1 mm / 0.05° step of the input reaches the output
     with a continuous rate (no backward-difference spike), converges to it, and a non-finite input
     leaves the output where it was."""
     from pydrake.math import RigidTransform, RollPitchYaw
     from pydrake.systems.analysis import Simulator
 
-    from hrc_drake.systems.pose_smoother import PoseSmoother
+    from hrc_drake.systems.signals.pose_smoother import PoseSmoother
 
     T_s, tau = 0.01, 0.05
     sm = PoseSmoother(T_s, tau)

@@ -18,11 +18,11 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from hrc_drake.config import ConfigError
-from hrc_drake.systems.camera_network import (add_camera_network, add_vision, camera_specs, intrinsics,
+from hrc_drake.perception.camera_network import (add_camera_network, add_vision, camera_specs, intrinsics,
                                               tracker_params)
-from hrc_drake.systems.vision_config import CameraConfig, CameraFaultConfig, VisionConfig
-from hrc_drake.systems.workpiece_pose_estimator import DIAGNOSTICS, WorkpiecePoseEstimator
-from hrc_drake.vision.perception_proxies import replace_round_primitives
+from hrc_drake.perception.vision_config import CameraConfig, CameraFaultConfig, VisionConfig
+from hrc_drake.perception.workpiece_pose_estimator import DIAGNOSTICS, WorkpiecePoseEstimator
+from hrc_drake.perception.perception_proxies import replace_round_primitives
 from hrc_drake.vision.pinhole import raycast_depth
 from hrc_drake.vision.synthetic import write_obj_with_normals
 from hrc_drake.vision.tracker import MODE_GLOBAL, MODE_TRACK
@@ -285,7 +285,7 @@ def _constant_image_network(cfg: VisionConfig):
     from pydrake.systems.primitives import ConstantValueSource
     from pydrake.systems.sensors import ImageDepth32F
 
-    from hrc_drake.systems.camera_network import CameraNetwork
+    from hrc_drake.perception.camera_network import CameraNetwork
 
     img = ImageDepth32F(512, 424)
     img.mutable_data[:] = 1.5
@@ -302,7 +302,7 @@ def _constant_image_network(cfg: VisionConfig):
 
 
 def test_camera_faults_block_and_mask_pixels():
-    from hrc_drake.systems.depth_noise import DepthNoiseConfig
+    from hrc_drake.perception.depth_noise import DepthNoiseConfig
 
     cfg = VisionConfig(noise=DepthNoiseConfig(enabled=False),
                        faults=[CameraFaultConfig(camera="cam1", t_start=0.1, t_end=0.2),
@@ -328,7 +328,7 @@ def test_depth_noise_system_on_an_image():
     from pydrake.systems.primitives import ConstantValueSource
     from pydrake.systems.sensors import ImageDepth32F
 
-    from hrc_drake.systems.depth_noise import DepthNoise, DepthNoiseConfig
+    from hrc_drake.perception.depth_noise import DepthNoise, DepthNoiseConfig
 
     img = ImageDepth32F(64, 48)
     img.mutable_data[:] = 2.0

@@ -2,8 +2,8 @@
 
 BENCH_MODULES: list[str] = [
     "hrc_drake.benchmarks.control",
-    "hrc_drake.benchmarks.dc_motor",
+    "hrc_drake.cells.dc_motor.benchmarks",
     "hrc_drake.benchmarks.systems",
-    "hrc_drake.benchmarks.sanding",
+    "hrc_drake.cells.sanding.benchmarks",
     "hrc_drake.benchmarks.vision",
 ]

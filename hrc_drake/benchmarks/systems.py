@@ -29,10 +29,10 @@ from pydrake.systems.primitives import VectorLogSink
 
 from hrc_drake.benchmarks.base import BenchCase
 from hrc_drake.robots.loading import KR6_TOOL0, add_package, add_robot
-from hrc_drake.systems.command_integrator import CommandIntegrator
-from hrc_drake.systems.robot_kinematics import RobotKinematics
-from hrc_drake.systems.task_priority_solver import TaskPrioritySolver
-from hrc_drake.systems.types import Kinematics, TaskEquation
+from hrc_drake.systems.controller.command_integrator import CommandIntegrator
+from hrc_drake.systems.controller.robot_kinematics import RobotKinematics
+from hrc_drake.systems.controller.task_priority_solver import TaskPrioritySolver
+from hrc_drake.systems.controller.types import Kinematics, TaskEquation
 
 GROUP = "drake systems"
 #: The sanding tool model (F/T sensor weld + sander + pad), its sensor-side and tool-point frames.
@@ -200,7 +200,7 @@ def _integrator_case(quick: bool) -> list[BenchCase]:
 
 def _sensor_case(quick: bool) -> list[BenchCase]:
     from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-    from hrc_drake.systems.force_torque_sensor import ForceTorqueSensor
+    from hrc_drake.systems.sensors.force_torque_sensor import ForceTorqueSensor
 
     b = DiagramBuilder()
     plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=1e-3,

@@ -3,7 +3,7 @@
 Scene (`build_scene`): the KR6 with the sanding tool at the world origin (capsule/cylinder
 visuals, the arm over the panel), the door panel as a free body at the sanding cell's pose
 (x = 0.75 m, skin crown 0.28 m), a stand column and the floor; the three default cameras
-(hrc_drake/systems/vision_config.py) and `add_vision`. Gravity is off so that the panel stays
+(hrc_drake/perception/vision_config.py) and `add_vision`. Gravity is off so that the panel stays
 put or keeps a velocity that is set.
 
 Cases (`cases`, timed per call by `hrc-drake bench`, group "vision"):
@@ -53,10 +53,10 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from hrc_drake.benchmarks.base import BenchCase
-from hrc_drake.systems.camera_network import add_vision, tracker_params
-from hrc_drake.systems.depth_noise import frame_rng
-from hrc_drake.systems.vision_config import CameraFaultConfig, VisionConfig
-from hrc_drake.systems.workpiece_pose_estimator import DIAGNOSTIC_INDEX as _D
+from hrc_drake.perception.camera_network import add_vision, tracker_params
+from hrc_drake.perception.depth_noise import frame_rng
+from hrc_drake.perception.vision_config import CameraFaultConfig, VisionConfig
+from hrc_drake.perception.workpiece_pose_estimator import DIAGNOSTIC_INDEX as _D
 from hrc_drake.vision.cloud import CameraProjector, voxel_downsample
 from hrc_drake.vision.global_registration import global_register
 from hrc_drake.vision.icp import conditioning, icp, so3_exp
@@ -242,7 +242,7 @@ def cases(quick: bool) -> list[BenchCase]:
 
 # ----------------------------------------------------------------------------- sanding cell
 def _sanding_cell(exp, sets=(), relocation=None):
-    from hrc_drake.cells.sanding import build_sanding_cell
+    from hrc_drake.cells.sanding.cell import build_sanding_cell
     from hrc_drake.config import apply_overrides
 
     cfg = apply_overrides(exp.default_config(), list(sets))
@@ -252,8 +252,8 @@ def _sanding_cell(exp, sets=(), relocation=None):
 
 def sanding_cases(quick: bool) -> list[BenchCase]:
     """One camera frame of the sanding cell's vision worker, and the two ICP methods on its cloud."""
-    from hrc_drake.experiments.sanding import SandingBoundary
-    from hrc_drake.systems.vision_worker import FramePipeline
+    from hrc_drake.cells.sanding.experiments import SandingBoundary
+    from hrc_drake.perception.vision_worker import FramePipeline
     from hrc_drake.vision.icp import icp_open3d
 
     cfg, cell = _sanding_cell(SandingBoundary(), ["vision.mode=cameras", "vision.cameras.pipeline=process"])
@@ -320,8 +320,8 @@ def report(quick: bool = False, stream=sys.stdout, duration: float | None = None
     compressed to 2.5 s), else 8 s (the experiment's 5 s relocation). `duration` (s) shortens the
     runs (the move keeps its speed; the moving window ends with the run); `names` selects
     experiments (default: the three sanding ones)."""
-    from hrc_drake.experiments.sanding import SandingApproach, SandingBoundary, SandingManualAuto
-    from hrc_drake.systems.workpiece_stand import RelocationMove, RelocationScript
+    from hrc_drake.cells.sanding.experiments import SandingApproach, SandingBoundary, SandingManualAuto
+    from hrc_drake.systems.references.workpiece_stand import RelocationMove, RelocationScript
 
     t_move = 0.5
     rows = {}
@@ -553,8 +553,8 @@ def sensitivity(seeds: int = 4, stream=sys.stdout) -> list[tuple[str, float, flo
     """Static pose error against extrinsic calibration error, depth bias and noise level (open3d
     rendering of the same cameras, no Drake; the estimator's model is built from the calibrated
     camera poses as in add_vision). Rows: (case, mean mm, max mm, max deg)."""
-    from hrc_drake.systems.camera_network import camera_specs, intrinsics, model_params
-    from hrc_drake.systems.vision_config import CalibrationErrorConfig
+    from hrc_drake.perception.camera_network import camera_specs, intrinsics, model_params
+    from hrc_drake.perception.vision_config import CalibrationErrorConfig
     from hrc_drake.vision.synthetic import SyntheticNetwork, box_mesh
     from hrc_drake.vision.workpiece_model import cached_model
 

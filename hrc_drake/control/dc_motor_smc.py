@@ -1,6 +1,6 @@
 """The DC-motor study of 001 §5: motor model and the conventional / one-side SMC voltages.
 
-Pure numpy. The Drake systems in hrc_drake/systems/dc_motor*.py call these functions.
+Pure numpy. The Drake systems in hrc_drake/systems/plants/dc_motor*.py call these functions.
 
 Reading of the paper: 001 Eq. 46 gives L_g φ_eq = −K_eq,m K_m,t / L_m. Differentiating
 φ = e + K ė with e = ω_ref − ω and Eqs. 42-43 gives L_g φ = −K K_m,t / (L_m J_m): the paper drops

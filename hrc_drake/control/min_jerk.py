@@ -4,8 +4,8 @@
 
 zero velocity and acceleration at both ends; the peak of ds/du is MIN_JERK_PEAK_RATE = 1.875
 (at u = 1/2), so a leg of length L covered in T = 1.875 L / v peaks at speed v. Used by the
-automatic cycle's stages (hrc_drake/systems/automatic_cycle.py) and the operator's hand path
-(hrc_drake/systems/hand_model.py; people move point to point with bell-shaped speed profiles).
+automatic cycle's stages (hrc_drake/systems/references/automatic_cycle.py) and the operator's hand path
+(hrc_drake/systems/operator/hand_model.py; people move point to point with bell-shaped speed profiles).
 """
 
 from __future__ import annotations

@@ -6,11 +6,11 @@ from hrc_drake.experiments.base import Experiment
 
 
 def _load() -> dict[str, Experiment]:
-    from hrc_drake.experiments.dc_motor_smc import DcMotorSmc
+    from hrc_drake.cells.dc_motor.experiments import DcMotorSmc
 
     experiments: list[Experiment] = [DcMotorSmc()]
     try:
-        from hrc_drake.experiments.sanding import SandingApproach, SandingBoundary, SandingManualAuto
+        from hrc_drake.cells.sanding.experiments import SandingApproach, SandingBoundary, SandingManualAuto
     except ImportError:  # the sanding cell is optional while it is being assembled
         pass
     else:

@@ -50,7 +50,7 @@ from hrc_drake.control.smc import one_side_smc
 from hrc_drake.control.superellipsoid import superellipsoid_constraint, superellipsoid_next_tick
 from hrc_drake.control.switching import pos
 from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, hold_equation, kinematics_usable
-from hrc_drake.systems.types import Kinematics, TaskEquation
+from hrc_drake.systems.controller.types import Kinematics, TaskEquation
 
 #: Order of the "diagnostics" output (8).
 DIAGNOSTICS = ("approach_phi", "approach_active", "boundary_sigma", "boundary_phi",

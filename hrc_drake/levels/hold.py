@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hrc_drake.systems.types import Kinematics, TaskEquation
+from hrc_drake.systems.controller.types import Kinematics, TaskEquation
 
 #: Gain of the holding equation (1/s). Not from the papers: 5 s⁻¹ stops a 0.1 m/s tool in
 #: about 0.6 s (95 %) without exceeding 0.5 m/s² of commanded Cartesian deceleration.

@@ -44,7 +44,7 @@ from pydrake.systems.framework import BasicVector, Context, DiscreteValues, Leaf
 from hrc_drake.control.smc import admittance_rhs, hybrid_tracking_rhs
 from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, hold_equation, kinematics_usable
 from hrc_drake.levels.surface_orientation import backward_differences, wrap_angle
-from hrc_drake.systems.types import Kinematics, TaskEquation
+from hrc_drake.systems.controller.types import Kinematics, TaskEquation
 
 MANUAL = 1.0
 AUTOMATIC = 0.0

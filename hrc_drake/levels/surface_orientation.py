@@ -33,7 +33,7 @@ from pydrake.systems.framework import Context, DiscreteValues, LeafSystem, Value
 from hrc_drake.control.orientation import orientation_of_vector
 from hrc_drake.control.smc import hybrid_tracking_rhs
 from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, hold_equation, kinematics_usable
-from hrc_drake.systems.types import Kinematics, TaskEquation
+from hrc_drake.systems.controller.types import Kinematics, TaskEquation
 
 
 def wrap_angle(a: ArrayLike) -> np.ndarray:

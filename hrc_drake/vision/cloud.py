@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hrc_drake.systems.depth_noise import DepthNoiseConfig, apply_depth_noise
+from hrc_drake.perception.depth_noise import DepthNoiseConfig, apply_depth_noise
 from hrc_drake.vision.pinhole import PinholeIntrinsics
 
 

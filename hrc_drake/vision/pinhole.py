@@ -7,7 +7,7 @@ within range ("too far") and 0 when closer than the minimum range ("too close").
 
 `raycast_depth` renders such an image with open3d's RaycastingScene. It is used by the tests and
 benchmarks to produce clouds without building a Drake diagram; the simulated cell renders with
-Drake's VTK engine (hrc_drake/systems/camera_network.py).
+Drake's VTK engine (hrc_drake/perception/camera_network.py).
 """
 
 from __future__ import annotations

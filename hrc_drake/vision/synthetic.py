@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hrc_drake.systems.depth_noise import DepthNoiseConfig, frame_rng
+from hrc_drake.perception.depth_noise import DepthNoiseConfig, frame_rng
 from hrc_drake.vision.cloud import CameraProjector, PointCloudFrame, voxel_downsample
 from hrc_drake.vision.pinhole import PinholeIntrinsics, look_at, raycast_depth
 

@@ -1,4 +1,4 @@
-"""Workpiece pose tracking logic (pure; wrapped by hrc_drake.systems.workpiece_pose_estimator).
+"""Workpiece pose tracking logic (pure; wrapped by hrc_drake.perception.workpiece_pose_estimator).
 
 Per camera frame (000 §1.3.2: "the workpiece location is updated in real-time and, hence, the
 workpiece can be moved"; "no previous phase is required"):
@@ -46,8 +46,8 @@ MODE_FAILED = 3    # registration tried and rejected
 class TrackerParams:
     """Acceptance and re-acquisition settings (chosen; 000 gives none). The values, and what each
     one means, are the user's `vision.cameras.registration` keys (RegistrationConfig in
-    hrc_drake/systems/vision_config.py, which holds the defaults), mapped onto this by
-    hrc_drake.systems.camera_network.tracker_params; `stages` are the tracking ICP stages and
+    hrc_drake/perception/vision_config.py, which holds the defaults), mapped onto this by
+    hrc_drake.perception.camera_network.tracker_params; `stages` are the tracking ICP stages and
     `method` the tracking ICP ("fast" grid or "open3d", hrc_drake/vision/icp.py register)."""
 
     stages: tuple[IcpStage, ...]

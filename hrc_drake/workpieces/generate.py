@@ -11,7 +11,7 @@ mesh (not its convex hull) against compliant-hydroelastic geometries, i.e. the s
 sander body of models/tools. Point contact with a non-convex Mesh would use its convex hull
 (which would fill the window and the pocket), so the cell filters every other collision pair
 with the panel (robot arm links, the stand, the table) instead of letting it fall back to point
-contact; see hrc_drake/cells/sanding.py.
+contact; see hrc_drake/cells/sanding/cell.py.
 
 Mass/inertia: not given by 000; a steel door skin + inner panel of ~12 kg, inertia of a box
 1.0 x 0.8 x 0.05 m centred 25 mm below O (only the stand's PD joints feel it: the panel is

@@ -160,7 +160,7 @@ class HandParameters:
 class OperatorConfig:
     """What the scripted operator of an experiment does, as configuration (000 §5.3 for the
     weight; the rest not in 000). Read by the experiments' `operator_script(cfg)`
-    (hrc_drake/experiments/sanding.py); the hand's spring itself is HandParameters.
+    (hrc_drake/cells/sanding/experiments.py); the hand's spring itself is HandParameters.
 
     weight_mass: mass placed on the tool in the first experiment (kg; 000 §5.3: "a weight of
         about 0.175 Kg"); 0 = no weight.

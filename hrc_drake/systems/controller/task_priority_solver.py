@@ -29,7 +29,7 @@ from pydrake.systems.framework import BasicVector, Context, LeafSystem, ValuePro
 
 from hrc_drake.control.one_side import solve_with_one_side_rows
 from hrc_drake.control.task_priority import TaskPriorityResult, solve_task_priority
-from hrc_drake.systems.types import TaskEquation
+from hrc_drake.systems.controller.types import TaskEquation
 
 
 class TaskPrioritySolver(LeafSystem):

@@ -3,7 +3,7 @@
 Each experiment = the cell's YAML defaults (000 §5.2 controller values, unchanged) + overrides of
 values 000 does not give (start pose, automatic points) + a scripted operator (HandModel) + a
 scripted relocation of the workpiece stand + a duration. The checks and figures are
-hrc_drake.experiments.sanding_checks / sanding_figures, computed from the logged signals only.
+hrc_drake.cells.sanding.checks / sanding_figures, computed from the logged signals only.
 
 What is designed here (000 gives none of it; every choice is listed in the class docstrings):
 the operator's hand path and forces, the relocation moves, the start poses and the run lengths.
@@ -21,12 +21,12 @@ import numpy as np
 from pydrake.geometry import Meshcat, MeshcatParams
 from pydrake.systems.analysis import Simulator
 
-from hrc_drake.cells.sanding import SandingCell, build_sanding_cell
-from hrc_drake.cells.sanding_config import SandingCellConfig
+from hrc_drake.cells.sanding.cell import SandingCell, build_sanding_cell
+from hrc_drake.cells.sanding.config import SandingCellConfig
 from hrc_drake.experiments.base import Check, Experiment, RunContext, RunResult
 from hrc_drake.simulation import advance_with_progress
-from hrc_drake.systems.hand_model import HandSegment, HandWaypoint, OperatorScript, PlacedWeight
-from hrc_drake.systems.workpiece_stand import RelocationMove, RelocationScript
+from hrc_drake.systems.operator.hand_model import HandSegment, HandWaypoint, OperatorScript, PlacedWeight
+from hrc_drake.systems.references.workpiece_stand import RelocationMove, RelocationScript
 
 PAPER = "000_a0458bdf489b65e5.txt"
 
@@ -60,13 +60,13 @@ def run_sanding(cell: SandingCell, ctx: RunContext, notes: list[str] | None = No
 
 
 def _checks_module():
-    from hrc_drake.experiments import sanding_checks
+    from hrc_drake.cells.sanding import checks as sanding_checks
 
     return sanding_checks
 
 
 def _figures(kind: str, signals, cfg, fig_dir: Path, **kw) -> list[Path]:
-    from hrc_drake.experiments import sanding_figures
+    from hrc_drake.cells.sanding import figures as sanding_figures
 
     return list(getattr(sanding_figures, f"{kind}_figures")(signals, cfg, fig_dir, **kw))
 
@@ -215,7 +215,7 @@ class SandingExperiment(Experiment):
                                   operator_script=self.operator_script(ctx.config),
                                   relocation_script=self.relocation_script(), seed=ctx.seed)
         res = run_sanding(cell, ctx)
-        from hrc_drake.experiments.sanding_checks import outside_region
+        from hrc_drake.cells.sanding.checks import outside_region
 
         # Derived after the run (vectorized closest-point bisection, on the true workpiece pose).
         res.signals["robot/outside_region"] = outside_region(res.signals, ctx.config)
@@ -235,7 +235,7 @@ class SandingExperiment(Experiment):
         return getattr(_checks_module(), f"{self.KIND}_checks")(signals, cfg, **self._relocation_kw())
 
     def figures(self, signals, cfg, fig_dir: Path) -> list[Path]:
-        from hrc_drake.experiments.constraint_figures import constraints_figure
+        from hrc_drake.cells.sanding.constraint_figures import constraints_figure
 
         paths = _figures(self.KIND, signals, cfg, fig_dir, **self._relocation_kw())
         paths.append(constraints_figure({cfg.level1.activation: signals}, cfg,
@@ -483,7 +483,7 @@ def boundary_overshoot_metrics(signals: dict[str, np.ndarray], cfg: SandingCellC
     gradient; returns its maximum, a diagnostic of the run (the checks' limits never use it).
     """
     from hrc_drake.control.superellipsoid import superellipsoid_gradient
-    from hrc_drake.experiments.sanding_checks import rpy_to_rotation, workpiece_pose_at
+    from hrc_drake.cells.sanding.checks import rpy_to_rotation, workpiece_pose_at
 
     l1, l3 = cfg.level1, cfg.level3
     t = signals["robot/time"]
@@ -530,7 +530,7 @@ class SandingManualAuto(SandingExperiment):
     dwell is not shortened: with K_d1 = 2.5 s the approach constraint lets d − ε_d decay with a
     2.5 s time constant, and a 2 s dwell ends with the tool still 14 mm from the point.
     Treatment (000 §1.2, §3.4 stage 3): the cycle starts each dwell once the rigid tip is within
-    automatic.reach_distance = 5 mm of the point (hrc_drake/systems/automatic_cycle.py), so the
+    automatic.reach_distance = 5 mm of the point (hrc_drake/systems/references/automatic_cycle.py), so the
     disc, protruding 10 mm beyond the tip, is pressed on the door during every dwell (checks
     pad_contact_in_dwell, rigid_parts_never_touch).
     """

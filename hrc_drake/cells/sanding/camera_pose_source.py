@@ -5,12 +5,12 @@ workpiece location accurately and in real-time" by ICP against the known model, 
 previous scan, so the door can be moved; the cameras are redundant, so the robot or the operator
 hiding the panel from one camera does not lose it; maximum position error "around 1 mm".
 
-`camera_pose_source` (registered as "cameras" with hrc_drake.cells.sanding.register_pose_source)
+`camera_pose_source` (registered as "cameras" with hrc_drake.cells.sanding.cell.register_pose_source)
 adds to the cell:
 - the operator's hand and forearm as perception geometry while they hold the tool
-  (hrc_drake/systems/operator_occluder.py, cfg.vision.operator_hand), so that both the robot arm
+  (hrc_drake/perception/operator_occluder.py, cfg.vision.operator_hand), so that both the robot arm
   and the operator occlude the panel in the depth images;
-- hrc_drake.systems.camera_network.add_vision on the door-panel body with cfg.camera_config()
+- hrc_drake.perception.camera_network.add_vision on the door-panel body with cfg.camera_config()
   (= vision.cameras with stale_time = vision.stale_stop_time and the faults of faults.cameras):
   RgbdSensors (VTK), CameraNetwork, WorkpiecePoseEstimator.
 The camera network runs before the robot program starts: when the cell's context is created, a
@@ -36,11 +36,11 @@ diagnostics of this machine, not simulated quantities. (One log group at the cam
 
 from __future__ import annotations
 
-from hrc_drake.cells.sanding import PoseSourcePorts, SandingCellParts, register_pose_source
+from hrc_drake.cells.sanding.cell import PoseSourcePorts, SandingCellParts, register_pose_source
 from hrc_drake.outputs import SignalRecorder
-from hrc_drake.systems.camera_network import add_vision
-from hrc_drake.systems.operator_occluder import add_operator_hand_geometry
-from hrc_drake.systems.workpiece_pose_estimator import DIAGNOSTIC_INDEX as D
+from hrc_drake.perception.camera_network import add_vision
+from hrc_drake.perception.operator_occluder import add_operator_hand_geometry
+from hrc_drake.perception.workpiece_pose_estimator import DIAGNOSTIC_INDEX as D
 
 MODE = "cameras"
 

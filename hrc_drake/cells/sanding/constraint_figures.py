@@ -17,7 +17,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from hrc_drake.experiments.sanding_checks import OUTSIDE_MAX, outside_region
+from hrc_drake.cells.sanding.checks import OUTSIDE_MAX, outside_region
 
 COLORS = {"predictive": "#0072BD", "paper": "#D95319"}
 #: Largest σ_b and distance outside (mm) drawn; a run that goes further is annotated instead.

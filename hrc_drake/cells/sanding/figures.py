@@ -24,7 +24,7 @@ from matplotlib.figure import Figure
 import mpl_toolkits.mplot3d  # noqa: F401  (registers the "3d" projection)
 
 from hrc_drake.control.orientation import angles_from_rotation, rot_x
-from hrc_drake.experiments.sanding_checks import (
+from hrc_drake.cells.sanding.checks import (
     rpy_to_rotation,
     tool_in_workpiece,
     workpiece_pose_at,

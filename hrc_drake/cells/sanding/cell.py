@@ -51,26 +51,26 @@ from pydrake.systems.framework import (BasicVector, Context, Diagram, DiagramBui
                                        LeafSystem, OutputPort)
 from pydrake.systems.primitives import ConstantVectorSource
 
-from hrc_drake.cells.sanding_config import SandingCellConfig
+from hrc_drake.cells.sanding.config import SandingCellConfig
 from hrc_drake.levels.approach_and_boundary import ApproachAndBoundaryLevel
 from hrc_drake.levels.operation_mode import OperationModeLevel
 from hrc_drake.levels.surface_orientation import SurfaceOrientationLevel
 from hrc_drake.outputs import SignalRecorder
 from hrc_drake.paths import MODELS_DIR
 from hrc_drake.robots.loading import add_robot
-from hrc_drake.systems.automatic_cycle import AutomaticCycle
-from hrc_drake.systems.command_integrator import CommandIntegrator
-from hrc_drake.systems.force_torque_sensor import ForceTorqueSensor
-from hrc_drake.systems.hand_model import HandModel, OperatorScript
-from hrc_drake.systems.joint_tracking import add_joint_tracking
-from hrc_drake.systems.pad_contact import PadContact
-from hrc_drake.systems.pose_smoother import PoseSmoother
-from hrc_drake.systems.robot_kinematics import RobotKinematics
-from hrc_drake.systems.surface_proximity import MeshProximityQuery, SurfaceProximity
-from hrc_drake.systems.task_priority_solver import TaskPrioritySolver
-from hrc_drake.systems.types import Kinematics
-from hrc_drake.systems.workpiece_pose_estimator import PoseErrorMonitor, pose_vector
-from hrc_drake.systems.workpiece_stand import RelocationScript, WorkpieceStandTrajectory
+from hrc_drake.systems.references.automatic_cycle import AutomaticCycle
+from hrc_drake.systems.controller.command_integrator import CommandIntegrator
+from hrc_drake.systems.sensors.force_torque_sensor import ForceTorqueSensor
+from hrc_drake.systems.operator.hand_model import HandModel, OperatorScript
+from hrc_drake.systems.controller.joint_tracking import add_joint_tracking
+from hrc_drake.systems.sensors.pad_contact import PadContact
+from hrc_drake.systems.signals.pose_smoother import PoseSmoother
+from hrc_drake.systems.controller.robot_kinematics import RobotKinematics
+from hrc_drake.systems.sensors.surface_proximity import MeshProximityQuery, SurfaceProximity
+from hrc_drake.systems.controller.task_priority_solver import TaskPrioritySolver
+from hrc_drake.systems.controller.types import Kinematics
+from hrc_drake.perception.workpiece_pose_estimator import PoseErrorMonitor, pose_vector
+from hrc_drake.systems.references.workpiece_stand import RelocationScript, WorkpieceStandTrajectory
 from hrc_drake.workpieces.door_panel import DoorPanelMesh, door_panel
 
 TOOL_SDF = MODELS_DIR / "tools" / "sanding_tool.sdf"
@@ -209,7 +209,7 @@ def register_pose_source(mode: str, factory: PoseSourceFactory) -> None:
     RigidTransform), "valid" (1) and "fitness" (1). Every consumer of the pose (proximity,
     Level 1, the automatic cycle, the overlays, the X_est log) is then wired to it.
     """
-    from hrc_drake.cells.sanding_config import register_vision_mode
+    from hrc_drake.cells.sanding.config import register_vision_mode
 
     POSE_SOURCES[mode] = factory
     register_vision_mode(mode)
@@ -426,7 +426,7 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     parts = SandingCellParts(cfg, builder, plant, scene_graph, robot, tool, stand, panel, mesh,
                              true_pose, meshcat, operator_script)
     pose_src = POSE_SOURCES[cfg.vision.mode](parts)
-    # The pose the controllers read: smoothed (hrc_drake/systems/pose_smoother.py), so that the
+    # The pose the controllers read: smoothed (hrc_drake/systems/signals/pose_smoother.py), so that the
     # camera network's 30 Hz steps do not become acceleration spikes in the backward differences.
     if cfg.vision.pose_smoothing > 0.0:
         smoother = builder.AddNamedSystem("workpiece_pose_smoother",
@@ -614,7 +614,7 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
 
     # --- visualization
     if meshcat is not None:
-        from hrc_drake.systems.sanding_overlays import SandingOverlays
+        from hrc_drake.cells.sanding.overlays import SandingOverlays
 
         meshcat.Delete()
         MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, MeshcatVisualizerParams(
@@ -652,4 +652,4 @@ class _MinOf(LeafSystem):
         out.SetFromVector([0.0 if any(not math.isfinite(v) for v in vals) else min(vals)])
 
 
-from hrc_drake.cells import sanding_vision  # noqa: E402,F401  registers vision.mode "cameras"
+from hrc_drake.cells.sanding import camera_pose_source  # noqa: E402,F401  registers vision.mode "cameras"

@@ -6,7 +6,7 @@ from pydrake.systems.analysis import Simulator
 
 from hrc_drake.benchmarks.base import BenchCase
 from hrc_drake.control.dc_motor_smc import conventional_phi, conventional_voltage, one_side_phi, one_side_voltage
-from hrc_drake.systems.dc_motor_controller import CONVENTIONAL, DcMotorSmcController
+from hrc_drake.systems.controller.dc_motor_controller import CONVENTIONAL, DcMotorSmcController
 
 
 def cases(quick: bool) -> list[BenchCase]:

@@ -38,7 +38,7 @@ def compare_activations(name: str, out_dir: Path, duration: float | None = None,
         outcomes[mode] = run_experiment(name, out_dir / mode, duration=duration,
                                         overrides=[*overrides, f"level1.activation={mode}"],
                                         seed=seed, figures=True, replay=replay, stream=stream)
-    from hrc_drake.experiments.constraint_figures import constraints_figure
+    from hrc_drake.cells.sanding.constraint_figures import constraints_figure
 
     runs = {mode: read_signals(o.out_dir / "signals.npz") for mode, o in outcomes.items()}
     fig = constraints_figure(runs, cfg, out_dir / "constraints_both_modes.png",

@@ -2,7 +2,7 @@
 
 000 §1.3.2: "when the robot or human operator occlude the field of view of a camera, the
 remaining cameras are able to properly locate the workpiece". The operator of the simulated cell
-(hrc_drake/systems/hand_model.py) is a force model without geometry; this system gives it a body
+(hrc_drake/systems/operator/hand_model.py) is a force model without geometry; this system gives it a body
 for the cameras: while a hand segment of the operator script holds the tool, a hand (box centred
 on the tool's grip frame) and a forearm (capsule from the hand towards the operator's elbow)
 follow the grip; otherwise they are parked 5 m below the floor (out of every camera's view and of
@@ -11,7 +11,7 @@ the crop box). None of this is in 000; the sizes are those of an adult hand and 
 It is a SceneGraph geometry source of its own (one frame, posed by the "geometry_pose" output),
 registered in the perception role (the cameras) and the illustration role (Meshcat), never in
 the proximity role: the operator does not collide with anything, the hand force is applied by
-HandModel. The forearm is a low-polygon mesh (hrc_drake/vision/perception_proxies.py), cheap to
+HandModel. The forearm is a low-polygon mesh (hrc_drake/perception/perception_proxies.py), cheap to
 render.
 
 Input "body_poses" (the plant's body poses); output "geometry_pose" (FramePoseVector).
@@ -34,7 +34,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Context, DiagramBuilder, LeafSystem
 
-from hrc_drake.vision.perception_proxies import _obj_text, proxy_mesh
+from hrc_drake.perception.perception_proxies import _obj_text, proxy_mesh
 
 #: Render label of the operator geometry (any value distinct from the plant's body labels).
 OPERATOR_LABEL = 30000

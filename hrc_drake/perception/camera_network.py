@@ -11,13 +11,13 @@ evaluated, and only `CameraNetwork` evaluates them, in its periodic unrestricted
 camera rate (30 Hz): the images are never rendered at the plant or controller rate. On each
 update the network, for every camera not blocked by an injected fault: reads the depth image,
 back-projects it with the camera's calibrated pose, crops to the work volume, applies the depth
-noise model (hrc_drake/systems/depth_noise.py), and then merges all cameras and voxel-downsamples
+noise model (hrc_drake/perception/depth_noise.py), and then merges all cameras and voxel-downsamples
 (hrc_drake/vision/cloud.py). The resulting `PointCloudFrame` is the system's abstract state; the
 "cloud" output returns it.
 
 `add_vision` wires either this network + RgbdSensors + WorkpiecePoseEstimator in the diagram
 (VisionConfig.pipeline = "inline"), or one VisionPipeline that does the same rendering, cloud
-and registration in a worker process (pipeline = "process", hrc_drake/systems/vision_worker.py).
+and registration in a worker process (pipeline = "process", hrc_drake/perception/vision_worker.py).
 
 Ports of CameraNetwork: inputs "depth_<camera name>" (ImageDepth32F, one per camera); outputs
 "cloud" (abstract PointCloudFrame), "num_points" (1 + K: merged points, then per camera before
@@ -41,12 +41,12 @@ from pydrake.multibody.tree import RigidBody
 from pydrake.systems.framework import DiagramBuilder, LeafSystem, OutputPort
 from pydrake.systems.sensors import CameraInfo, ImageDepth32F, RgbdSensor
 
-from hrc_drake.systems.depth_noise import DepthNoiseConfig, frame_rng
-from hrc_drake.systems.vision_config import CameraFaultConfig, VisionConfig
-from hrc_drake.systems.workpiece_pose_estimator import PoseErrorMonitor, WorkpiecePoseEstimator
+from hrc_drake.perception.depth_noise import DepthNoiseConfig, frame_rng
+from hrc_drake.perception.vision_config import CameraFaultConfig, VisionConfig
+from hrc_drake.perception.workpiece_pose_estimator import PoseErrorMonitor, WorkpiecePoseEstimator
 from hrc_drake.vision.cloud import CameraProjector, PointCloudFrame, voxel_downsample
 from hrc_drake.vision.icp import IcpStage, so3_exp
-from hrc_drake.vision.perception_proxies import replace_body_mesh, replace_round_primitives
+from hrc_drake.perception.perception_proxies import replace_body_mesh, replace_round_primitives
 from hrc_drake.vision.pinhole import PinholeIntrinsics, look_at
 from hrc_drake.vision.tracker import TrackerParams
 from hrc_drake.vision.global_registration import GlobalParams
@@ -321,7 +321,7 @@ def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
     initial state (otherwise there is no estimate, i.e. "usable" = 0, until the first frame has
     been registered, ~1/rate_hz later).
 
-    cfg.pipeline = "process": one VisionPipeline (hrc_drake/systems/vision_worker.py) instead of
+    cfg.pipeline = "process": one VisionPipeline (hrc_drake/perception/vision_worker.py) instead of
     the RgbdSensors, the CameraNetwork and the estimator, with the same ports (its "cloud" carries
     no points) plus "wait_ms"; the perception geometry is copied to the worker here, so register
     all of it (e.g. moving occluders) before calling add_vision.
@@ -339,7 +339,7 @@ def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
     specs = camera_specs(cfg)
     view_points_O = np.array([X_OW.multiply(c.X_WC_calibrated[:3, 3]) for c in specs])
     if cfg.pipeline == "process":
-        from hrc_drake.systems.vision_worker import PipelineSpec, VisionPipeline, perception_geometries
+        from hrc_drake.perception.vision_worker import PipelineSpec, VisionPipeline, perception_geometries
 
         frame_ids, geoms = perception_geometries(scene_graph)
         spec = PipelineSpec(frames=[str(f) for f in frame_ids], geometries=geoms, cfg=cfg, cameras=specs,

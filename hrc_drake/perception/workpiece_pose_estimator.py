@@ -63,7 +63,7 @@ def pose_vector(X: RigidTransform) -> np.ndarray:
 
 class EstimateOutputs(LeafSystem):
     """Base of the systems that hold a TrackerState (WorkpiecePoseEstimator here, and
-    hrc_drake.systems.vision_worker.VisionPipeline): declares the estimate outputs of the module
+    hrc_drake.perception.vision_worker.VisionPipeline): declares the estimate outputs of the module
     docstring from `self._st(context)`. Subclasses set _params, _stale_time, _extrapolate and
     call `_declare_estimate_outputs()` after declaring their state."""
 
@@ -179,7 +179,7 @@ class WorkpiecePoseEstimator(EstimateOutputs):
 
     def acquire(self, context, frame: PointCloudFrame) -> None:
         """Registers `frame` now (e.g. captured at the initial time) and stores the result: the
-        estimate exists from the context's time on (hrc_drake.systems.camera_network.add_vision
+        estimate exists from the context's time on (hrc_drake.perception.camera_network.add_vision
         "initialize")."""
         new = tracker_step(self._model, self._params, self._st(context), frame, context.get_time())
         context.get_mutable_abstract_state(self._state_index).set_value(new)

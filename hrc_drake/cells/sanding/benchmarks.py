@@ -26,9 +26,9 @@ from hrc_drake.benchmarks.base import BenchCase
 def _setup():
     from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
-    from hrc_drake.cells.sanding import build_control_plant
-    from hrc_drake.cells.sanding_config import SandingCellConfig
-    from hrc_drake.systems.robot_kinematics import RobotKinematics
+    from hrc_drake.cells.sanding.cell import build_control_plant
+    from hrc_drake.cells.sanding.config import SandingCellConfig
+    from hrc_drake.systems.controller.robot_kinematics import RobotKinematics
 
     cfg = SandingCellConfig()
     cp, tcp = build_control_plant()
@@ -92,14 +92,14 @@ def _drake_tick_case(cfg, quick: bool, activation: str):
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
 
-    from hrc_drake.cells.sanding import PositionLatch, build_control_plant
+    from hrc_drake.cells.sanding.cell import PositionLatch, build_control_plant
     from hrc_drake.levels.approach_and_boundary import ApproachAndBoundaryLevel
     from hrc_drake.levels.operation_mode import OperationModeLevel
     from hrc_drake.levels.surface_orientation import SurfaceOrientationLevel
-    from hrc_drake.systems.command_integrator import CommandIntegrator
-    from hrc_drake.systems.robot_kinematics import RobotKinematics
-    from hrc_drake.systems.surface_proximity import SurfaceProximity
-    from hrc_drake.systems.task_priority_solver import TaskPrioritySolver
+    from hrc_drake.systems.controller.command_integrator import CommandIntegrator
+    from hrc_drake.systems.controller.robot_kinematics import RobotKinematics
+    from hrc_drake.systems.sensors.surface_proximity import SurfaceProximity
+    from hrc_drake.systems.controller.task_priority_solver import TaskPrioritySolver
     from hrc_drake.workpieces.door_panel import door_panel
 
     n = 6
@@ -163,7 +163,7 @@ def cases(quick: bool) -> list[BenchCase]:
     from pydrake.multibody.inverse_kinematics import (DifferentialInverseKinematicsParameters,
                                                       DoDifferentialInverseKinematics)
 
-    from hrc_drake.systems.surface_proximity import MeshProximityQuery
+    from hrc_drake.systems.sensors.surface_proximity import MeshProximityQuery
     from hrc_drake.workpieces.door_panel import door_panel
 
     cfg, cp, tcp, R_WN, kin_sys, kin, q, qd, X_WO = _setup()

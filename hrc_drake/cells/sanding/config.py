@@ -15,10 +15,10 @@ import numpy as np
 
 from hrc_drake.control.one_side import ACTIVATIONS
 from hrc_drake.config import ConfigError, require_finite, require_nonnegative, require_positive
-from hrc_drake.systems.hand_model import HandParameters, OperatorConfig, OperatorScript
-from hrc_drake.systems.vision_config import CameraFaultConfig
-from hrc_drake.systems.vision_config import VisionConfig as CameraVisionConfig
-from hrc_drake.systems.workpiece_stand import RelocationScript
+from hrc_drake.systems.operator.hand_model import HandParameters, OperatorConfig, OperatorScript
+from hrc_drake.perception.vision_config import CameraFaultConfig
+from hrc_drake.perception.vision_config import VisionConfig as CameraVisionConfig
+from hrc_drake.systems.references.workpiece_stand import RelocationScript
 
 
 @dataclass
@@ -154,7 +154,7 @@ class WorkpieceConfig:
     X_mount_O_xyz_rpy: pose of the panel frame O on the stand's mount frame.
     stand_kp, stand_kd: PD gains of the stand joints x, y, z (N/m, N s/m) and yaw (N m/rad,
         N m s/rad): stiff enough that the hand and the pad do not move the panel noticeably.
-    proximity_normal: "smooth" or "geometric" (hrc_drake/systems/surface_proximity.py).
+    proximity_normal: "smooth" or "geometric" (hrc_drake/systems/sensors/surface_proximity.py).
     """
 
     stand_xyz_yaw: list[float] = field(default_factory=lambda: [0.75, 0.0, 0.0, 0.0])
@@ -181,7 +181,7 @@ class OperatorHandConfig:
 
 
 def sanding_cameras() -> CameraVisionConfig:
-    """The camera network of the sanding cell: hrc_drake/systems/vision_config.py defaults, except
+    """The camera network of the sanding cell: hrc_drake/perception/vision_config.py defaults, except
     - ring.azimuths_deg = [0, 135, -135] (not in 000; 000 Fig. 3 shows three cameras around the
       door): one camera facing the robot across the door, two in the corners behind the robot
       at ±135°. Measured in the cell (hrc_drake/benchmarks/vision.py): with ±100° the side table
@@ -190,7 +190,7 @@ def sanding_cameras() -> CameraVisionConfig:
       information eigenvalue 0.003, 1-σ 0.43 mm); with ±135° every camera sees 5500-8400 points
       and the eigenvalue stays >= 0.034 with any one camera blocked (1-σ <= 0.11 mm);
     - pipeline = "process": rendering, cloud and ICP on the machine's second core
-      (hrc_drake/systems/vision_worker.py), same numbers as "inline";
+      (hrc_drake/perception/vision_worker.py), same numbers as "inline";
     - depth images rendered at 256 × 212 px (f = 182.75 px: the Kinect v2 field of view, its
       depth pixels binned 2 × 2) with pixel_stride 1: the same rays, hence the same cloud
       density (~12 500 merged points), as 512 × 424 with stride 2, but 4× fewer pixels to
@@ -214,14 +214,14 @@ def sanding_cameras() -> CameraVisionConfig:
 
 @dataclass
 class VisionConfig:
-    """Where X_WO comes from (hrc_drake/cells/sanding.py POSE_SOURCES).
+    """Where X_WO comes from (hrc_drake/cells/sanding/cell.py POSE_SOURCES).
 
     mode: "ground_truth": the panel body pose from the plant; "cameras": the camera network of
         000 §1.3.2, §2.1, §5.1 (three Kinect-like RGB-D cameras, eye-to-hand, ICP against the
-        panel model; hrc_drake/cells/sanding_vision.py). The dataclass default is the ground
+        panel model; hrc_drake/cells/sanding/camera_pose_source.py). The dataclass default is the ground
         truth (fast, exact: unit tests of the controller); diagrams/sanding_cell.yaml selects
         the cameras for the experiments.
-    cameras: the camera network and estimator (hrc_drake/systems/vision_config.py).
+    cameras: the camera network and estimator (hrc_drake/perception/vision_config.py).
     stale_stop_time: seconds without a usable estimate (all cameras blocked, registration
         rejected) after which the estimate is stale and Level 1 outputs its holding equation
         (the tool decelerates to a stop and waits until the estimate is usable again). It is the
@@ -229,7 +229,7 @@ class VisionConfig:
         chosen 0.2 s = 6 camera frames.
     operator_hand: the operator's hand and forearm as seen by the cameras.
     pose_smoothing: time constant (s) of each of the two first-order filters between the pose
-        source and the controllers (hrc_drake/systems/pose_smoother.py; 0 = none). Not in 000:
+        source and the controllers (hrc_drake/systems/signals/pose_smoother.py; 0 = none). Not in 000:
         the camera estimate changes in 30 Hz steps whose backward differences would jerk the
         tool; 0.05 s lags a moving door by 0.1 s.
     """
@@ -463,14 +463,14 @@ class SandingCellConfig:
 
 
 #: Sources of the workpiece pose accepted by `validate`; extended by
-#: hrc_drake.cells.sanding.register_pose_source. "cameras" is registered by
-#: hrc_drake/cells/sanding_vision.py (imported by hrc_drake/cells/sanding.py) and listed here so
+#: hrc_drake.cells.sanding.cell.register_pose_source. "cameras" is registered by
+#: hrc_drake/cells/sanding/camera_pose_source.py (imported by hrc_drake/cells/sanding/cell.py) and listed here so
 #: that a configuration selecting it validates before the cell module is imported.
 VISION_MODES: list[str] = ["ground_truth", "cameras"]
 
 
 def register_vision_mode(name: str) -> None:
-    """Accept `name` as vision.mode (called by hrc_drake.cells.sanding.register_pose_source)."""
+    """Accept `name` as vision.mode (called by hrc_drake.cells.sanding.cell.register_pose_source)."""
     if name not in VISION_MODES:
         VISION_MODES.append(name)
 

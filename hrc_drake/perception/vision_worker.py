@@ -7,7 +7,7 @@ the rendering of three depth images (software OpenGL here), the cloud and the IC
 real cell has this pipeline on another computer; here it runs in another process, on the
 machine's other core, with exactly the same numbers as "inline".
 
-Timing (the same as "inline", see hrc_drake/systems/workpiece_pose_estimator.py): at the camera
+Timing (the same as "inline", see hrc_drake/perception/workpiece_pose_estimator.py): at the camera
 instant t_k the VisionPipeline
   1. takes the result of the request made at t_(k−1) (frame k−1: its cloud and the tracker state
      after registering it), waiting for the worker if it is not ready;
@@ -22,7 +22,7 @@ image of t_k, as inline. The worker is stateless: the tracker state lives in thi
 context and travels with the request; a request the worker no longer has (e.g. a copied
 context) is recomputed, so the result never depends on wall-clock timing.
 
-The worker is `python -m hrc_drake.systems.vision_worker`, one per Python process, shared by the
+The worker is `python -m hrc_drake.perception.vision_worker`, one per Python process, shared by the
 VisionPipelines of that process, started on first use, talking pickles over its stdin/stdout. It
 uses one OpenGL (llvmpipe) thread and one OpenMP thread so that it stays on one core.
 
@@ -55,10 +55,10 @@ from pydrake.geometry import (FramePoseVector, GeometryFrame, GeometryInstance, 
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
 
-from hrc_drake.systems.camera_network import (CameraSpec, add_camera_network, declare_cloud_outputs,
+from hrc_drake.perception.camera_network import (CameraSpec, add_camera_network, declare_cloud_outputs,
                                               model_params, tracker_params)
-from hrc_drake.systems.vision_config import VisionConfig
-from hrc_drake.systems.workpiece_pose_estimator import EstimateOutputs
+from hrc_drake.perception.vision_config import VisionConfig
+from hrc_drake.perception.workpiece_pose_estimator import EstimateOutputs
 from hrc_drake.vision.cloud import PointCloudFrame
 from hrc_drake.vision.tracker import TrackerState, tracker_step
 from hrc_drake.vision.workpiece_model import cached_model
@@ -180,7 +180,7 @@ class FramePipeline:
 
 # ------------------------------------------------------------------------------ worker process
 def worker_main() -> int:
-    """`python -m hrc_drake.systems.vision_worker`: serve requests on stdin/stdout (pickles)."""
+    """`python -m hrc_drake.perception.vision_worker`: serve requests on stdin/stdout (pickles)."""
     proto_in = os.fdopen(os.dup(0), "rb")
     proto_out = os.fdopen(os.dup(1), "wb")
     os.dup2(2, 1)  # anything else printed goes to stderr, never into the protocol
@@ -235,7 +235,7 @@ class WorkerClient:
     def _start(self) -> None:
         env = dict(os.environ, LP_NUM_THREADS="1", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1",
                    MKL_NUM_THREADS="1")
-        self._proc = subprocess.Popen([sys.executable, "-m", "hrc_drake.systems.vision_worker"],
+        self._proc = subprocess.Popen([sys.executable, "-m", "hrc_drake.perception.vision_worker"],
                                       stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
         self._results.clear()
         self._sent.clear()
@@ -403,7 +403,7 @@ class VisionPipeline(EstimateOutputs):
 
     def acquire(self, context) -> None:
         """Captures and registers a frame at the context's time now (waiting for the worker) and
-        stores the result (hrc_drake.systems.camera_network.add_vision "initialize")."""
+        stores the result (hrc_drake.perception.camera_network.add_vision "initialize")."""
         ps = self._ps(context)
         req = self._request(context, ps.tracker, context.get_time())
         res = self._client.result(self._sid, self._spec, req)
@@ -413,7 +413,7 @@ class VisionPipeline(EstimateOutputs):
 
 if __name__ == "__main__":
     # Run the worker from the imported module, so that the pickled classes are
-    # hrc_drake.systems.vision_worker.* on both sides (not __main__.*).
-    from hrc_drake.systems import vision_worker as _module
+    # hrc_drake.perception.vision_worker.* on both sides (not __main__.*).
+    from hrc_drake.perception import vision_worker as _module
 
     raise SystemExit(_module.worker_main())

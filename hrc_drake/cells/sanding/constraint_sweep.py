@@ -3,8 +3,8 @@
 000_a0458bdf489b65e5.txt §3.2 promises the operator that the tool never reaches the surface (the
 approach constraint φ_d = ε_d − d − K_d1 ḋ ≤ 0, Eqs 10-12) and never leaves the allowed region
 (the superellipsoid boundary φ_b = σ_b + K_b1 σ̇_b ≤ 0, Eqs 13-16), whatever the operator does by
-hand. This module runs the cell (hrc_drake.cells.sanding.build_sanding_cell +
-hrc_drake.experiments.sanding.run_sanding; the workpiece pose from the plant, automatic mode off,
+hand. This module runs the cell (hrc_drake.cells.sanding.cell.build_sanding_cell +
+hrc_drake.cells.sanding.experiments.run_sanding; the workpiece pose from the plant, automatic mode off,
 every controller value 000 §5.2's) under a set of short cases:
 
 - weights: a mass of 0.175 (000 §5.3), 0.5, 1 or 2 kg is placed on the tool 0.2 s after the start,
@@ -27,7 +27,7 @@ largest Euclidean distance of the tool outside the region (m, on the true workpi
 largest σ_b (000 Eq 13, true workpiece pose) and the
 largest hand force (N).
 
-    .venv/bin/python -m hrc_drake.experiments.constraint_sweep --activation paper --out runs/sweep
+    .venv/bin/python -m hrc_drake.cells.sanding.constraint_sweep --activation paper --out runs/sweep
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from hrc_drake.cells.sanding_config import SandingCellConfig
+from hrc_drake.cells.sanding.config import SandingCellConfig
 
 #: Push levels (N) and placed masses (kg) of the sweep.
 PUSH_FORCES: tuple[float, ...] = (2.0, 5.0, 10.0, 20.0, 30.0)
@@ -108,7 +108,7 @@ def _start_and_push(cfg: SandingCellConfig, case: Case) -> tuple[np.ndarray, np.
     """(tool start in W, unit push direction in W, distance from the start to where the tool
     must stop: the face or ε_d above the skin) for a case."""
     from hrc_drake.control.superellipsoid import superellipsoid_ray_distance
-    from hrc_drake.experiments.sanding import workpiece_pose
+    from hrc_drake.cells.sanding.experiments import workpiece_pose
     from hrc_drake.workpieces.door_panel import door_panel
 
     mesh = door_panel()
@@ -136,7 +136,7 @@ def _start_and_push(cfg: SandingCellConfig, case: Case) -> tuple[np.ndarray, np.
 
 def case_setup(case: Case, cfg: SandingCellConfig) -> tuple[SandingCellConfig, Any, float]:
     """(configuration, OperatorScript, duration s) of a case on top of `cfg`."""
-    from hrc_drake.systems.hand_model import HandSegment, HandWaypoint, OperatorScript, PlacedWeight
+    from hrc_drake.systems.operator.hand_model import HandSegment, HandWaypoint, OperatorScript, PlacedWeight
 
     cfg = copy.deepcopy(cfg)
     start_W, dir_W, gap = _start_and_push(cfg, case)
@@ -155,17 +155,17 @@ def case_setup(case: Case, cfg: SandingCellConfig) -> tuple[SandingCellConfig, A
 
 def outside_region(signals: dict[str, np.ndarray], cfg: SandingCellConfig) -> tuple[np.ndarray, np.ndarray]:
     """(distance outside the region (m, 0 inside), σ_b) of the tool on the true workpiece pose
-    (hrc_drake/experiments/sanding_checks.py: Euclidean distance to the superellipsoid)."""
-    from hrc_drake.experiments import sanding_checks
+    (hrc_drake/cells/sanding/checks.py: Euclidean distance to the superellipsoid)."""
+    from hrc_drake.cells.sanding import checks as sanding_checks
 
     return sanding_checks.outside_region(signals, cfg), sanding_checks.sigma_true(signals, cfg)[0]
 
 
 def run_case(case: Case, activation: str | None = None) -> dict[str, Any]:
     """Builds and runs one case; returns its row (SI units)."""
-    from hrc_drake.cells.sanding import build_sanding_cell
+    from hrc_drake.cells.sanding.cell import build_sanding_cell
     from hrc_drake.experiments.base import RunContext
-    from hrc_drake.experiments.sanding import run_sanding
+    from hrc_drake.cells.sanding.experiments import run_sanding
 
     wall0 = time.perf_counter()
     cfg, script, duration = case_setup(case, base_config(activation))
@@ -233,7 +233,7 @@ def markdown_table(rows: list[dict[str, Any]]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m hrc_drake.experiments.constraint_sweep",
+    ap = argparse.ArgumentParser(prog="python -m hrc_drake.cells.sanding.constraint_sweep",
                                  description="Level 1 constraints under weights and hand pushes")
     ap.add_argument("--activation", default=None,
                     help="level1.activation (paper | predictive); default: as in the YAML")

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from hrc_drake.cells.dc_motor import build_dc_motor_cell, motor_parameters
-from hrc_drake.cells.dc_motor_config import DcMotorConfig
+from hrc_drake.cells.dc_motor.cell import build_dc_motor_cell, motor_parameters
+from hrc_drake.cells.dc_motor.config import DcMotorConfig
 from hrc_drake.control.dc_motor_smc import chattering_band
 from hrc_drake.experiments.base import Check, Experiment, RunContext, RunResult
 from hrc_drake.simulation import advance_with_progress

@@ -41,7 +41,7 @@ from hrc_drake.control.orientation import (
     angles_from_rotation,
     angular_rate_matrix_inverse,
 )
-from hrc_drake.systems.types import Kinematics
+from hrc_drake.systems.controller.types import Kinematics
 
 
 class RobotKinematics(LeafSystem):

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hrc_drake.config import ConfigError
-from hrc_drake.systems.depth_noise import DepthNoiseConfig
+from hrc_drake.perception.depth_noise import DepthNoiseConfig
 
 
 @dataclass
@@ -159,7 +159,7 @@ class VisionConfig:
     extrapolate: output X_WO extrapolated to the current time with the estimated velocity
         (latency compensation); off by default (the held estimate is what was measured).
     perception_proxies: render the plant's spheres, capsules, cylinders with `proxy_segments`
-        facets in the perception role (hrc_drake/vision/perception_proxies.py): 5× cheaper
+        facets in the perception role (hrc_drake/perception/perception_proxies.py): 5× cheaper
         depth images of a capsule robot, silhouettes within 0.5 mm; contact and Meshcat untouched.
     workpiece_render_triangles: the cameras render the workpiece's own perception mesh decimated
         to this many triangles (0 = as is). The door panel (27 000 triangles) at 5000 deviates by

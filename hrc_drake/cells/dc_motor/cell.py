@@ -6,11 +6,11 @@ from dataclasses import dataclass
 
 from pydrake.systems.framework import Diagram, DiagramBuilder
 
-from hrc_drake.cells.dc_motor_config import DcMotorConfig
+from hrc_drake.cells.dc_motor.config import DcMotorConfig
 from hrc_drake.control.dc_motor_smc import DcMotorParameters
 from hrc_drake.outputs import SignalRecorder
-from hrc_drake.systems.dc_motor import DcMotor
-from hrc_drake.systems.dc_motor_controller import CONVENTIONAL, ONE_SIDE, DcMotorSmcController
+from hrc_drake.systems.plants.dc_motor import DcMotor
+from hrc_drake.systems.controller.dc_motor_controller import CONVENTIONAL, ONE_SIDE, DcMotorSmcController
 
 
 @dataclass

@@ -5,7 +5,7 @@ groups "workpiece" and "operator") into `Check`s. Everything is computed from th
 the cell config only; values the paper does not state (tolerances, windows) are module constants
 below, each with the reason for its value.
 
-Config names read (hrc_drake/cells/sanding_config.py): cfg.T_s; cfg.level1.{eps_d, K_d1, K_b1,
+Config names read (hrc_drake/cells/sanding/config.py): cfg.T_s; cfg.level1.{eps_d, K_d1, K_b1,
 u1_plus, W, H, M, m, center}; cfg.level3.{M3, C3, F_th}; cfg.automatic.{points, dwell_time}.
 
 Chattering bands (001 Eq 24 with W = 1, 000 Eq 17): Δφ_d = T_s u_1⁺ (m, ≈ 6.5 mm) for the
