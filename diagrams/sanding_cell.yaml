@@ -47,7 +47,7 @@ robot:                    # KR6 R900 sixx at the world origin; joint servo not i
   qdd_max: 50.0           # rad/s^2
   hold_decel: 5.0         # rad/s^2
   R_WN_rpy: [3.141592653589793, 0.0, 0.0]
-tool:                     # guidance sensor, not in 000 (Axia80, footnote 4)
+guidance_sensor:          # hrc_drake/systems/sensors/force_torque_sensor.py; not in 000 (Axia80, footnote 4)
   sensor_period: 0.005   # s
   cutoff_hz: 30.0
   noise_std: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]

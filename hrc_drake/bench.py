@@ -9,7 +9,6 @@ against the goals of 000 §5.1) is printed after it and drawn in a second figure
 
 from __future__ import annotations
 
-import importlib
 import json
 import platform
 import sys
@@ -20,8 +19,11 @@ from typing import Sequence
 
 import numpy as np
 
-from hrc_drake.benchmarks import BENCH_MODULES
+from hrc_drake.benchmarks import control as control_cases
+from hrc_drake.benchmarks import systems as systems_cases
+from hrc_drake.benchmarks import vision as vision_cases
 from hrc_drake.benchmarks.base import BenchCase
+from hrc_drake.experiments.registry import cells
 
 PAPER_TICK_US = 15.0  # 000 §4.1 ("around 0.015 milliseconds"), 001 §6 ("around 15 microseconds")
 
@@ -47,15 +49,12 @@ def time_case(case: BenchCase, quick: bool) -> dict:
 
 
 def collect_cases(quick: bool, only: Sequence[str] = ()) -> list[BenchCase]:
+    """The generic cases (control laws, systems, vision), then every registered cell's."""
     cases: list[BenchCase] = []
-    for mod_name in BENCH_MODULES:
-        try:
-            mod = importlib.import_module(mod_name)
-        except ModuleNotFoundError as e:
-            if e.name != mod_name:
-                raise
-            continue
-        cases.extend(mod.cases(quick))
+    for generic in (control_cases, systems_cases, vision_cases):
+        cases.extend(generic.cases(quick))
+    for cell in cells().values():
+        cases.extend(cell.bench_cases(quick))
     if only:
         cases = [c for c in cases if any(o in c.group or o in c.name for o in only)]
     return cases
@@ -63,12 +62,12 @@ def collect_cases(quick: bool, only: Sequence[str] = ()) -> list[BenchCase]:
 
 def bench_experiments(quick: bool, only: Sequence[str] = ()) -> list[dict]:
     """Runs every experiment for a short time (no figures, no replay) and reports realtime factors."""
-    from hrc_drake.experiments.registry import EXPERIMENTS
+    from hrc_drake.experiments.registry import experiments
     from hrc_drake.experiments.runner import run_experiment
 
     rows = []
     seconds = EXPERIMENT_BENCH_SECONDS["quick" if quick else "full"]
-    for name, exp in EXPERIMENTS.items():
+    for name, exp in experiments().items():
         if only and not any(o in name or o == "experiments" for o in only):
             continue
         duration = min(seconds, exp.default_duration)

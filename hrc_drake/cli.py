@@ -70,10 +70,11 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _cmd_list() -> int:
-    from hrc_drake.experiments.registry import EXPERIMENTS
+    from hrc_drake.experiments.registry import experiments
 
-    width = max(len(n) for n in EXPERIMENTS)
-    for name, exp in EXPERIMENTS.items():
+    exps = experiments()
+    width = max(len(n) for n in exps)
+    for name, exp in exps.items():
         print(f"{name:<{width}}  {exp.paper:<26} {exp.figure:<14} {exp.summary}")
     return EXIT_OK
 

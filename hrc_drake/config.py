@@ -118,3 +118,18 @@ def require_finite(key: str, values: Iterable[float] | float) -> None:
     for v in vals:
         if not math.isfinite(float(v)):
             raise ConfigError(f"{key}: must be finite (got {values})")
+
+
+def require_vector(key: str, v: Any, n: int) -> "np.ndarray":
+    """`v` as n finite floats, or ConfigError("key: must be n numbers / finite (got …)")."""
+    import numpy as np
+
+    try:
+        a = np.asarray(v, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ConfigError(f"{key}: must be {n} numbers (got {v!r})") from None
+    if a.shape != (n,):
+        raise ConfigError(f"{key}: must be {n} numbers (got {v!r})")
+    if not np.all(np.isfinite(a)):
+        raise ConfigError(f"{key}: must be finite (got {v!r})")
+    return a

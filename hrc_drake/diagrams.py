@@ -9,36 +9,19 @@ import shutil
 import subprocess
 import sys
 from pathlib import Path
-from typing import Callable
 
-from pydrake.systems.framework import Diagram
-
+from hrc_drake.experiments.registry import cells
 from hrc_drake.paths import DIAGRAMS_DIR
 
 
-def _dc_motor() -> Diagram:
-    from hrc_drake.cells.dc_motor.cell import build_dc_motor_cell
-    from hrc_drake.cells.dc_motor.config import DcMotorConfig
-
-    return build_dc_motor_cell(DcMotorConfig()).diagram
-
-
-def _sanding() -> Diagram:
-    from hrc_drake.cells.sanding.cell import build_sanding_cell
-    from hrc_drake.cells.sanding.config import SandingCellConfig
-    from hrc_drake.config import load_config
-    from hrc_drake.paths import diagram_config
-
-    cfg = load_config(SandingCellConfig, diagram_config("sanding_cell"))
-    return build_sanding_cell(cfg).diagram
-
-
-CELL_DIAGRAMS: dict[str, Callable[[], Diagram]] = {"dc_motor": _dc_motor, "sanding_cell": _sanding}
+def cell_names() -> list[str]:
+    """Every registered cell (hrc_drake/experiments/registry.py)."""
+    return list(cells())
 
 
 def graphviz_source(cell: str, max_depth: int = 1) -> str:
     """The Graphviz text of a cell's diagram (top level and one level of sub-diagrams)."""
-    return CELL_DIAGRAMS[cell]().GetGraphvizString(max_depth=max_depth)
+    return cells()[cell].diagram().GetGraphvizString(max_depth=max_depth)
 
 
 def render(cell: str, out_dir: Path = DIAGRAMS_DIR) -> Path:
@@ -52,13 +35,8 @@ def render(cell: str, out_dir: Path = DIAGRAMS_DIR) -> Path:
 
 
 def main() -> int:
-    for cell in CELL_DIAGRAMS:
-        try:
-            path = render(cell)
-        except ModuleNotFoundError as e:
-            print(f"[diagrams] {cell}: skipped ({e})", file=sys.stderr)
-            continue
-        print(f"[diagrams] wrote {path}")
+    for cell in cell_names():
+        print(f"[diagrams] wrote {render(cell)}")
     return 0
 
 

@@ -1,9 +1,2 @@
-"""Benchmark cases, one module per topic; each module has `cases(quick) -> list[BenchCase]`."""
-
-BENCH_MODULES: list[str] = [
-    "hrc_drake.benchmarks.control",
-    "hrc_drake.cells.dc_motor.benchmarks",
-    "hrc_drake.benchmarks.systems",
-    "hrc_drake.cells.sanding.benchmarks",
-    "hrc_drake.benchmarks.vision",
-]
+"""Benchmark cases of the generic parts (control laws, systems, vision); each module has
+`cases(quick) -> list[BenchCase]`. A cell's own cases come from its CellEntry.bench_cases."""

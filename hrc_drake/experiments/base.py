@@ -1,7 +1,10 @@
 """What an experiment is: a cell config with overrides, a scripted run, checks and figures.
 
-The runner (`hrc_drake/experiments/runner.py`) turns an `Experiment` into the files of the output
-contract (shared/spec/outputs.md).
+An experiment builds its cell (`build`, a `hrc_drake.cells.common.runtime.Cell`); `run` simulates
+it with progress and derives the metrics and notes. Its checks and figures are functions listed
+in the class (CHECKS, FIGURES), each called as f(signals, cfg, **check_kwargs()) /
+f(signals, cfg, fig_dir, **figure_kwargs()). The runner (`hrc_drake/experiments/runner.py`)
+turns an `Experiment` into the files of the output contract (shared/spec/outputs.md).
 """
 
 from __future__ import annotations
@@ -11,6 +14,8 @@ from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
+
+from hrc_drake.cells.common.runtime import Cell, simulate_cell
 
 
 @dataclass
@@ -58,9 +63,14 @@ class RunResult:
     notes: list[str] = field(default_factory=list)
 
 
+CheckFunction = Callable[..., list[Check]]
+FigureFunction = Callable[..., list[Path]]
+
+
 class Experiment:
-    """Base class of the named experiments. Subclasses set the class attributes and implement
-    `run`, `checks` and `figures`."""
+    """Base class of the named experiments. Subclasses set the class attributes, `build` the cell
+    and list their CHECKS and FIGURES; `derive_signals`, `metrics` and `notes` add what the
+    experiment computes after the run."""
 
     name: str = ""
     paper: str = ""
@@ -70,6 +80,10 @@ class Experiment:
     config_type: type = object
     default_duration: float = 1.0
     has_scene: bool = False
+    #: the checks: functions (signals, cfg, **check_kwargs()) -> list[Check]
+    CHECKS: tuple[CheckFunction, ...] = ()
+    #: the figures: functions (signals, cfg, fig_dir, **figure_kwargs()) -> list[Path]
+    FIGURES: tuple[FigureFunction, ...] = ()
 
     def default_config(self) -> Any:
         """The cell's YAML defaults with this experiment's overrides."""
@@ -81,11 +95,42 @@ class Experiment:
     def configure(self, cfg: Any) -> Any:
         return cfg
 
-    def run(self, ctx: RunContext) -> RunResult:
+    def build(self, ctx: RunContext) -> Cell:
+        """The cell of this run (ctx.config, ctx.seed; a Meshcat when ctx.replay or live)."""
         raise NotImplementedError
+
+    def run(self, ctx: RunContext) -> RunResult:
+        """Builds the cell, simulates ctx.duration with progress, then derives signals, metrics
+        and notes."""
+        cell = self.build(ctx)
+        sim = simulate_cell(cell, ctx.duration, ctx.progress, replay=ctx.replay,
+                            realtime_rate=ctx.realtime_rate)
+        signals = sim.signals
+        self.derive_signals(signals, ctx.config)
+        metrics = dict(sim.metrics)
+        metrics.update(self.metrics(signals, ctx.config))
+        return RunResult(signals=signals, replay_html=sim.replay_html, metrics=metrics,
+                         notes=self.notes(signals, metrics, ctx.config))
+
+    def derive_signals(self, signals: dict[str, np.ndarray], cfg: Any) -> None:
+        """Adds signals computed after the run (none by default)."""
+
+    def metrics(self, signals: dict[str, np.ndarray], cfg: Any) -> dict[str, float]:
+        return {}
+
+    def notes(self, signals: dict[str, np.ndarray], metrics: dict[str, float], cfg: Any) -> list[str]:
+        return []
+
+    def check_kwargs(self) -> dict[str, Any]:
+        return {}
+
+    def figure_kwargs(self) -> dict[str, Any]:
+        return self.check_kwargs()
 
     def checks(self, signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
-        raise NotImplementedError
+        kw = self.check_kwargs()
+        return [c for f in self.CHECKS for c in f(signals, cfg, **kw)]
 
     def figures(self, signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path) -> list[Path]:
-        return []
+        kw = self.figure_kwargs()
+        return [p for f in self.FIGURES for p in f(signals, cfg, Path(fig_dir), **kw)]

@@ -37,11 +37,12 @@ class RunOutcome:
 
 
 def get_experiment(name: str) -> Experiment:
-    from hrc_drake.experiments.registry import EXPERIMENTS
+    from hrc_drake.experiments.registry import experiments
 
-    if name not in EXPERIMENTS:
-        raise UsageError(f"unknown experiment {name!r}; valid names: {', '.join(EXPERIMENTS)}")
-    return EXPERIMENTS[name]
+    exps = experiments()
+    if name not in exps:
+        raise UsageError(f"unknown experiment {name!r}; valid names: {', '.join(exps)}")
+    return exps[name]
 
 
 def resolve_config(exp: Experiment, overrides: Sequence[str] = ()) -> Any:

@@ -38,6 +38,7 @@ from pydrake.common.value import AbstractValue, Value
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from hrc_drake.systems.signals.pose_vector import pose_vector
 from hrc_drake.vision.cloud import PointCloudFrame
 from hrc_drake.vision.tracker import TrackerParams, TrackerState, extrapolate, tracker_step
 from hrc_drake.vision.workpiece_model import WorkpieceModel
@@ -52,13 +53,6 @@ frame, capture time of the held estimate, points in the last processed cloud, pr
 of the last update (ms)."""
 #: Index of each name in the "diagnostics" output.
 DIAGNOSTIC_INDEX = {name: i for i, name in enumerate(DIAGNOSTICS)}
-
-
-def pose_vector(X: RigidTransform) -> np.ndarray:
-    """6-vector xyz + Drake RollPitchYaw of X (NaN when X is non-finite)."""
-    if not np.all(np.isfinite(X.GetAsMatrix4())):
-        return np.full(6, np.nan)
-    return np.concatenate([X.translation(), RollPitchYaw(X.rotation()).vector()])
 
 
 class EstimateOutputs(LeafSystem):
@@ -179,7 +173,7 @@ class WorkpiecePoseEstimator(EstimateOutputs):
 
     def acquire(self, context, frame: PointCloudFrame) -> None:
         """Registers `frame` now (e.g. captured at the initial time) and stores the result: the
-        estimate exists from the context's time on (hrc_drake.perception.camera_network.add_vision
+        estimate exists from the context's time on (hrc_drake.perception.add_vision.add_vision
         "initialize")."""
         new = tracker_step(self._model, self._params, self._st(context), frame, context.get_time())
         context.get_mutable_abstract_state(self._state_index).set_value(new)

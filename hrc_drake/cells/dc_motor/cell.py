@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from pydrake.systems.framework import DiagramBuilder
 
-from pydrake.systems.framework import Diagram, DiagramBuilder
-
+from hrc_drake.cells.common.runtime import Cell
 from hrc_drake.cells.dc_motor.config import DcMotorConfig
 from hrc_drake.control.dc_motor_smc import DcMotorParameters
 from hrc_drake.outputs import SignalRecorder
@@ -13,18 +12,12 @@ from hrc_drake.systems.plants.dc_motor import DcMotor
 from hrc_drake.systems.controller.dc_motor_controller import CONVENTIONAL, ONE_SIDE, DcMotorSmcController
 
 
-@dataclass
-class DcMotorCell:
-    diagram: Diagram
-    recorders: list[SignalRecorder]
-
-
 def motor_parameters(cfg: DcMotorConfig) -> DcMotorParameters:
     m = cfg.motor
     return DcMotorParameters(J_m=m.J_m, b_m=m.b_m, K_m_e=m.K_m_e, K_m_t=m.K_m_t, R_m=m.R_m, L_m=m.L_m)
 
 
-def build_dc_motor_cell(cfg: DcMotorConfig) -> DcMotorCell:
+def build_dc_motor_cell(cfg: DcMotorConfig) -> Cell:
     """Builds the diagram; groups "conventional" and "one_side" are logged at T_s."""
     cfg.validate()
     builder = DiagramBuilder()
@@ -51,4 +44,4 @@ def build_dc_motor_cell(cfg: DcMotorConfig) -> DcMotorCell:
         recorders.append(rec)
     diagram = builder.Build()
     diagram.set_name("dc_motor_cell")
-    return DcMotorCell(diagram=diagram, recorders=recorders)
+    return Cell(diagram=diagram, recorders=recorders)

@@ -5,7 +5,7 @@ workpiece location accurately and in real-time" by ICP against the known model, 
 previous scan, so the door can be moved; the cameras are redundant, so the robot or the operator
 hiding the panel from one camera does not lose it; maximum position error "around 1 mm".
 
-`camera_pose_source` (registered as "cameras" with hrc_drake.cells.sanding.cell.register_pose_source)
+`camera_pose_source` (vision.mode "cameras" in hrc_drake/cells/sanding/pose_sources.py)
 adds to the cell:
 - the operator's hand and forearm as perception geometry while they hold the tool
   (hrc_drake/perception/operator_occluder.py, cfg.vision.operator_hand), so that both the robot arm
@@ -36,13 +36,13 @@ diagnostics of this machine, not simulated quantities. (One log group at the cam
 
 from __future__ import annotations
 
-from hrc_drake.cells.sanding.cell import PoseSourcePorts, SandingCellParts, register_pose_source
+from hrc_drake.cells.common.pose_source import PoseSourcePorts
+from hrc_drake.cells.sanding.parts import SandingCellParts
 from hrc_drake.outputs import SignalRecorder
-from hrc_drake.perception.camera_network import add_vision
+from hrc_drake.perception.add_vision import add_vision
 from hrc_drake.perception.operator_occluder import add_operator_hand_geometry
 from hrc_drake.perception.workpiece_pose_estimator import DIAGNOSTIC_INDEX as D
 
-MODE = "cameras"
 
 
 def camera_pose_source(parts: SandingCellParts) -> PoseSourcePorts:
@@ -79,5 +79,3 @@ def camera_pose_source(parts: SandingCellParts) -> PoseSourcePorts:
     return PoseSourcePorts(X_WO=ports["X_WO"], valid=ports["usable"], fitness=ports["fitness"], recorders=[rec],
                            initialize=ports["initialize"])
 
-
-register_pose_source(MODE, camera_pose_source)

@@ -14,8 +14,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hrc_drake.control.one_side import ACTIVATIONS
-from hrc_drake.config import ConfigError, require_finite, require_nonnegative, require_positive
+from hrc_drake.cells.common.arm_config import ArmConfig
+from hrc_drake.config import (ConfigError, require_finite, require_nonnegative, require_positive,
+                              require_vector)
+from hrc_drake.control.superellipsoid import superellipsoid_sigma
+from hrc_drake.systems.sensors.force_torque_sensor import ForceTorqueSensorConfig
 from hrc_drake.systems.operator.hand_model import HandParameters, OperatorConfig, OperatorScript
+from hrc_drake.cells.sanding.pose_sources import POSE_SOURCES
 from hrc_drake.perception.vision_config import CameraFaultConfig
 from hrc_drake.perception.vision_config import VisionConfig as CameraVisionConfig
 from hrc_drake.systems.references.workpiece_stand import RelocationScript
@@ -105,45 +110,23 @@ class SolverConfig:
     sv_threshold: float = 1e-6   # 000 §2.3 "a threshold can be used"; value not in 000
 
 
-@dataclass
-class RobotConfig:
-    """KR6 R900 sixx on the floor at the world origin and its joint-level loop (000 §3.1 d_c).
+def kr6_arm() -> ArmConfig:
+    """The KR6 R900 sixx on the floor at the world origin (000 §5.1) and its joint servo.
 
-    q0: initial joint values (rad, KUKA axis angles), used when start_tool_position_W is empty.
-        Default: tool point at W (0.60, 0, 0.52), tool z down, 0.25 m above the panel skin.
-    start_tool_position_W: if given, q0 is solved by IK so that the tool point is there and the
-        tool z axis lies along n of the panel (q0 is the IK's initial guess).
-    kp, kd: per-joint PD gains of the implicit joint servo (N m/rad, N m s/rad). Not in 000:
-        the stiffness of an industrial position servo (2e5 N m/rad on the main axes, 1e4-2e4 on
-        the wrist; a 50 N push on the tool deflects it by ~0.1 mm), critically damped about the
-        diagonal joint inertia at the working configuration. Every joint's bandwidth is then far
-        above the SMC frequency f_SMC = 1/(2 T_s) = 50 Hz, as 000 §4.2 (1st guideline) requires;
-        SAP integrates the PD implicitly, so the stiff wrist gains are stable at plant_dt.
-    qdd_max: optional bound on |q̈_c| in the command integrator (rad/s², ≤ 0 = none). Not in 000.
-    hold_decel: deceleration of a hold (rad/s²). Not in 000.
+    q0: tool point at W (0.60, 0, 0.52), tool z down, 0.25 m above the panel skin.
+    kp, kd: not in 000: the stiffness of an industrial position servo (2e5 N m/rad on the main
+        axes, 1e4-2e4 on the wrist; a 50 N push on the tool deflects it by ~0.1 mm), critically
+        damped about the diagonal joint inertia at the working configuration. Every joint's
+        bandwidth is then far above the SMC frequency f_SMC = 1/(2 T_s) = 50 Hz, as 000 §4.2
+        (1st guideline) requires; SAP integrates the PD implicitly, so the stiff wrist gains are
+        stable at plant_dt.
+    qdd_max 50 rad/s², hold_decel 5 rad/s²: not in 000.
+    R_WN = Rx(π) (tool z down).
     """
-
-    q0: list[float] = field(default_factory=lambda: [0.0, -1.1709, 1.5903, 0.0, 1.1513, 3.1416])
-    start_tool_position_W: list[float] = field(default_factory=list)
-    kp: list[float] = field(default_factory=lambda: [2.0e5, 2.0e5, 1.0e5, 2.0e4, 2.0e4, 1.0e4])
-    kd: list[float] = field(default_factory=lambda: [1.4e3, 1.9e3, 5.7e2, 42.0, 30.0, 4.2])
-    qdd_max: float = 50.0
-    hold_decel: float = 5.0
-    #: Orientation reference R_WN as roll-pitch-yaw (COMMON.md: Rx(π), tool z down).
-    R_WN_rpy: list[float] = field(default_factory=lambda: [math.pi, 0.0, 0.0])
-
-
-@dataclass
-class ToolConfig:
-    """Guidance F/T sensor (000 §5.1 Axia80; footnote 4: filtered, compensated). Not in 000:
-    sample period 5 ms (200 Hz, twice the controller rate), 30 Hz first-order filter, no
-    noise or bias by default."""
-
-    sensor_period: float = 0.005
-    cutoff_hz: float = 30.0
-    noise_std: list[float] = field(default_factory=lambda: [0.0] * 6)
-    bias: list[float] = field(default_factory=lambda: [0.0] * 6)
-    compensate_inertia: bool = True
+    return ArmConfig(q0=[0.0, -1.1709, 1.5903, 0.0, 1.1513, 3.1416],
+                     kp=[2.0e5, 2.0e5, 1.0e5, 2.0e4, 2.0e4, 1.0e4],
+                     kd=[1.4e3, 1.9e3, 5.7e2, 42.0, 30.0, 4.2],
+                     qdd_max=50.0, hold_decel=5.0, R_WN_rpy=[math.pi, 0.0, 0.0])
 
 
 @dataclass
@@ -282,8 +265,8 @@ class SandingCellConfig:
     level3: Level3Config = field(default_factory=Level3Config)
     automatic: AutomaticConfig = field(default_factory=AutomaticConfig)
     solver: SolverConfig = field(default_factory=SolverConfig)
-    robot: RobotConfig = field(default_factory=RobotConfig)
-    tool: ToolConfig = field(default_factory=ToolConfig)
+    robot: ArmConfig = field(default_factory=kr6_arm)
+    guidance_sensor: ForceTorqueSensorConfig = field(default_factory=ForceTorqueSensorConfig)
     workpiece: WorkpieceConfig = field(default_factory=WorkpieceConfig)
     hand: HandParameters = field(default_factory=HandParameters)
     #: The scripted operator of the experiments (placed weight, push and speed scales).
@@ -311,7 +294,7 @@ class SandingCellConfig:
         require_finite("level1.m", l1.m)
         if not l1.m > 1.0:
             raise ConfigError(f"level1.m: must be > 1 (got {l1.m})")
-        _vec("level1.center", l1.center, 3)
+        require_vector("level1.center", l1.center, 3)
         if l1.activation not in ACTIVATIONS:
             raise ConfigError(f"level1.activation: must be one of {', '.join(ACTIVATIONS)} "
                               f"(got {l1.activation!r})")
@@ -342,12 +325,12 @@ class SandingCellConfig:
         if a.enabled and not a.points:
             raise ConfigError("automatic.points: at least one point is needed when automatic.enabled")
         for i, p in enumerate(a.points):
-            _vec(f"automatic.points[{i}]", p, 3)
+            require_vector(f"automatic.points[{i}]", p, 3)
         if a.normals and len(a.normals) != len(a.points):
             raise ConfigError(f"automatic.normals: need one normal per point ({len(a.points)}), "
                               f"got {len(a.normals)}")
         for i, nrm in enumerate(a.normals):
-            v = _vec(f"automatic.normals[{i}]", nrm, 3)
+            v = require_vector(f"automatic.normals[{i}]", nrm, 3)
             if np.linalg.norm(v) < 1e-9:
                 raise ConfigError(f"automatic.normals[{i}]: must be non-zero")
         for i, p in enumerate(a.points):
@@ -357,7 +340,7 @@ class SandingCellConfig:
             nrm = nrm / np.linalg.norm(nrm)
             for what, q in (("", np.asarray(p, float)),
                             (" (its approach point)", np.asarray(p, float) + a.approach_distance * nrm)):
-                s = _sigma(q, l1)
+                s = superellipsoid_sigma(q, l1.center, l1.W, l1.H, l1.M, l1.m)
                 if s >= 0.0:
                     raise ConfigError(
                         f"automatic.points[{i}]: {list(map(float, p))}{what} is outside the boundary "
@@ -366,31 +349,14 @@ class SandingCellConfig:
         self.solver.sv_threshold = float(self.solver.sv_threshold)
         require_positive("solver.sv_threshold", self.solver.sv_threshold)
 
-        r = self.robot
-        _vec("robot.q0", r.q0, 6)
-        if r.start_tool_position_W:
-            _vec("robot.start_tool_position_W", r.start_tool_position_W, 3)
-        for k in ("kp", "kd"):
-            v = _vec(f"robot.{k}", getattr(r, k), 6)
-            if np.any(v < 0):
-                raise ConfigError(f"robot.{k}: gains must be >= 0 (got {getattr(r, k)})")
-        require_finite("robot.qdd_max", r.qdd_max)
-        require_positive("robot.hold_decel", r.hold_decel)
-        _vec("robot.R_WN_rpy", r.R_WN_rpy, 3)
-
-        t = self.tool
-        require_positive("tool.sensor_period", t.sensor_period)
-        require_positive("tool.cutoff_hz", t.cutoff_hz)
-        nz = _vec("tool.noise_std", t.noise_std, 6)
-        if np.any(nz < 0):
-            raise ConfigError(f"tool.noise_std: must be >= 0 (got {t.noise_std})")
-        _vec("tool.bias", t.bias, 6)
+        self.robot.validate("robot", 6)
+        self.guidance_sensor.validate("guidance_sensor")
 
         w = self.workpiece
-        _vec("workpiece.stand_xyz_yaw", w.stand_xyz_yaw, 4)
-        _vec("workpiece.X_mount_O_xyz_rpy", w.X_mount_O_xyz_rpy, 6)
+        require_vector("workpiece.stand_xyz_yaw", w.stand_xyz_yaw, 4)
+        require_vector("workpiece.X_mount_O_xyz_rpy", w.X_mount_O_xyz_rpy, 6)
         for k in ("stand_kp", "stand_kd"):
-            v = _vec(f"workpiece.{k}", getattr(w, k), 4)
+            v = require_vector(f"workpiece.{k}", getattr(w, k), 4)
             if np.any(v < 0):
                 raise ConfigError(f"workpiece.{k}: gains must be >= 0 (got {getattr(w, k)})")
         if w.proximity_normal not in ("smooth", "geometric"):
@@ -418,17 +384,17 @@ class SandingCellConfig:
             # (its stale_time is replaced by vision.stale_stop_time; faults.cameras are checked below)
             dataclasses.replace(self.vision.cameras, stale_time=self.vision.stale_stop_time).validate("vision.cameras")
         oh = self.vision.operator_hand
-        hs = _vec("vision.operator_hand.hand_size", oh.hand_size, 3)
+        hs = require_vector("vision.operator_hand.hand_size", oh.hand_size, 3)
         if np.any(hs <= 0):
             raise ConfigError(f"vision.operator_hand.hand_size: must be > 0 (got {oh.hand_size})")
         require_positive("vision.operator_hand.forearm_radius", oh.forearm_radius)
         require_positive("vision.operator_hand.forearm_length", oh.forearm_length)
-        if np.linalg.norm(_vec("vision.operator_hand.forearm_direction_W", oh.forearm_direction_W, 3)) < 1e-9:
+        if np.linalg.norm(require_vector("vision.operator_hand.forearm_direction_W", oh.forearm_direction_W, 3)) < 1e-9:
             raise ConfigError("vision.operator_hand.forearm_direction_W: must be non-zero")
 
         for key in ("force_nan", "force_freeze"):
             for i, iv in enumerate(getattr(self.faults, key)):
-                v = _vec(f"faults.{key}[{i}]", iv, 2)
+                v = require_vector(f"faults.{key}[{i}]", iv, 2)
                 if not v[1] >= v[0]:
                     raise ConfigError(f"faults.{key}[{i}]: need t_start <= t_end (got {iv})")
 
@@ -462,41 +428,14 @@ class SandingCellConfig:
                                    faults=list(c.faults) + list(self.faults.cameras))
 
 
-#: Sources of the workpiece pose accepted by `validate`; extended by
-#: hrc_drake.cells.sanding.cell.register_pose_source. "cameras" is registered by
-#: hrc_drake/cells/sanding/camera_pose_source.py (imported by hrc_drake/cells/sanding/cell.py) and listed here so
-#: that a configuration selecting it validates before the cell module is imported.
-VISION_MODES: list[str] = ["ground_truth", "cameras"]
-
-
-def register_vision_mode(name: str) -> None:
-    """Accept `name` as vision.mode (called by hrc_drake.cells.sanding.cell.register_pose_source)."""
-    if name not in VISION_MODES:
-        VISION_MODES.append(name)
-
-
-def _vec(key: str, v, n: int) -> np.ndarray:
-    try:
-        a = np.asarray(v, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise ConfigError(f"{key}: must be {n} numbers (got {v!r})") from None
-    if a.shape != (n,):
-        raise ConfigError(f"{key}: must be {n} numbers (got {v!r})")
-    if not np.all(np.isfinite(a)):
-        raise ConfigError(f"{key}: must be finite (got {v!r})")
-    return a
-
-
-def _sigma(p_O: np.ndarray, l1: Level1Config) -> float:
-    c = np.asarray(l1.center, float)
-    a = np.array([l1.W, l1.H, l1.M], float)
-    return float(-1.0 + np.sum(np.abs((p_O - c) / a) ** l1.m))
+#: The valid vision.mode values: the cell's pose sources (hrc_drake/cells/sanding/pose_sources.py).
+VISION_MODES: tuple[str, ...] = tuple(POSE_SOURCES)
 
 
 __all__ = [
     "SandingCellConfig", "Level1Config", "Level2Config", "Level3Config", "AutomaticConfig",
-    "SolverConfig", "RobotConfig", "ToolConfig", "WorkpieceConfig", "VisionConfig",
+    "SolverConfig", "ArmConfig", "ForceTorqueSensorConfig", "WorkpieceConfig", "VisionConfig",
     "FaultsConfig", "VisualizationConfig", "OperatorHandConfig", "CameraVisionConfig",
     "CameraFaultConfig", "HandParameters", "OperatorConfig", "OperatorScript", "RelocationScript",
-    "VISION_MODES", "register_vision_mode",
+    "VISION_MODES", "kr6_arm",
 ]

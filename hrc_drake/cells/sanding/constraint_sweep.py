@@ -4,7 +4,7 @@
 approach constraint φ_d = ε_d − d − K_d1 ḋ ≤ 0, Eqs 10-12) and never leaves the allowed region
 (the superellipsoid boundary φ_b = σ_b + K_b1 σ̇_b ≤ 0, Eqs 13-16), whatever the operator does by
 hand. This module runs the cell (hrc_drake.cells.sanding.cell.build_sanding_cell +
-hrc_drake.cells.sanding.experiments.run_sanding; the workpiece pose from the plant, automatic mode off,
+hrc_drake.cells.common.runtime.simulate_cell; the workpiece pose from the plant, automatic mode off,
 every controller value 000 §5.2's) under a set of short cases:
 
 - weights: a mass of 0.175 (000 §5.3), 0.5, 1 or 2 kg is placed on the tool 0.2 s after the start,
@@ -163,16 +163,12 @@ def outside_region(signals: dict[str, np.ndarray], cfg: SandingCellConfig) -> tu
 
 def run_case(case: Case, activation: str | None = None) -> dict[str, Any]:
     """Builds and runs one case; returns its row (SI units)."""
+    from hrc_drake.cells.common.runtime import simulate_cell
     from hrc_drake.cells.sanding.cell import build_sanding_cell
-    from hrc_drake.experiments.base import RunContext
-    from hrc_drake.cells.sanding.experiments import run_sanding
 
     wall0 = time.perf_counter()
     cfg, script, duration = case_setup(case, base_config(activation))
-    cell = build_sanding_cell(cfg, operator_script=script)
-    res = run_sanding(cell, RunContext(config=cfg, duration=duration, seed=0, out_dir=Path("."),
-                                       replay=False))
-    s = res.signals
+    s = simulate_cell(build_sanding_cell(cfg, operator_script=script), duration).signals
     out, sigma = outside_region(s, cfg)
     F = np.linalg.norm(s["operator/F_hand_W"][:, :3], axis=1) if "operator/F_hand_W" in s else np.zeros(1)
     finite = all(bool(np.all(np.isfinite(v))) for v in s.values())

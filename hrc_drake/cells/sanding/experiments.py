@@ -3,7 +3,7 @@
 Each experiment = the cell's YAML defaults (000 §5.2 controller values, unchanged) + overrides of
 values 000 does not give (start pose, automatic points) + a scripted operator (HandModel) + a
 scripted relocation of the workpiece stand + a duration. The checks and figures are
-hrc_drake.cells.sanding.checks / sanding_figures, computed from the logged signals only.
+listed in each class (CHECKS, FIGURES: hrc_drake/cells/sanding/checks.py, figures.py), computed from the logged signals only.
 
 What is designed here (000 gives none of it; every choice is listed in the class docstrings):
 the operator's hand path and forces, the relocation moves, the start poses and the run lengths.
@@ -15,60 +15,20 @@ from __future__ import annotations
 import copy
 import math
 from pathlib import Path
-from typing import Any
 
 import numpy as np
-from pydrake.geometry import Meshcat, MeshcatParams
-from pydrake.systems.analysis import Simulator
 
-from hrc_drake.cells.sanding.cell import SandingCell, build_sanding_cell
+from hrc_drake.cells.common.runtime import Cell, meshcat_if_needed
+from hrc_drake.cells.sanding.cell import build_sanding_cell
+from hrc_drake.cells.sanding.checks import approach_checks, boundary_checks, manual_auto_checks, outside_region
 from hrc_drake.cells.sanding.config import SandingCellConfig
-from hrc_drake.experiments.base import Check, Experiment, RunContext, RunResult
-from hrc_drake.simulation import advance_with_progress
+from hrc_drake.cells.sanding.constraint_figures import constraints_figure
+from hrc_drake.cells.sanding.figures import approach_figures, boundary_figures, manual_auto_figures
+from hrc_drake.experiments.base import Experiment, RunContext
 from hrc_drake.systems.operator.hand_model import HandSegment, HandWaypoint, OperatorScript, PlacedWeight
 from hrc_drake.systems.references.workpiece_stand import RelocationMove, RelocationScript
 
 PAPER = "000_a0458bdf489b65e5.txt"
-
-
-def _meshcat_for(ctx: RunContext) -> Meshcat | None:
-    """A Meshcat only when a replay or a live view is asked for (never otherwise: it costs)."""
-    if not (ctx.replay or getattr(ctx, "live_meshcat", False)):
-        return None
-    return Meshcat(MeshcatParams())
-
-
-def run_sanding(cell: SandingCell, ctx: RunContext, notes: list[str] | None = None) -> RunResult:
-    """Simulates `cell` for ctx.duration and returns the signals (+ replay when asked)."""
-    import time
-
-    simulator = Simulator(cell.diagram, cell.create_context())
-    rate = float(getattr(ctx, "realtime_rate", 0.0) or 0.0)
-    if rate > 0:
-        simulator.set_target_realtime_rate(rate)
-    simulator.Initialize()
-    if ctx.replay and cell.meshcat is not None:
-        cell.start_recording()
-    wall0 = time.perf_counter()
-    advance_with_progress(simulator, ctx.duration, ctx.progress,
-                          chunks=max(1, int(np.ceil(ctx.duration / 5.0))))
-    wall = time.perf_counter() - wall0
-    html = cell.finish_recording() if (ctx.replay and cell.meshcat is not None) else None
-    signals = cell.collect(simulator.get_context())
-    metrics = {"sim_wall_seconds": wall, "realtime_factor": ctx.duration / wall if wall > 0 else float("inf")}
-    return RunResult(signals=signals, replay_html=html, metrics=metrics, notes=list(notes or []))
-
-
-def _checks_module():
-    from hrc_drake.cells.sanding import checks as sanding_checks
-
-    return sanding_checks
-
-
-def _figures(kind: str, signals, cfg, fig_dir: Path, **kw) -> list[Path]:
-    from hrc_drake.cells.sanding import figures as sanding_figures
-
-    return list(getattr(sanding_figures, f"{kind}_figures")(signals, cfg, fig_dir, **kw))
 
 
 def _common_metrics(signals: dict[str, np.ndarray]) -> dict[str, float]:
@@ -177,16 +137,15 @@ class SandingExperiment(Experiment):
     """What the three 000 §5.3 experiments share: the configuration (automatic mode on or off, the
     tool START_HEIGHT above the skin point START_O_XY), the sanding cell with the experiment's
     operator script and relocation (RELOCATION_START / _DURATION / _TARGET; none when
-    RELOCATION_TARGET is None), run by `run_sanding` with the common metrics (`extend_result` adds
-    an experiment's own), and the checks and figures sanding_checks.<KIND>_checks /
-    sanding_figures.<KIND>_figures (given the relocation time when there is one)."""
+    RELOCATION_TARGET is None), the distance outside the region derived after the run, the common
+    metrics and notes, and each experiment's CHECKS and FIGURES (given the relocation time when
+    there is one), plus the Level 1 constraints figure of every run."""
 
     paper = PAPER
     cell = "sanding_cell"
     config_type = SandingCellConfig
     has_scene = True
 
-    KIND: str = ""
     AUTOMATIC: bool = False
     START_O_XY: tuple[float, float] = (-0.15, 0.0)
     START_HEIGHT: float = 0.25
@@ -210,34 +169,26 @@ class SandingExperiment(Experiment):
                                                       duration=self.RELOCATION_DURATION,
                                                       target=list(self.RELOCATION_TARGET))])
 
-    def run(self, ctx: RunContext) -> RunResult:
-        cell = build_sanding_cell(ctx.config, meshcat=_meshcat_for(ctx),
+    def build(self, ctx: RunContext) -> Cell:
+        return build_sanding_cell(ctx.config, meshcat=meshcat_if_needed(ctx.replay, ctx.live_meshcat),
                                   operator_script=self.operator_script(ctx.config),
                                   relocation_script=self.relocation_script(), seed=ctx.seed)
-        res = run_sanding(cell, ctx)
-        from hrc_drake.cells.sanding.checks import outside_region
 
+    def derive_signals(self, signals: dict[str, np.ndarray], cfg: SandingCellConfig) -> None:
         # Derived after the run (vectorized closest-point bisection, on the true workpiece pose).
-        res.signals["robot/outside_region"] = outside_region(res.signals, ctx.config)
-        res.metrics.update(_common_metrics(res.signals))
-        res.notes.extend(constraint_notes(res.metrics, ctx.config))
-        res.notes.extend(pose_estimate_notes(res.metrics))
-        self.extend_result(res, ctx)
-        return res
+        signals["robot/outside_region"] = outside_region(signals, cfg)
 
-    def extend_result(self, res: RunResult, ctx: RunContext) -> None:
-        """Experiment-specific metrics and notes (none by default)."""
+    def metrics(self, signals: dict[str, np.ndarray], cfg: SandingCellConfig) -> dict[str, float]:
+        return _common_metrics(signals)
 
-    def _relocation_kw(self) -> dict[str, float]:
+    def notes(self, signals, metrics: dict[str, float], cfg: SandingCellConfig) -> list[str]:
+        return constraint_notes(metrics, cfg) + pose_estimate_notes(metrics)
+
+    def check_kwargs(self) -> dict[str, float]:
         return {} if self.RELOCATION_TARGET is None else {"relocation_time": self.RELOCATION_START}
 
-    def checks(self, signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
-        return getattr(_checks_module(), f"{self.KIND}_checks")(signals, cfg, **self._relocation_kw())
-
     def figures(self, signals, cfg, fig_dir: Path) -> list[Path]:
-        from hrc_drake.cells.sanding.constraint_figures import constraints_figure
-
-        paths = _figures(self.KIND, signals, cfg, fig_dir, **self._relocation_kw())
+        paths = super().figures(signals, cfg, fig_dir)
         paths.append(constraints_figure({cfg.level1.activation: signals}, cfg,
                                         Path(fig_dir) / "constraints.png",
                                         f"{self.name}: Level 1 constraints (level1.activation = "
@@ -278,7 +229,8 @@ class SandingApproach(SandingExperiment):
     summary = "a 0.175 kg weight drives the tool down by admittance; the approach constraint stops it at eps_d"
     default_duration = 25.0
 
-    KIND = "approach"
+    CHECKS = (approach_checks,)
+    FIGURES = (approach_figures,)
     START_O_XY = (-0.15, 0.0)
     START_HEIGHT = 0.25
 
@@ -389,7 +341,8 @@ class SandingBoundary(SandingExperiment):
     summary = "the operator pushes the tool out of the allowed region; the boundary holds it, also after relocating the door"
     default_duration = 90.0
 
-    KIND = "boundary"
+    CHECKS = (boundary_checks,)
+    FIGURES = (boundary_figures,)
     START_O_XY = (-0.15, -0.05)
     START_HEIGHT = 0.12
     RELOCATION_START = 63.0
@@ -472,8 +425,8 @@ class SandingBoundary(SandingExperiment):
         b = _segment(75.0, 89.5, legs(75.0, grip_W(inner, home), moved, plan_b))
         return OperatorScript(segments=[op.segment(a), op.segment(b)])
 
-    def extend_result(self, res: RunResult, ctx: RunContext) -> None:
-        res.metrics.update(boundary_overshoot_metrics(res.signals, ctx.config))
+    def metrics(self, signals: dict[str, np.ndarray], cfg: SandingCellConfig) -> dict[str, float]:
+        return {**super().metrics(signals, cfg), **boundary_overshoot_metrics(signals, cfg)}
 
 
 def boundary_overshoot_metrics(signals: dict[str, np.ndarray], cfg: SandingCellConfig) -> dict[str, float]:
@@ -540,7 +493,8 @@ class SandingManualAuto(SandingExperiment):
     summary = "automatic sanding of two points, interrupted by manual guidance, resumed; door relocated; manual again"
     default_duration = 210.0
 
-    KIND = "manual_auto"
+    CHECKS = (manual_auto_checks,)
+    FIGURES = (manual_auto_figures,)
     AUTOMATIC = True
     START_O_XY = (-0.15, -0.12)
     START_HEIGHT = 0.15

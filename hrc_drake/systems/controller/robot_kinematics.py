@@ -53,7 +53,8 @@ class RobotKinematics(LeafSystem):
         "kinematics" (abstract `Kinematics`), "pose" (6: p = [x y z α β γ]),
         "tool_p_W" (3: tool point in world, m), "tool_rpy_W" (3: Drake RollPitchYaw of R_WT, rad;
         for logging only, never used by the controllers), "tool_twist_T" (6: J_n q̇ =
-        [v_x v_y v_z ω_x ω_y ω_z] in the tool frame), "valid" (1: 1.0 when `Kinematics.valid`).
+        [v_x v_y v_z ω_x ω_y ω_z] in the tool frame), "tool_z_W" (3: the tool's z axis in world,
+        the third column of R_WT), "valid" (1: 1.0 when `Kinematics.valid`).
     """
 
     def __init__(
@@ -112,6 +113,7 @@ class RobotKinematics(LeafSystem):
         self.DeclareVectorOutputPort("tool_p_W", 3, self._calc_p, kin_ticket)
         self.DeclareVectorOutputPort("tool_rpy_W", 3, self._calc_rpy, kin_ticket)
         self.DeclareVectorOutputPort("tool_twist_T", 6, self._calc_twist, kin_ticket)
+        self.DeclareVectorOutputPort("tool_z_W", 3, self._calc_z, kin_ticket)
         self.DeclareVectorOutputPort("valid", 1, self._calc_valid, kin_ticket)
 
     @property
@@ -180,6 +182,9 @@ class RobotKinematics(LeafSystem):
     def _calc_twist(self, context: Context, output: BasicVector) -> None:
         k = self._kin(context)
         output.SetFromVector(k.J_n @ k.qd)
+
+    def _calc_z(self, context: Context, output: BasicVector) -> None:
+        output.SetFromVector(np.asarray(self._kin(context).R_WT, float)[:, 2])
 
     def _calc_valid(self, context: Context, output: BasicVector) -> None:
         output.SetAtIndex(0, 1.0 if self._kin(context).valid else 0.0)

@@ -311,3 +311,15 @@ class HandModel(LeafSystem):
 
     def _calc_attached(self, context: Context, out: BasicVector) -> None:
         out.SetFromVector([1.0 if context.get_discrete_state(0).get_value()[0] > 0 else 0.0])
+
+
+def add_hand(builder, plant: MultibodyPlant, grip_frame: Frame, script: OperatorScript,
+             params: HandParameters, name: str = "operator_hand") -> HandModel:
+    """Adds a HandModel on `grip_frame` and wires it to `plant` (body poses and velocities in,
+    the ExternallyAppliedSpatialForce out)."""
+    hand = builder.AddNamedSystem(name, HandModel(plant, grip_frame, script, params))
+    builder.Connect(plant.get_body_poses_output_port(), hand.GetInputPort("body_poses"))
+    builder.Connect(plant.get_body_spatial_velocities_output_port(),
+                    hand.GetInputPort("body_spatial_velocities"))
+    builder.Connect(hand.GetOutputPort("applied_forces"), plant.get_applied_spatial_force_input_port())
+    return hand

@@ -41,9 +41,11 @@ Before the plant's first step the sampled reaction port is exactly zero: such a 
 skipped (the output stays at its initial zero reading) instead of reporting -(tool weight).
 """
 
-from __future__ import annotations
 
+# No `from __future__ import annotations`: yaml_load_typed reads the config dataclass's
+# annotations as types.
 import math
+from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
@@ -56,6 +58,30 @@ from pydrake.multibody.tree import Joint, RigidBody
 from pydrake.systems.framework import BasicVector, Context, DiagramBuilder, DiscreteValues, LeafSystem
 
 FAULT_KINDS = ("nan", "freeze")
+
+
+@dataclass
+class ForceTorqueSensorConfig:
+    """The configurable numbers of a ForceTorqueSensor. Defaults (none in the papers): the
+    guidance sensor of the sanding cell (000 §5.1 Axia80; footnote 4: filtered, compensated):
+    sample period 5 ms (200 Hz, twice the controller rate), 30 Hz first-order filter, no noise
+    or bias, tool inertia compensated."""
+
+    sensor_period: float = 0.005     # s
+    cutoff_hz: float = 30.0          # Hz
+    noise_std: list[float] = field(default_factory=lambda: [0.0] * 6)   # N, N m
+    bias: list[float] = field(default_factory=lambda: [0.0] * 6)        # N, N m
+    compensate_inertia: bool = True
+
+    def validate(self, prefix: str) -> None:
+        """Raises ConfigError("<prefix>.<key>: …") for the first invalid value."""
+        from hrc_drake.config import ConfigError, require_positive, require_vector
+
+        require_positive(f"{prefix}.sensor_period", self.sensor_period)
+        require_positive(f"{prefix}.cutoff_hz", self.cutoff_hz)
+        if np.any(require_vector(f"{prefix}.noise_std", self.noise_std, 6) < 0):
+            raise ConfigError(f"{prefix}.noise_std: must be >= 0 (got {self.noise_std})")
+        require_vector(f"{prefix}.bias", self.bias, 6)
 
 # State layout: [filter y (6), output wrench (6), valid (1), true wrench (6)]
 _Y, _OUT, _VALID, _TRUE = slice(0, 6), slice(6, 12), 12, slice(13, 19)
