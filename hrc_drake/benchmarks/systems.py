@@ -20,7 +20,6 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RotationMatrix
 from pydrake.multibody.math import SpatialVelocity
-from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, ModelInstanceIndex
 from pydrake.systems.analysis import Simulator
@@ -28,14 +27,15 @@ from pydrake.systems.framework import Context, Diagram, DiagramBuilder, LeafSyst
 from pydrake.systems.primitives import VectorLogSink
 
 from hrc_drake.benchmarks.base import BenchCase
-from hrc_drake.robots.loading import KR6_TOOL0, add_package, add_robot
+from hrc_drake.cells.sanding.scene import add_robot_and_tool, build_control_plant
 from hrc_drake.systems.controller.command_integrator import CommandIntegrator
 from hrc_drake.systems.controller.robot_kinematics import RobotKinematics
 from hrc_drake.systems.controller.task_priority_solver import TaskPrioritySolver
 from hrc_drake.systems.controller.types import Kinematics, TaskEquation
 
 GROUP = "drake systems"
-#: The sanding tool model (F/T sensor weld + sander + pad), its sensor-side and tool-point frames.
+#: The sanding tool model (F/T sensor weld + sander + pad), its sensor-side and tool-point frames
+#: (the model is added by `add_kr6_with_sanding_tool`, from models/scenes/kr6_sanding_tool.dmd.yaml).
 SANDING_TOOL_URL = "package://hrc_drake_models/tools/sanding_tool.sdf"
 TOOL_MOUNT_FRAME = "ft_sensor"
 TCP_FRAME = "tcp"
@@ -49,22 +49,15 @@ R_WN_DOWN = RotationMatrix.MakeXRotation(math.pi)
 
 def add_kr6_with_sanding_tool(plant: MultibodyPlant) -> tuple[ModelInstanceIndex, ModelInstanceIndex]:
     """Add the KR6 (base at the world origin) and the sanding tool welded to its tool0 frame to a
-    not yet finalized ``plant``; return (robot instance, tool instance)."""
-    parser = Parser(plant)
-    add_package(parser)
-    robot = add_robot(plant, parser, "kr6")
-    (tool,) = parser.AddModelsFromUrl(SANDING_TOOL_URL)
-    plant.WeldFrames(plant.GetFrameByName(KR6_TOOL0, robot),
-                     plant.GetFrameByName(TOOL_MOUNT_FRAME, tool))
-    return robot, tool
+    not yet finalized ``plant``; return (robot instance, tool instance). The sanding cell's
+    robot + tool (models/scenes/kr6_sanding_tool.dmd.yaml, hrc_drake.cells.sanding.scene)."""
+    return add_robot_and_tool(plant)
 
 
 def kr6_control_plant() -> tuple[MultibodyPlant, Frame]:
-    """A finalized continuous control plant of KR6 + tool and its tool-point frame."""
-    plant = MultibodyPlant(0.0)
-    _, tool = add_kr6_with_sanding_tool(plant)
-    plant.Finalize()
-    return plant, plant.GetFrameByName(TCP_FRAME, tool)
+    """A finalized continuous control plant of KR6 + tool and its tool-point frame (the sanding
+    cell's controller model, hrc_drake.cells.sanding.scene.build_control_plant)."""
+    return build_control_plant()
 
 
 class PoseTaskLevel(LeafSystem):

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from pydrake.math import RigidTransform
-from pydrake.multibody.parsing import Parser
+from pydrake.multibody.parsing import PackageMap, Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 
@@ -112,6 +112,14 @@ def models_dir() -> Path:
 def package_map_path() -> Path:
     """Path of models/package.xml (package ``hrc_drake_models``)."""
     return models_dir() / "package.xml"
+
+
+def package_map() -> PackageMap:
+    """A new PackageMap holding only package ``hrc_drake_models`` (no Drake packages, nothing
+    remote); e.g. to resolve ``package://hrc_drake_models/...`` URLs without a Parser."""
+    packages = PackageMap.MakeEmpty()
+    packages.AddPackageXml(str(package_map_path()))
+    return packages
 
 
 def add_package(parser: Parser) -> None:
