@@ -41,15 +41,15 @@ from typing import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
-from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import Context, LeafSystem, ValueProducer
+from pydrake.systems.framework import Context
 
 from hrc_drake.control.one_side import ACTIVATIONS, OneSideRows, predictive_rows
 from hrc_drake.control.smc import one_side_smc
 from hrc_drake.control.superellipsoid import superellipsoid_constraint, superellipsoid_next_tick
 from hrc_drake.control.switching import pos
-from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, hold_equation, kinematics_usable
+from hrc_drake.levels.base import LevelResult, PriorityLevel
+from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, kinematics_usable
 from hrc_drake.systems.controller.types import Kinematics, TaskEquation
 
 #: Order of the "diagnostics" output (8).
@@ -141,7 +141,7 @@ def next_tick_rows(kin: Kinematics, d: float, n_W: np.ndarray, X_WO: RigidTransf
                        reach_rate=w * float(u1_plus))
 
 
-class ApproachAndBoundaryLevel(LeafSystem):
+class ApproachAndBoundaryLevel(PriorityLevel):
     """Level 1 (000 Eqs 10-18): one-side SMC on the approach (φ_d) and boundary (φ_b) constraints.
 
     Inputs:  "kinematics" (abstract Kinematics), "d" (1, m), "n_W" (3), "X_WO" (abstract
@@ -170,51 +170,29 @@ class ApproachAndBoundaryLevel(LeafSystem):
                  hold_gain: float = DEFAULT_HOLD_GAIN,
                  switching_weights: Sequence[float] = (1.0, 1.0),
                  activation: str = "paper", T_s: float = 0.01) -> None:
-        super().__init__()
         if activation not in ACTIVATIONS:
             raise ValueError(f"activation must be one of {ACTIVATIONS}, got {activation!r}")
-        if not (np.isfinite(T_s) and T_s > 0.0):
-            raise ValueError(f"T_s must be > 0, got {T_s!r}")
+        super().__init__(n, "approach_and_boundary", hold_gain, T_s)
         for name, val in (("W", W), ("H", H), ("M", M)):
             if not (np.isfinite(val) and val > 0.0):
                 raise ValueError(f"{name} must be > 0, got {val!r}")
         if not (np.isfinite(m) and m > 1.0):
             raise ValueError(f"m must be > 1, got {m!r}")
-        self._n = int(n)
-        self._params = dict(eps_d=float(eps_d), K_d1=float(K_d1), K_b1=float(K_b1),
-                            u1_plus=float(u1_plus), W=float(W), H=float(H), M=float(M),
-                            m=float(m), center_O=np.asarray(center_O, dtype=float).reshape(3))
-        self._hold_gain = float(hold_gain)
         w = np.asarray(switching_weights, dtype=float).reshape(2)
         if not np.all(np.isfinite(w) & (w > 0.0)):
             raise ValueError(f"switching_weights must be two values > 0, got {switching_weights!r}")
-        self._params["weights"] = w
-        self._params["activation"] = activation
-        self._params["T_s"] = float(T_s)
-        self._kin = self.DeclareAbstractInputPort("kinematics",
-                                                  AbstractValue.Make(Kinematics.empty(self._n)))
-        self._d = self.DeclareVectorInputPort("d", 1)
-        self._n_W = self.DeclareVectorInputPort("n_W", 3)
-        self._X_WO = self.DeclareAbstractInputPort("X_WO", AbstractValue.Make(RigidTransform()))
-        self._valid = self.DeclareVectorInputPort("vision_valid", 1)
-        self._cache = self.DeclareCacheEntry(
-            "level1", ValueProducer(allocate=lambda: AbstractValue.Make(object()),
-                                    calc=self._calc_cache),
-            {self.all_input_ports_ticket()})
-        deps = {self._cache.ticket()}
-        self.DeclareAbstractOutputPort(
-            "task", lambda: AbstractValue.Make(TaskEquation.empty(self._n)),
-            lambda c, out: out.set_value(self._cache.Eval(c)[0]), deps)
-        self.DeclareVectorOutputPort(
-            "diagnostics", len(DIAGNOSTICS),
-            lambda c, out: out.SetFromVector(self._cache.Eval(c)[1]), deps)
-        self.DeclareVectorOutputPort(
-            "hold", 1, lambda c, out: out.SetAtIndex(0, self._cache.Eval(c)[2]), deps)
-        self.DeclareVectorOutputPort(
-            "Lg_phi", 2 * self._n, lambda c, out: out.SetFromVector(self._cache.Eval(c)[3]), deps)
+        self._params = dict(eps_d=float(eps_d), K_d1=float(K_d1), K_b1=float(K_b1),
+                            u1_plus=float(u1_plus), W=float(W), H=float(H), M=float(M),
+                            m=float(m), center_O=np.asarray(center_O, dtype=float).reshape(3),
+                            weights=w, activation=activation, T_s=self.T_s)
+        self._d = self.declare_input("d", 1)
+        self._n_W = self.declare_input("n_W", 3)
+        self._X_WO = self.declare_input("X_WO", RigidTransform())
+        self._valid = self.declare_input("vision_valid", 1)
+        self.declare_outputs(("diagnostics", len(DIAGNOSTICS)), "hold", ("Lg_phi", 2 * self.n))
 
-    def _calc_cache(self, context: Context, value: AbstractValue) -> None:
-        kin: Kinematics = self._kin.Eval(context)
+    def calc_result(self, context: Context) -> LevelResult:
+        kin: Kinematics = self.kinematics_port.Eval(context)
         d = float(self._d.Eval(context)[0])
         n_W = np.asarray(self._n_W.Eval(context), dtype=float)
         X_WO: RigidTransform = self._X_WO.Eval(context)
@@ -224,11 +202,9 @@ class ApproachAndBoundaryLevel(LeafSystem):
               and float(np.linalg.norm(n_W)) > 0.5)
         if ok:
             task, diag, Lg = approach_and_boundary_task(kin, d, n_W, X_WO, **self._params)
-            value.set_value((task, diag, 0.0, Lg.reshape(-1)))
-            return
+            return LevelResult(task, 0.0, {"diagnostics": diag, "Lg_phi": Lg.reshape(-1)})
         diag = self._holding_diagnostics(kin, d, n_W, X_WO, pose_ok)
-        task = hold_equation(kin, self._n, self._hold_gain, name="approach_and_boundary")
-        value.set_value((task, diag, 1.0, np.zeros(2 * self._n)))
+        return self.hold_result(kin, diagnostics=diag, Lg_phi=np.zeros(2 * self.n))
 
     def _holding_diagnostics(self, kin: Kinematics, d: float, n_W: np.ndarray, X_WO: RigidTransform,
                              pose_ok: bool) -> np.ndarray:

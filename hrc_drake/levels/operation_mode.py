@@ -38,12 +38,11 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem, ValueProducer
+from pydrake.systems.framework import BasicVector, Context
 
 from hrc_drake.control.smc import admittance_rhs, hybrid_tracking_rhs
-from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, hold_equation, kinematics_usable
-from hrc_drake.levels.surface_orientation import backward_differences, wrap_angle
+from hrc_drake.levels.base import LevelResult, PriorityLevel, backward_differences, wrap_angle
+from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, kinematics_usable
 from hrc_drake.systems.controller.types import Kinematics, TaskEquation
 
 MANUAL = 1.0
@@ -75,7 +74,7 @@ def mode_of_wrench(F: ArrayLike, F_th: float) -> float:
     return MANUAL if float(np.linalg.norm(f)) >= F_th else AUTOMATIC
 
 
-class OperationModeLevel(LeafSystem):
+class OperationModeLevel(PriorityLevel):
     """Level 3 (000 Eqs 22-23): manual admittance guidance or automatic pose tracking.
 
     Inputs:  "kinematics" (abstract Kinematics), "F" (6, tool-frame wrench),
@@ -89,11 +88,9 @@ class OperationModeLevel(LeafSystem):
     def __init__(self, n: int, T_s: float, M3: ArrayLike, C3: ArrayLike, F_th: float,
                  u3m_plus: float, u3a_plus: float, K_p3: float, K_d3: float,
                  hold_gain: float = DEFAULT_HOLD_GAIN) -> None:
-        super().__init__()
-        if not T_s > 0.0:
-            raise ValueError(f"T_s must be > 0, got {T_s}")
-        self._n = int(n)
-        self._T_s = float(T_s)
+        x0 = np.zeros(15)
+        x0[_MODE_PREV] = _NO_MODE
+        super().__init__(n, "operation_mode", hold_gain, T_s, x0)
         self._M3 = _diag6(M3, "M3")
         self._C3 = _diag6(C3, "C3")
         self._F_th = float(F_th)
@@ -101,41 +98,22 @@ class OperationModeLevel(LeafSystem):
         self._u3a = float(u3a_plus)
         self._K_p3 = float(K_p3)
         self._K_d3 = float(K_d3)
-        self._hold_gain = float(hold_gain)
-        self._kin = self.DeclareAbstractInputPort("kinematics",
-                                                  AbstractValue.Make(Kinematics.empty(self._n)))
-        self._F = self.DeclareVectorInputPort("F", 6)
-        self._p_ref_pos = self.DeclareVectorInputPort("p_ref_position", 3)
-        self._o_ref = self.DeclareVectorInputPort("o_ref", 2)
-        x0 = np.zeros(15)
-        x0[_MODE_PREV] = _NO_MODE
-        self._state = self.DeclareDiscreteState(x0)
-        self.DeclarePeriodicDiscreteUpdateEvent(self._T_s, 0.0, self._update)
-        self._cache = self.DeclareCacheEntry(
-            "level3", ValueProducer(allocate=lambda: AbstractValue.Make(object()),
-                                    calc=self._calc_cache),
-            {self.all_input_ports_ticket(), self.xd_ticket()})
-        deps = {self._cache.ticket()}
-        self.DeclareAbstractOutputPort(
-            "task", lambda: AbstractValue.Make(TaskEquation.empty(self._n)),
-            lambda c, out: out.set_value(self._cache.Eval(c)["task"]), deps)
-        self.DeclareVectorOutputPort("mode", 1, self._calc_mode,
-                                     {self._F.ticket()})
-        self.DeclareVectorOutputPort(
-            "p_ref", 6, lambda c, out: out.SetFromVector(self._cache.Eval(c)["p_ref"]), deps)
-        self.DeclareVectorOutputPort(
-            "hold", 1, lambda c, out: out.SetAtIndex(0, self._cache.Eval(c)["hold"]), deps)
+        self._F = self.declare_input("F", 6)
+        self._p_ref_pos = self.declare_input("p_ref_position", 3)
+        self._o_ref = self.declare_input("o_ref", 2)
+        self.DeclareVectorOutputPort("mode", 1, self._calc_mode, {self._F.ticket()})
+        self.declare_outputs(("p_ref", 6))
 
     def _calc_mode(self, context: Context, output: BasicVector) -> None:
         output.SetAtIndex(0, mode_of_wrench(self._F.Eval(context), self._F_th))
 
-    def _calc_cache(self, context: Context, value: AbstractValue) -> None:
-        kin: Kinematics = self._kin.Eval(context)
+    def calc_result(self, context: Context) -> LevelResult:
+        kin: Kinematics = self.kinematics_port.Eval(context)
         F = np.asarray(self._F.Eval(context), dtype=float)
         pbar = np.asarray(self._p_ref_pos.Eval(context), dtype=float)
         o_ref = (np.asarray(self._o_ref.Eval(context), dtype=float)
                  if self._o_ref.HasValue(context) else None)
-        x = context.get_discrete_state(self._state).CopyToVector()
+        x = self.state(context)
         mode = mode_of_wrench(F, self._F_th)
         kin_ok = kinematics_usable(kin)
         p = np.asarray(kin.p, dtype=float)
@@ -152,16 +130,13 @@ class OperationModeLevel(LeafSystem):
             nxt = x.copy()
             nxt[_COUNT] = 0.0
             nxt[_MODE_PREV] = _NO_MODE
-            value.set_value({"task": hold_equation(kin, self._n, self._hold_gain,
-                                                   name="operation_mode"),
-                             "p_ref": p_ref, "hold": 1.0, "next": nxt})
-            return
+            return self.hold_result(kin, nxt, p_ref=p_ref)
         ref_ok = all_finite(p_ref)
         count = 0 if entering_auto else int(round(x[_COUNT]))
         if ref_ok:
             # Table 1 lines 10-11.
             pd_ref, pdd_ref = backward_differences(p_ref, x[_P_PREV], x[_PD_PREV], count,
-                                                   self._T_s, angular=_ANGULAR)
+                                                   self.T_s, angular=_ANGULAR)
         else:  # manual mode with an unusable automatic reference: not needed now.
             pd_ref = pdd_ref = np.zeros(6)
         J = np.asarray(kin.J, dtype=float)
@@ -187,10 +162,6 @@ class OperationModeLevel(LeafSystem):
             nxt[_COUNT] = 0.0
         nxt[_GAMMA] = gamma_held
         nxt[_MODE_PREV] = mode
-        task = TaskEquation(A=A, b=b, name="operation_mode",
+        task = TaskEquation(A=A, b=b, name=self.task_name,
                             diagnostics={"mode": mode, "hold": 0.0})
-        value.set_value({"task": task, "p_ref": p_ref, "hold": 0.0, "next": nxt})
-
-    def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
-        discrete_state.get_mutable_vector(self._state).SetFromVector(
-            self._cache.Eval(context)["next"])
+        return LevelResult(task, 0.0, {"p_ref": p_ref}, nxt)

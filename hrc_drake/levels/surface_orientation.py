@@ -26,20 +26,14 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike
-from pydrake.common.value import AbstractValue
 from pydrake.math import RotationMatrix
-from pydrake.systems.framework import Context, DiscreteValues, LeafSystem, ValueProducer
+from pydrake.systems.framework import Context
 
 from hrc_drake.control.orientation import orientation_of_vector
 from hrc_drake.control.smc import hybrid_tracking_rhs
-from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, hold_equation, kinematics_usable
+from hrc_drake.levels.base import LevelResult, PriorityLevel, backward_differences, wrap_angle
+from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, kinematics_usable
 from hrc_drake.systems.controller.types import Kinematics, TaskEquation
-
-
-def wrap_angle(a: ArrayLike) -> np.ndarray:
-    """Angles wrapped to (−π, π]."""
-    x = np.asarray(a, dtype=float)
-    return np.pi - np.mod(np.pi - x, 2.0 * np.pi)
 
 
 def as_rotation_array(R: RotationMatrix | ArrayLike) -> np.ndarray:
@@ -52,29 +46,7 @@ def as_rotation_array(R: RotationMatrix | ArrayLike) -> np.ndarray:
     return out
 
 
-def backward_differences(x: np.ndarray, x_prev: np.ndarray, xd_prev: np.ndarray, count: int,
-                         T_s: float, angular: ArrayLike | None = None
-                         ) -> tuple[np.ndarray, np.ndarray]:
-    """(ẋ, ẍ) by the backward differences of 000 Table 1 lines 8-11.
-
-    `count` is the number of previous valid samples held in (x_prev, xd_prev) (0, 1 or ≥ 2);
-    missing history gives zero derivatives (see module docstring). `angular` marks the
-    components whose difference is wrapped to (−π, π].
-    """
-    zero = np.zeros_like(x)
-    if count <= 0:
-        return zero, zero
-    dx = x - x_prev
-    if angular is not None:
-        mask = np.asarray(angular, dtype=bool)
-        dx = np.where(mask, wrap_angle(dx), dx)
-    xd = dx / T_s
-    if count == 1:
-        return xd, zero
-    return xd, (xd - xd_prev) / T_s
-
-
-class SurfaceOrientationLevel(LeafSystem):
+class SurfaceOrientationLevel(PriorityLevel):
     """Level 2 (000 Eq 19): hybrid PD + SMC control of roll and pitch towards the normal n.
 
     Inputs:  "kinematics" (abstract Kinematics), "n_W" (3, world).
@@ -87,52 +59,27 @@ class SurfaceOrientationLevel(LeafSystem):
 
     def __init__(self, n: int, T_s: float, K_p2: float, K_d2: float, u2_plus: float,
                  R_WN: RotationMatrix | ArrayLike, hold_gain: float = DEFAULT_HOLD_GAIN) -> None:
-        super().__init__()
-        if not T_s > 0.0:
-            raise ValueError(f"T_s must be > 0, got {T_s}")
-        self._n = int(n)
-        self._T_s = float(T_s)
+        super().__init__(n, "surface_orientation", hold_gain, T_s, x0=np.zeros(5))
         self._K_p2 = float(K_p2)
         self._K_d2 = float(K_d2)
         self._u2_plus = float(u2_plus)
         self._R_WN = as_rotation_array(R_WN)
-        self._hold_gain = float(hold_gain)
-        self._kin = self.DeclareAbstractInputPort("kinematics",
-                                                  AbstractValue.Make(Kinematics.empty(self._n)))
-        self._n_W = self.DeclareVectorInputPort("n_W", 3)
-        self._state = self.DeclareDiscreteState(5)
-        self.DeclarePeriodicDiscreteUpdateEvent(self._T_s, 0.0, self._update)
-        self._cache = self.DeclareCacheEntry(
-            "level2", ValueProducer(allocate=lambda: AbstractValue.Make(object()),
-                                    calc=self._calc_cache),
-            {self.all_input_ports_ticket(), self.xd_ticket()})
-        deps = {self._cache.ticket()}
-        self.DeclareAbstractOutputPort(
-            "task", lambda: AbstractValue.Make(TaskEquation.empty(self._n)),
-            lambda c, out: out.set_value(self._cache.Eval(c)["task"]), deps)
-        self.DeclareVectorOutputPort(
-            "o_ref", 2, lambda c, out: out.SetFromVector(self._cache.Eval(c)["o_ref"]), deps)
-        self.DeclareVectorOutputPort(
-            "e_o", 2, lambda c, out: out.SetFromVector(self._cache.Eval(c)["e_o"]), deps)
-        self.DeclareVectorOutputPort(
-            "hold", 1, lambda c, out: out.SetAtIndex(0, self._cache.Eval(c)["hold"]), deps)
+        self._n_W = self.declare_input("n_W", 3)
+        self.declare_outputs(("o_ref", 2), ("e_o", 2))
 
-    def _calc_cache(self, context: Context, value: AbstractValue) -> None:
-        kin: Kinematics = self._kin.Eval(context)
+    def calc_result(self, context: Context) -> LevelResult:
+        kin: Kinematics = self.kinematics_port.Eval(context)
         n_W = np.asarray(self._n_W.Eval(context), dtype=float)
-        x = context.get_discrete_state(self._state).CopyToVector()
+        x = self.state(context)
         o_prev, od_prev, count = x[0:2], x[2:4], int(round(x[4]))
         nan2 = np.full(2, np.nan)
         n_ok = all_finite(n_W) and float(np.linalg.norm(n_W)) > 0.5
         o_ref = np.array(orientation_of_vector(self._R_WN.T @ n_W)) if n_ok else nan2
         if not (n_ok and kinematics_usable(kin)):
-            value.set_value({
-                "task": hold_equation(kin, self._n, self._hold_gain, name="surface_orientation"),
-                "o_ref": o_ref, "e_o": nan2, "hold": 1.0,
-                "next": np.concatenate([o_prev, od_prev, [0.0]])})
-            return
+            return self.hold_result(kin, np.concatenate([o_prev, od_prev, [0.0]]),
+                                    o_ref=o_ref, e_o=nan2)
         # Table 1 lines 8-9 (backward differences at T_s).
-        od_ref, odd_ref = backward_differences(o_ref, o_prev, od_prev, count, self._T_s,
+        od_ref, odd_ref = backward_differences(o_ref, o_prev, od_prev, count, self.T_s,
                                                angular=[True, True])
         p = np.asarray(kin.p, dtype=float)
         pd = np.asarray(kin.pd, dtype=float)
@@ -140,13 +87,9 @@ class SurfaceOrientationLevel(LeafSystem):
         ed_o = od_ref - pd[3:5]                   # line 13
         A = np.array(kin.J, dtype=float)[3:5].copy()   # line 18: A_2 = M_2 J
         b = hybrid_tracking_rhs(odd_ref, e_o, ed_o, self._K_p2, self._K_d2, self._u2_plus)
-        task = TaskEquation(A=A, b=b, name="surface_orientation",
+        task = TaskEquation(A=A, b=b, name=self.task_name,
                             diagnostics={"e_alpha": float(e_o[0]), "e_beta": float(e_o[1]),
                                          "hold": 0.0})
-        value.set_value({"task": task, "o_ref": o_ref, "e_o": e_o, "hold": 0.0,
-                         "next": np.concatenate([o_ref, od_ref, [float(min(count + 1, 2))]])})
-
-    def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
         # Table 1 lines 35-36: o_ref,prev = o_ref ; ȯ_ref,prev = ȯ_ref.
-        discrete_state.get_mutable_vector(self._state).SetFromVector(
-            self._cache.Eval(context)["next"])
+        return LevelResult(task, 0.0, {"o_ref": o_ref, "e_o": e_o},
+                           np.concatenate([o_ref, od_ref, [float(min(count + 1, 2))]]))

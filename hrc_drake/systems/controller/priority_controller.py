@@ -18,8 +18,8 @@ group `name` (so two arms in one diagram, at two rates, are logged apart). Every
 named "<name>.<part>", so several controllers live in one diagram.
 
 Logged (group `name`, period T_s; shared/spec/outputs.md): q, qd (measured), q_cmd, qd_cmd,
-qdd_applied, command_fault (the integrator's state, held), <c>_cmd and <c>_level<i> (the solver's
-command and each level's share, c = qdd or qd), solver_rank, tool_p_W, tool_rpy_W, tool_twist_T,
+qdd_applied, command_fault (the integrator's state, held), the solver's command and each level's
+share (qdd_cmd and qdd_level<i>; with single integration qd_solver and qd_level<i>), solver_rank, tool_p_W, tool_rpy_W, tool_twist_T,
 pose, tool_z_W, tracking_error and hold. A cell adds its own signals with `controller.log`.
 """
 
@@ -33,7 +33,7 @@ from numpy.typing import ArrayLike
 from pydrake.math import RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, ModelInstanceIndex
-from pydrake.systems.framework import DiagramBuilder, LeafSystem, OutputPort
+from pydrake.systems.framework import DiagramBuilder, InputPort, LeafSystem, OutputPort
 
 from hrc_drake.outputs import SignalRecorder
 from hrc_drake.systems.controller.command_integrator import DEFAULT_HOLD_DECEL, CommandIntegrator
@@ -60,6 +60,11 @@ class PriorityController:
     log: SignalRecorder
     command: str                     # "qdd" or "qd": the solver's unknowns
     _ports: dict[str, OutputPort] = field(default_factory=dict)
+
+    @property
+    def hold_input(self) -> InputPort:
+        """The integrator's "hold" (1): > 0.5 stops the arm (optional; e.g. an emergency stop)."""
+        return self.integrator.GetInputPort("hold")
 
     def port(self, name: str) -> OutputPort:
         """A named output of the controller: "kinematics", "pose", "tool_p_W", "tool_rpy_W",
@@ -176,7 +181,8 @@ def add_priority_controller(
     log.add("qd_cmd", integrator.GetOutputPort("qd_cmd"), held=True)
     log.add("qdd_applied", integrator.GetOutputPort("qdd_applied"), held=True)
     log.add("command_fault", integrator.GetOutputPort("fault"), held=True)
-    log.add(f"{command}_cmd", ports["command"])
+    # (velocity: "qd_cmd" is the integrator's held q̇_c, the solver's q̇ is "qd_solver")
+    log.add("qdd_cmd" if command == "qdd" else "qd_solver", ports["command"])
     for i in range(len(levels)):
         log.add(f"{command}_level{i + 1}", solver.GetOutputPort(f"{command}_level{i + 1}"))
     log.add("solver_rank", solver.GetOutputPort("solver_rank"))
