@@ -12,7 +12,7 @@ import pytest
 from pydrake.math import RigidTransform, RollPitchYaw
 
 from hrc_drake.perception.camera_network import camera_specs, intrinsics, model_params, tracker_params
-from hrc_drake.perception.depth_noise import DepthNoiseConfig, apply_depth_noise, edge_pixels, frame_rng
+from hrc_drake.vision.depth_noise import DepthNoiseConfig, apply_depth_noise, edge_pixels, frame_rng
 from hrc_drake.perception.vision_config import VisionConfig
 from hrc_drake.vision.cloud import CameraProjector
 from hrc_drake.vision.global_registration import global_register

@@ -18,13 +18,13 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from hrc_drake.config import ConfigError
-from hrc_drake.perception.camera_network import (add_camera_network, add_vision, camera_specs, intrinsics,
-                                              tracker_params)
+from hrc_drake.perception.add_vision import add_vision
+from hrc_drake.perception.camera_network import add_camera_network, camera_specs, intrinsics, tracker_params
 from hrc_drake.perception.vision_config import CameraConfig, CameraFaultConfig, VisionConfig
 from hrc_drake.perception.workpiece_pose_estimator import DIAGNOSTICS, WorkpiecePoseEstimator
 from hrc_drake.perception.perception_proxies import replace_round_primitives
 from hrc_drake.vision.pinhole import raycast_depth
-from hrc_drake.vision.synthetic import write_obj_with_normals
+from hrc_drake.vision.mesh_obj import write_obj_with_normals
 from hrc_drake.vision.tracker import MODE_GLOBAL, MODE_TRACK
 from hrc_drake.workpieces.door_panel import door_panel
 
@@ -302,7 +302,7 @@ def _constant_image_network(cfg: VisionConfig):
 
 
 def test_camera_faults_block_and_mask_pixels():
-    from hrc_drake.perception.depth_noise import DepthNoiseConfig
+    from hrc_drake.vision.depth_noise import DepthNoiseConfig
 
     cfg = VisionConfig(noise=DepthNoiseConfig(enabled=False),
                        faults=[CameraFaultConfig(camera="cam1", t_start=0.1, t_end=0.2),
@@ -328,7 +328,8 @@ def test_depth_noise_system_on_an_image():
     from pydrake.systems.primitives import ConstantValueSource
     from pydrake.systems.sensors import ImageDepth32F
 
-    from hrc_drake.perception.depth_noise import DepthNoise, DepthNoiseConfig
+    from hrc_drake.perception.depth_noise import DepthNoise
+    from hrc_drake.vision.depth_noise import DepthNoiseConfig
 
     img = ImageDepth32F(64, 48)
     img.mutable_data[:] = 2.0

@@ -53,14 +53,15 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
 from hrc_drake.benchmarks.base import BenchCase
-from hrc_drake.perception.camera_network import add_vision, tracker_params
-from hrc_drake.perception.depth_noise import frame_rng
+from hrc_drake.perception.add_vision import add_vision
+from hrc_drake.perception.camera_network import tracker_params
+from hrc_drake.vision.depth_noise import frame_rng
 from hrc_drake.perception.vision_config import CameraFaultConfig, VisionConfig
 from hrc_drake.perception.workpiece_pose_estimator import DIAGNOSTIC_INDEX as _D
 from hrc_drake.vision.cloud import CameraProjector, voxel_downsample
 from hrc_drake.vision.global_registration import global_register
 from hrc_drake.vision.icp import conditioning, icp, so3_exp
-from hrc_drake.vision.synthetic import write_obj_with_normals
+from hrc_drake.vision.mesh_obj import write_obj_with_normals
 from hrc_drake.vision.tracker import TrackerState, tracker_step
 from hrc_drake.workpieces.door_panel import door_panel
 

@@ -211,3 +211,27 @@ def superellipsoid_distance_outside(
     y = y_of(0.5 * (lam_lo + lam_hi))
     out[outside] = np.linalg.norm(q - y, axis=1)
     return out
+
+
+def superellipsoid_mesh(
+    center: ArrayLike, W: float, H: float, M: float, m: float,
+    n_lat: int = 48, n_lon: int = 96, closed: bool = False,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Grid (X, Y, Z), each (n_lat + 1, n_lon), of points on the surface σ_b = 0 of Eq 13.
+
+    Radial parametrization: the unit direction u of a UV sphere (row i: polar angle π i / n_lat
+    from +z, pole rows included; column j: azimuth 2π j / n_lon) is scaled to the point
+    c + [W H M] ⊙ u / (|u_x|^m + |u_y|^m + |u_z|^m)^(1/m), so |x/W|^m + |y/H|^m + |z/M|^m = 1.
+    `closed`: repeat column 0 as a last column (n_lon + 1 columns; a seamless surface plot).
+    The row-major flattening, index i n_lon + j, is the vertex order of a triangle mesh.
+    """
+    th = np.linspace(0.0, np.pi, n_lat + 1)
+    ph = np.linspace(0.0, 2.0 * np.pi, n_lon, endpoint=False)
+    T, P = np.meshgrid(th, ph, indexing="ij")
+    u = np.stack([np.sin(T) * np.cos(P), np.sin(T) * np.sin(P), np.cos(T)], axis=-1).reshape(-1, 3)
+    s = (np.abs(u) ** m).sum(axis=1) ** (1.0 / m)
+    pts = np.asarray(center, float) + np.array([W, H, M]) * (u / s[:, None])
+    grid = pts.reshape(n_lat + 1, n_lon, 3)
+    if closed:
+        grid = np.concatenate([grid, grid[:, :1]], axis=1)
+    return grid[..., 0].copy(), grid[..., 1].copy(), grid[..., 2].copy()

@@ -1,5 +1,5 @@
 """CameraNetwork: three eye-to-hand RGB-D cameras -> one merged world point cloud (000 §1.3.2,
-§2.1, §5.1), and `add_vision`, which wires cameras + network + WorkpiecePoseEstimator.
+§2.1, §5.1), and `add_camera_network`, which adds it with its RgbdSensors to a diagram.
 
 000 uses "a network of three 3D sensors (Kinect cameras) with eye-to-hand configuration"
 (§2.1); the redundancy means that "when the robot or human operator occlude the field of view of
@@ -11,13 +11,14 @@ evaluated, and only `CameraNetwork` evaluates them, in its periodic unrestricted
 camera rate (30 Hz): the images are never rendered at the plant or controller rate. On each
 update the network, for every camera not blocked by an injected fault: reads the depth image,
 back-projects it with the camera's calibrated pose, crops to the work volume, applies the depth
-noise model (hrc_drake/perception/depth_noise.py), and then merges all cameras and voxel-downsamples
+noise model (hrc_drake/vision/depth_noise.py), and then merges all cameras and voxel-downsamples
 (hrc_drake/vision/cloud.py). The resulting `PointCloudFrame` is the system's abstract state; the
 "cloud" output returns it.
 
-`add_vision` wires either this network + RgbdSensors + WorkpiecePoseEstimator in the diagram
-(VisionConfig.pipeline = "inline"), or one VisionPipeline that does the same rendering, cloud
-and registration in a worker process (pipeline = "process", hrc_drake/perception/vision_worker.py).
+`add_vision` (hrc_drake/perception/add_vision.py) wires either this network + RgbdSensors +
+WorkpiecePoseEstimator in the diagram (VisionConfig.pipeline = "inline"), or one VisionPipeline
+that does the same rendering, cloud and registration in a worker process (pipeline = "process",
+hrc_drake/perception/vision_worker.py).
 
 Ports of CameraNetwork: inputs "depth_<camera name>" (ImageDepth32F, one per camera); outputs
 "cloud" (abstract PointCloudFrame), "num_points" (1 + K: merged points, then per camera before
@@ -35,22 +36,18 @@ import numpy as np
 from pydrake.common.value import AbstractValue, Value
 from pydrake.geometry import (ClippingRange, DepthRange, DepthRenderCamera, MakeRenderEngineVtk,
                               RenderCameraCore, RenderEngineVtkParams, SceneGraph)
-from pydrake.math import RigidTransform, RollPitchYaw
-from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import RigidBody
-from pydrake.systems.framework import DiagramBuilder, LeafSystem, OutputPort
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.sensors import CameraInfo, ImageDepth32F, RgbdSensor
 
-from hrc_drake.perception.depth_noise import DepthNoiseConfig, frame_rng
+from hrc_drake.vision.depth_noise import DepthNoiseConfig
 from hrc_drake.perception.vision_config import CameraFaultConfig, VisionConfig
-from hrc_drake.perception.workpiece_pose_estimator import PoseErrorMonitor, WorkpiecePoseEstimator
-from hrc_drake.vision.cloud import CameraProjector, PointCloudFrame, voxel_downsample
+from hrc_drake.vision.cloud import CameraProjector, PointCloudFrame, merge_cloud
 from hrc_drake.vision.icp import IcpStage, so3_exp
-from hrc_drake.perception.perception_proxies import replace_body_mesh, replace_round_primitives
 from hrc_drake.vision.pinhole import PinholeIntrinsics, look_at
 from hrc_drake.vision.tracker import TrackerParams
 from hrc_drake.vision.global_registration import GlobalParams
-from hrc_drake.vision.workpiece_model import ModelParams, cached_model
+from hrc_drake.vision.workpiece_model import ModelParams
 
 
 @dataclass(frozen=True)
@@ -163,24 +160,6 @@ def declare_cloud_outputs(system: LeafSystem, cloud_of: Callable[[Any], PointClo
     system.DeclareVectorOutputPort("wall_ms", 4, wall_ms, prerequisites_of_calc=st)
 
 
-def merge_cloud(images: list[tuple[np.ndarray | None, np.ndarray | None]], projectors: list[CameraProjector],
-                noise: DepthNoiseConfig, frame: int, voxel: float) -> tuple[np.ndarray, list[int], list[bool]]:
-    """Merged, voxel-downsampled world cloud of one frame from (depth or None if blocked, mask)
-    per camera; returns (points, points per camera, camera ok)."""
-    pts, counts, ok = [], [], []
-    for i, (depth, mask) in enumerate(images):
-        if depth is None:
-            counts.append(0)
-            ok.append(False)
-            continue
-        p = projectors[i].points(depth, noise, frame_rng(noise.seed, i, frame), mask)
-        pts.append(p)
-        counts.append(len(p))
-        ok.append(len(p) > 0)
-    P = voxel_downsample(np.vstack(pts), voxel) if pts else np.zeros((0, 3))
-    return P, counts, ok
-
-
 def fault_state(faults: list[CameraFaultConfig], name: str, t: float, intr: PinholeIntrinsics,
                 cache: dict | None = None) -> tuple[bool, np.ndarray | None]:
     """(blocked, mask of pixels without depth or None) of camera `name` at time t. `cache` keeps
@@ -279,101 +258,3 @@ def add_camera_network(builder: DiagramBuilder, scene_graph: SceneGraph, cfg: Vi
     for i, s in enumerate(sensors):
         builder.Connect(s.depth_image_32F_output_port(), net.depth_input_port(i))
     return net, sensors
-
-
-def mesh_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
-    """(vertices, triangles) of a mesh given as an object with .vertices/.triangles (e.g.
-    DoorPanelMesh, open3d TriangleMesh) or a (vertices, triangles) pair."""
-    if isinstance(mesh, tuple):
-        v, t = mesh
-    else:
-        v, t = mesh.vertices, mesh.triangles
-    return np.asarray(v, float), np.asarray(t, np.int64)
-
-
-def nominal_pose(plant: MultibodyPlant, body: RigidBody, cfg: VisionConfig) -> RigidTransform:
-    if cfg.nominal_pose:
-        p = np.asarray(cfg.nominal_pose, float)
-        return RigidTransform(RollPitchYaw(p[3:]), p[:3])
-    ctx = plant.CreateDefaultContext()
-    return plant.EvalBodyPoseInWorld(ctx, body)
-
-
-def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: SceneGraph, workpiece_body: RigidBody,
-               mesh: Any, cfg: VisionConfig) -> dict[str, OutputPort]:
-    """Camera network + pose estimator for `workpiece_body` (plant finalized).
-
-    `mesh` is the workpiece mesh in the body frame (= frame O; an object with .vertices and
-    .triangles, e.g. hrc_drake.workpieces.door_panel.door_panel(), or a (V, T) pair). The body's
-    visual geometry must render in VTK: an OBJ needs vertex normals ("vn" lines; see
-    hrc_drake.vision.synthetic.write_obj_with_normals). Returns the output ports:
-    "X_WO" (abstract RigidTransform), "valid", "fitness", "inlier_rmse", "age", "stale",
-    "usable" (= 1 − stale), "pose" (6), "diagnostics" (see workpiece_pose_estimator.DIAGNOSTICS),
-    "cloud" (abstract PointCloudFrame), "num_points", "camera_ok", "camera_wall_ms", and, from
-    the ground truth for logging only, "pose_error" (5) and "X_true" (6).
-
-    A controller's "vision_valid" input should take "usable" (it drops to 0 once the estimate is
-    older than cfg.stale_time); "valid" only says whether the last frame was registered.
-
-    "initialize" (not a port): a function of the root context that acquires the workpiece from a
-    frame captured at the context's time (global registration) and stores it as the estimate,
-    as a camera network that runs before the robot program starts; call it after setting the
-    initial state (otherwise there is no estimate, i.e. "usable" = 0, until the first frame has
-    been registered, ~1/rate_hz later).
-
-    cfg.pipeline = "process": one VisionPipeline (hrc_drake/perception/vision_worker.py) instead of
-    the RgbdSensors, the CameraNetwork and the estimator, with the same ports (its "cloud" carries
-    no points) plus "wait_ms"; the perception geometry is copied to the worker here, so register
-    all of it (e.g. moving occluders) before calling add_vision.
-    """
-    cfg.validate()
-    if not plant.is_finalized():
-        raise ValueError("add_vision: finalize the plant first (the nominal pose comes from its default context)")
-    V, T = mesh_arrays(mesh)
-    if cfg.perception_proxies:
-        replace_round_primitives(scene_graph, plant.get_source_id(), cfg.proxy_segments)
-    if cfg.workpiece_render_triangles > 0:
-        replace_body_mesh(scene_graph, plant, workpiece_body, V, T, cfg.workpiece_render_triangles)
-    X_WO_nom = nominal_pose(plant, workpiece_body, cfg)
-    X_OW = X_WO_nom.inverse()
-    specs = camera_specs(cfg)
-    view_points_O = np.array([X_OW.multiply(c.X_WC_calibrated[:3, 3]) for c in specs])
-    if cfg.pipeline == "process":
-        from hrc_drake.perception.vision_worker import PipelineSpec, VisionPipeline, perception_geometries
-
-        frame_ids, geoms = perception_geometries(scene_graph)
-        spec = PipelineSpec(frames=[str(f) for f in frame_ids], geometries=geoms, cfg=cfg, cameras=specs,
-                            vertices=V, triangles=T, view_points_O=view_points_O)
-        est = builder.AddSystem(VisionPipeline(spec, frame_ids, X_WO_nom))
-        est.set_name("vision_pipeline")
-        builder.Connect(scene_graph.get_query_output_port(), est.GetInputPort("query"))
-        net = est
-        extra = {"wait_ms": est.GetOutputPort("wait_ms")}
-    else:
-        net, _ = add_camera_network(builder, scene_graph, cfg)
-        model = cached_model(V, T, view_points_O, model_params(cfg))
-        est = builder.AddSystem(WorkpiecePoseEstimator(model, tracker_params(cfg), cfg.period, cfg.stale_time,
-                                                       X_WO_nom, cfg.extrapolate))
-        est.set_name("workpiece_pose_estimator")
-        builder.Connect(net.GetOutputPort("cloud"), est.GetInputPort("cloud"))
-        extra = {}
-    mon = builder.AddSystem(PoseErrorMonitor(workpiece_body.index()))
-    mon.set_name("workpiece_pose_error")
-    builder.Connect(est.GetOutputPort("X_WO"), mon.GetInputPort("X_WO"))
-    builder.Connect(plant.get_body_poses_output_port(), mon.GetInputPort("body_poses"))
-    ports = {n: est.GetOutputPort(n) for n in ("X_WO", "valid", "fitness", "inlier_rmse", "age", "stale", "usable",
-                                               "pose", "diagnostics")}
-    if cfg.pipeline == "process":
-        def initialize(root_context) -> None:
-            est.acquire(est.GetMyMutableContextFromRoot(root_context))
-    else:
-        def initialize(root_context) -> None:
-            nc = net.GetMyMutableContextFromRoot(root_context)
-            frame = net.capture(nc)
-            net.set_frame(nc, frame)
-            est.acquire(est.GetMyMutableContextFromRoot(root_context), frame)
-    ports["initialize"] = initialize
-    ports.update(cloud=net.GetOutputPort("cloud"), num_points=net.GetOutputPort("num_points"),
-                 camera_ok=net.GetOutputPort("camera_ok"), camera_wall_ms=net.GetOutputPort("wall_ms"),
-                 pose_error=mon.GetOutputPort("error"), X_true=mon.GetOutputPort("X_true"), **extra)
-    return ports

@@ -34,7 +34,8 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Context, DiagramBuilder, LeafSystem
 
-from hrc_drake.perception.perception_proxies import _obj_text, proxy_mesh
+from hrc_drake.perception.perception_proxies import proxy_mesh
+from hrc_drake.vision.mesh_obj import obj_text
 
 #: Render label of the operator geometry (any value distinct from the plant's body labels).
 OPERATOR_LABEL = 30000
@@ -80,7 +81,7 @@ class OperatorHandGeometry(LeafSystem):
         start = 0.5 * float(np.min(hs))
         X_forearm = RigidTransform(R, d * (start + 0.5 * L + forearm_radius))
         v, t = proxy_mesh(Capsule(float(forearm_radius), L), segments)
-        forearm = Mesh(InMemoryMesh(mesh_file=MemoryFile(_obj_text(v, t), ".obj", "operator_forearm")))
+        forearm = Mesh(InMemoryMesh(mesh_file=MemoryFile(obj_text(v, t), ".obj", "operator_forearm")))
         for name, X, shape in (("operator_hand_box", RigidTransform(), Box(*hs)),
                                ("operator_forearm", X_forearm, forearm)):
             gid = scene_graph.RegisterGeometry(self.source_id, self.frame_id, GeometryInstance(X, shape, name))

@@ -15,16 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-
-def _obj_text(vertices: np.ndarray, triangles: np.ndarray) -> str:
-    v = np.asarray(vertices, float)
-    t = np.asarray(triangles, np.int64)
-    cr = np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]])
-    n = cr / np.maximum(np.linalg.norm(cr, axis=1, keepdims=True), 1e-300)
-    lines = [f"v {a:.6f} {b:.6f} {c:.6f}" for a, b, c in v]
-    lines += [f"vn {a:.6f} {b:.6f} {c:.6f}" for a, b, c in n]
-    lines += [f"f {a + 1}//{k + 1} {b + 1}//{k + 1} {c + 1}//{k + 1}" for k, (a, b, c) in enumerate(t)]
-    return "\n".join(lines) + "\n"
+from hrc_drake.vision.mesh_obj import obj_text
 
 
 def revolved_mesh(profile: np.ndarray, segments: int) -> tuple[np.ndarray, np.ndarray]:
@@ -109,7 +100,7 @@ def replace_round_primitives(scene_graph, source_id, segments: int = 32) -> int:
         X_FG = insp.GetPoseInFrame(gid)
         name = insp.GetName(gid)
         scene_graph.RemoveRole(source_id, gid, Role.kPerception)
-        data = InMemoryMesh(mesh_file=MemoryFile(_obj_text(*mesh), ".obj", f"{name}_perception_proxy"))
+        data = InMemoryMesh(mesh_file=MemoryFile(obj_text(*mesh), ".obj", f"{name}_perception_proxy"))
         new_id = scene_graph.RegisterGeometry(source_id, frame, GeometryInstance(X_FG, Mesh(data), f"{name}_perception_proxy"))
         scene_graph.AssignRole(source_id, new_id, props)
         count += 1
@@ -156,7 +147,7 @@ def replace_body_mesh(scene_graph, plant, body, vertices: np.ndarray, triangles:
     v, t = decimated(vertices, triangles, target_triangles)
     source = plant.get_source_id()
     scene_graph.RemoveRole(source, gid, Role.kPerception)
-    data = InMemoryMesh(mesh_file=MemoryFile(_obj_text(v, t), ".obj", f"{name}_perception"))
+    data = InMemoryMesh(mesh_file=MemoryFile(obj_text(v, t), ".obj", f"{name}_perception"))
     new_id = scene_graph.RegisterGeometry(source, frame, GeometryInstance(RigidTransform(), Mesh(data),
                                                                           f"{name}_perception"))
     scene_graph.AssignRole(source, new_id, props)

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hrc_drake.config import ConfigError
-from hrc_drake.perception.depth_noise import DepthNoiseConfig
+from hrc_drake.vision.depth_noise import DepthNoiseConfig
 
 
 @dataclass

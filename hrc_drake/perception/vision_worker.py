@@ -403,7 +403,7 @@ class VisionPipeline(EstimateOutputs):
 
     def acquire(self, context) -> None:
         """Captures and registers a frame at the context's time now (waiting for the worker) and
-        stores the result (hrc_drake.perception.camera_network.add_vision "initialize")."""
+        stores the result (hrc_drake.perception.add_vision.add_vision "initialize")."""
         ps = self._ps(context)
         req = self._request(context, ps.tracker, context.get_time())
         res = self._client.result(self._sid, self._spec, req)

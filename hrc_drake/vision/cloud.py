@@ -5,7 +5,7 @@ volume, valid depths (finite, in range), optional pixel stride, back-projection 
 camera's *calibrated* pose X_WC, crop to the work volume (an axis-aligned box in world), then the
 depth noise model on the kept pixels only (crop first: the noise is per pixel and independent of
 the crop, and most pixels of a cell camera see the floor, so this saves most of the noise cost).
-Merge all cameras, voxel-downsample with open3d (centroid per voxel).
+Merge all cameras, voxel-downsample with open3d (centroid per voxel): `merge_cloud`.
 
 `PointCloudFrame` is the value the camera network stores in its state and outputs on its
 abstract "cloud" port.
@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hrc_drake.perception.depth_noise import DepthNoiseConfig, apply_depth_noise
+from hrc_drake.vision.depth_noise import DepthNoiseConfig, apply_depth_noise, frame_rng
 from hrc_drake.vision.pinhole import PinholeIntrinsics
 
 
@@ -141,3 +141,21 @@ def voxel_downsample(points: np.ndarray, voxel: float) -> np.ndarray:
 
     pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.asarray(points, float)))
     return np.asarray(pcd.voxel_down_sample(voxel).points)
+
+
+def merge_cloud(images: list[tuple[np.ndarray | None, np.ndarray | None]], projectors: list[CameraProjector],
+                noise: DepthNoiseConfig, frame: int, voxel: float) -> tuple[np.ndarray, list[int], list[bool]]:
+    """Merged, voxel-downsampled world cloud of one frame from (depth or None if blocked, mask)
+    per camera; returns (points, points per camera, camera ok)."""
+    pts, counts, ok = [], [], []
+    for i, (depth, mask) in enumerate(images):
+        if depth is None:
+            counts.append(0)
+            ok.append(False)
+            continue
+        p = projectors[i].points(depth, noise, frame_rng(noise.seed, i, frame), mask)
+        pts.append(p)
+        counts.append(len(p))
+        ok.append(len(p) > 0)
+    P = voxel_downsample(np.vstack(pts), voxel) if pts else np.zeros((0, 3))
+    return P, counts, ok

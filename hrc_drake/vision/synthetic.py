@@ -3,7 +3,7 @@
 Renders the same depth images as Drake's RgbdSensor would (z-depth, pinhole, Drake camera
 frame; see hrc_drake/vision/pinhole.py) of a workpiece mesh at a pose plus static clutter
 (floor, stand, a box occluder...), and turns them into `PointCloudFrame`s with exactly the code
-path of the simulated camera network (`CameraProjector`, `voxel_downsample`).
+path of the simulated camera network (`CameraProjector`, `merge_cloud`).
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hrc_drake.perception.depth_noise import DepthNoiseConfig, frame_rng
-from hrc_drake.vision.cloud import CameraProjector, PointCloudFrame, voxel_downsample
+from hrc_drake.vision.cloud import CameraProjector, PointCloudFrame, merge_cloud
+from hrc_drake.vision.depth_noise import DepthNoiseConfig
 from hrc_drake.vision.pinhole import PinholeIntrinsics, look_at, raycast_depth
 
 
@@ -83,36 +83,8 @@ class SyntheticNetwork:
         depths = self.depth_images(X_WO, list(extra))
         t1 = time.perf_counter()
         calib = self.calibrated or self.cameras
-        pts, counts, ok = [], [], []
-        for i, (d, Xc) in enumerate(zip(depths, calib)):
-            if i in blocked:
-                counts.append(0)
-                ok.append(False)
-                continue
-            p = self._projectors[i].points(d, self.noise, frame_rng(self.noise.seed, i, frame))
-            pts.append(p)
-            counts.append(len(p))
-            ok.append(len(p) > 0)
-        P = np.vstack(pts) if pts else np.zeros((0, 3))
-        P = voxel_downsample(P, self.voxel)
+        images = [(None, None) if i in blocked else (d, None) for i, d in enumerate(depths)]
+        P, counts, ok = merge_cloud(images, self._projectors, self.noise, frame, self.voxel)
         return PointCloudFrame(points=P, t_capture=t, camera_points=counts, camera_ok=ok,
                                camera_positions=np.array([X[:3, 3] for X in calib]), frame=frame,
                                wall_time=time.perf_counter() - t0, render_wall_time=t1 - t0)
-
-
-def write_obj_with_normals(vertices: np.ndarray, triangles: np.ndarray, path) -> "Path":
-    """Wavefront OBJ with one normal per face (flat shading): Drake's VTK render engine rejects
-    an OBJ without normals ("OBJ has no normals")."""
-    from pathlib import Path
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    v = np.asarray(vertices, float)
-    t = np.asarray(triangles, np.int64)
-    cr = np.cross(v[t[:, 1]] - v[t[:, 0]], v[t[:, 2]] - v[t[:, 0]])
-    n = cr / np.maximum(np.linalg.norm(cr, axis=1, keepdims=True), 1e-300)
-    lines = [f"v {a:.6f} {b:.6f} {c:.6f}" for a, b, c in v]
-    lines += [f"vn {a:.6f} {b:.6f} {c:.6f}" for a, b, c in n]
-    lines += [f"f {a + 1}//{k + 1} {b + 1}//{k + 1} {c + 1}//{k + 1}" for k, (a, b, c) in enumerate(t)]
-    path.write_text("\n".join(lines) + "\n")
-    return path

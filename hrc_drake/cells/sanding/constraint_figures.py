@@ -14,24 +14,20 @@ from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from hrc_drake.cells.sanding.checks import OUTSIDE_MAX, outside_region
+from hrc_drake.experiments.figure_style import label_time_axes, new_figure, save_figure
 
 COLORS = {"predictive": "#0072BD", "paper": "#D95319"}
 #: Largest σ_b and distance outside (mm) drawn; a run that goes further is annotated instead.
 SIGMA_SHOWN = 0.5
 OUTSIDE_SHOWN_MM = 30.0
-DPI = 110
 
 
 def constraints_figure(runs: Mapping[str, dict[str, np.ndarray]], cfg: Any, path: Path,
                        title: str = "") -> Path:
     """Writes the figure for `runs` (label -> signals) to `path` and returns it."""
-    fig = Figure(figsize=(9.0, 8.0))
-    FigureCanvasAgg(fig)
-    ax = fig.subplots(3, 1, sharex=True)
+    fig, ax = new_figure(3, 1, (9.0, 8.0), squeeze=True)
     band = cfg.T_s * cfg.level1.u1_plus
     eps_mm = 1e3 * cfg.level1.eps_d
     pad_ax = None
@@ -74,14 +70,9 @@ def constraints_figure(runs: Mapping[str, dict[str, np.ndarray]], cfg: Any, path
     dmax = max(float(np.nanmax(1e3 * (s["robot/d_true"] if "robot/d_true" in s else s["robot/d"])))
                for s in runs.values())
     ax[2].set_ylim(-2.0, min(dmax, 40.0) + 2.0)
-    ax[2].set_xlabel("t (s)")
+    label_time_axes(ax, "t (s)", lw=0.3)
     for a in ax:
-        a.grid(True, lw=0.3)
         a.legend(loc="upper right", fontsize=7)
     if title:
         ax[0].set_title(title, fontsize=10)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    return path
+    return save_figure(fig, path)

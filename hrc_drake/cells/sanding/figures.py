@@ -8,9 +8,11 @@
 
 Each is `(signals, cfg, fig_dir) -> list[Path]` and reads only the logged signals (keys of
 shared/spec/outputs.md) and the cell config. Matplotlib's Agg canvas is used directly (no pyplot
-global state, no display). Orientation angles α, β, γ are the controller's parametrization
-R_WT = R_WN Rx(α) Ry(β) Rz(γ), recovered from the logged Drake RollPitchYaw `tool_rpy_W` with the
-cell's R_WN (config `robot.R_WN_rpy` if present, else Rx(π), the project default).
+global state, no display; hrc_drake/experiments/figure_style.py). Orientation angles α, β, γ are
+the controller's parametrization R_WT = R_WN Rx(α) Ry(β) Rz(γ), recovered from the logged Drake
+RollPitchYaw `tool_rpy_W` with the cell's R_WN (config `robot.R_WN_rpy` if present, else Rx(π),
+the project default). The boundary of Figs. 13 / 15 is hrc_drake.control.superellipsoid's
+superellipsoid_mesh (the grid of the Meshcat overlay's mesh, coarser).
 """
 
 from __future__ import annotations
@@ -19,39 +21,23 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
-import mpl_toolkits.mplot3d  # noqa: F401  (registers the "3d" projection)
 
 from hrc_drake.control.orientation import angles_from_rotation, rot_x
+from hrc_drake.control.superellipsoid import superellipsoid_mesh
 from hrc_drake.cells.sanding.checks import (
     rpy_to_rotation,
     tool_in_workpiece,
     workpiece_pose_at,
 )
+from hrc_drake.experiments.figure_style import (label_time_axes, new_figure, new_figure_3d,
+                                                save_figure)
 
 #: Joint colours of the paper's Fig. 8: blue, brown, yellow, magenta, green, cyan.
 JOINT_COLORS = ["#0072BD", "#A2142F", "#EDB120", "#C000C0", "#77AC30", "#4DBEEE"]
 DARK_BLUE = "#00307A"
 LIGHT_CYAN = "#33CCEE"
-DPI = 110
-
-
-def _new(rows: int = 1, cols: int = 1, size: tuple[float, float] = (8.0, 6.0),
-         sharex: bool = True) -> tuple[Figure, np.ndarray]:
-    fig = Figure(figsize=size)
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(rows, cols, sharex=sharex, squeeze=False)
-    return fig, axes
-
-
-def _save(fig: Figure, fig_dir: Path, name: str) -> Path:
-    fig_dir = Path(fig_dir)
-    fig_dir.mkdir(parents=True, exist_ok=True)
-    path = fig_dir / name
-    fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    return path
+#: Grid of the boundary mesh drawn in Figs. 13 / 15 (rows, columns of superellipsoid_mesh).
+MESH_LAT, MESH_LON = 23, 47
 
 
 def _s(signals: dict[str, np.ndarray], key: str) -> np.ndarray:
@@ -92,35 +78,34 @@ def _tool_v_W(signals: dict[str, np.ndarray]) -> np.ndarray:
     return np.einsum("nij,nj->ni", R, _s(signals, "tool_twist_T")[:, :3])
 
 
-def superellipsoid_mesh(center: np.ndarray, W: float, H: float, M: float, m: float,
-                        n_u: int = 48, n_v: int = 24) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Grid (X, Y, Z) on σ_b = 0 of 000 Eq 13 (semi-axes W, H, M, exponent m).
-
-    Parametrization x = W c(v)c(u), y = H c(v)s(u), z = M s(v) with c(·) = sgn cos |cos|^(2/m),
-    s(·) = sgn sin |sin|^(2/m): then |x/W|^m + |y/H|^m + |z/M|^m = cos²v + sin²v = 1.
-    """
-    u = np.linspace(-np.pi, np.pi, n_u)
-    v = np.linspace(-np.pi / 2, np.pi / 2, n_v)
-    U, V = np.meshgrid(u, v)
-    e = 2.0 / m
-
-    def spow(x: np.ndarray) -> np.ndarray:
-        return np.sign(x) * np.abs(x) ** e
-
-    X = center[0] + W * spow(np.cos(V)) * spow(np.cos(U))
-    Y = center[1] + H * spow(np.cos(V)) * spow(np.sin(U))
-    Z = center[2] + M * spow(np.sin(V))
-    return X, Y, Z
-
-
 def _plot_joint_rows(ax: np.ndarray, t: np.ndarray, rows: list[tuple[np.ndarray, str]]) -> None:
     for a, (data, label) in zip(ax[:, 0], rows):
         data = np.atleast_2d(data.T).T
         for j in range(data.shape[1]):
             a.plot(t, data[:, j], color=JOINT_COLORS[j % len(JOINT_COLORS)], lw=0.8)
         a.set_ylabel(label, fontsize=8)
-        a.grid(alpha=0.3)
-    ax[-1, 0].set_xlabel("time [s]")
+    label_time_axes(ax[:, 0], alpha=0.3)
+
+
+def _boundary(cfg: Any) -> tuple:
+    """(center, W, H, M, m) of the Level 1 boundary superellipsoid (000 Eq 13)."""
+    l1 = cfg.level1
+    return (np.asarray(l1.center, dtype=float), l1.W, l1.H, l1.M, l1.m)
+
+
+def _distance_row(a: Any, t: np.ndarray, d: np.ndarray, cfg: Any, lw: float) -> None:
+    """The distance d (mm) on axes `a`, with the approach threshold ε_d."""
+    a.plot(t, d * 1e3, color=DARK_BLUE, lw=lw)
+    a.axhline(cfg.level1.eps_d * 1e3, color="tab:red", ls="--", lw=0.8, label="ε_d")
+    a.set_ylabel("d [mm]")
+    a.legend(fontsize=8)
+
+
+def _flag_row(a: Any, t: np.ndarray, flag: np.ndarray, label: str) -> None:
+    """A 0/1 signal as a step plot on axes `a`."""
+    a.step(t, flag, where="post", color=DARK_BLUE)
+    a.set_ylabel(label)
+    a.set_ylim(-0.1, 1.1)
 
 
 def control_signals_figure(signals: dict[str, np.ndarray], fig_dir: Path, name: str,
@@ -131,10 +116,10 @@ def control_signals_figure(signals: dict[str, np.ndarray], fig_dir: Path, name: 
     rows = [(_s(signals, k), f"$\\ddot q_c$ level {k[-1]}\n[rad/s²]") for k in levels]
     rows += [(_s(signals, "qdd_cmd"), "$\\ddot q_c$ [rad/s²]"),
              (_s(signals, "qd_cmd"), "$\\dot q_c$ [rad/s]"), (_s(signals, "q_cmd"), "$q_c$ [rad]")]
-    fig, ax = _new(len(rows), 1, (8.0, 1.6 * len(rows) + 0.8))
+    fig, ax = new_figure(len(rows), 1, (8.0, 1.6 * len(rows) + 0.8))
     _plot_joint_rows(ax, t, rows)
     fig.suptitle(title, fontsize=10)
-    return _save(fig, fig_dir, name)
+    return save_figure(fig, Path(fig_dir, name))
 
 
 def orientation_figure(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path, name: str,
@@ -142,7 +127,7 @@ def orientation_figure(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path, 
     """Figs. 6 / 11: α, β (actual thick, reference thin) and γ."""
     t = _s(signals, "time")
     ang = np.degrees(controller_angles(signals, cfg))
-    fig, ax = _new(3, 1, (8.0, 6.5))
+    fig, ax = new_figure(3, 1, (8.0, 6.5))
     if _has(signals, "o_ref"):
         o_ref = np.degrees(_s(signals, "o_ref"))
         for i in range(2):
@@ -150,26 +135,25 @@ def orientation_figure(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path, 
     for i, lab in enumerate(["α (roll)", "β (pitch)", "γ (yaw)"]):
         ax[i, 0].plot(t, ang[:, i], color=DARK_BLUE, lw=1.6, label="actual")
         ax[i, 0].set_ylabel(f"{lab} [deg]", fontsize=9)
-        ax[i, 0].grid(alpha=0.3)
         ax[i, 0].ticklabel_format(axis="y", useOffset=False)
     ax[0, 0].legend(fontsize=8, loc="best")
-    ax[-1, 0].set_xlabel("time [s]")
+    label_time_axes(ax[:, 0], alpha=0.3)
     fig.suptitle(title, fontsize=10)
-    return _save(fig, fig_dir, name)
+    return save_figure(fig, Path(fig_dir, name))
 
 
 def trajectory_figure(points: np.ndarray, fig_dir: Path, name: str, title: str,
                       frame: str = "world", boundary: tuple | None = None,
                       targets: np.ndarray | None = None) -> Path:
     """Figs. 7 / 13: 3-D tool path (triangle = start, circle = end), optional boundary mesh."""
-    fig = Figure(figsize=(7.0, 6.5))
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot(projection="3d")
+    fig, ax = new_figure_3d((7.0, 6.5))
     P = np.asarray(points, dtype=float)
     ok = np.all(np.isfinite(P), axis=1)
     P = P[ok]
     if boundary is not None:
-        X, Y, Z = superellipsoid_mesh(*boundary)
+        # Rows from the -z pole up, so that the surface's normals point outwards (its shading).
+        X, Y, Z = (g[::-1] for g in superellipsoid_mesh(*boundary, n_lat=MESH_LAT, n_lon=MESH_LON,
+                                                        closed=True))
         ax.plot_surface(X, Y, Z, color="#FF69B4", alpha=0.12, linewidth=0.2,
                         edgecolor="#D04090")
     if len(P):
@@ -192,7 +176,7 @@ def trajectory_figure(points: np.ndarray, fig_dir: Path, name: str, title: str,
         ax.set_zlim(mid[2] - half, mid[2] + half)
     ax.legend(fontsize=8, loc="upper left")
     ax.set_title(title, fontsize=10)
-    return _save(fig, fig_dir, name)
+    return save_figure(fig, Path(fig_dir, name))
 
 
 # --------------------------------------------------------------------------------------------
@@ -206,27 +190,20 @@ def approach_figures(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path) ->
     v = _s(signals, "tool_twist_T")
     d = _s(signals, "d")
     # Fig. 5a.
-    fig, ax = _new(3, 1, (8.0, 7.0))
+    fig, ax = new_figure(3, 1, (8.0, 7.0))
     ax[0, 0].plot(t, -F[:, 2], color=DARK_BLUE, lw=1.2, label="−F_z [N]")
     ax[0, 0].plot(t, -C3[2] * v[:, 2], color=LIGHT_CYAN, lw=1.0, label="−C3,z v_n,z [N]")
     ax[0, 0].set_ylabel("force [N]")
     ax[0, 0].legend(fontsize=8)
-    ax[1, 0].plot(t, d * 1e3, color=DARK_BLUE, lw=1.2)
-    ax[1, 0].axhline(cfg.level1.eps_d * 1e3, color="tab:red", ls="--", lw=0.8, label="ε_d")
-    ax[1, 0].set_ylabel("d [mm]")
-    ax[1, 0].legend(fontsize=8)
-    ax[2, 0].step(t, _s(signals, "approach_active"), where="post", color=DARK_BLUE)
-    ax[2, 0].set_ylabel("approach active")
-    ax[2, 0].set_ylim(-0.1, 1.1)
-    ax[2, 0].set_xlabel("time [s]")
-    for a in ax[:, 0]:
-        a.grid(alpha=0.3)
+    _distance_row(ax[1, 0], t, d, cfg, lw=1.2)
+    _flag_row(ax[2, 0], t, _s(signals, "approach_active"), "approach active")
+    label_time_axes(ax[:, 0], alpha=0.3)
     fig.suptitle("Approach constraint (000 Fig. 5a)", fontsize=10)
-    out.append(_save(fig, fig_dir, "fig5a_approach.png"))
+    out.append(save_figure(fig, Path(fig_dir, "fig5a_approach.png")))
     # Fig. 5b: ḋ vs d and the boundary ḋ = −(d − ε_d)/K_d1 of Eq 10.
     n_W = _s(signals, "n_W")
     d_dot = -np.einsum("ni,ni->n", n_W, _tool_v_W(signals))
-    fig, ax = _new(1, 1, (7.0, 5.0), sharex=False)
+    fig, ax = new_figure(1, 1, (7.0, 5.0), sharex=False)
     a = ax[0, 0]
     a.plot(d * 1e3, d_dot * 1e3, color=DARK_BLUE, lw=0.6, label="$\\dot d(d)$")
     dd = np.linspace(min(float(np.nanmin(d)), cfg.level1.eps_d), float(np.nanmax(d)), 200)
@@ -237,7 +214,7 @@ def approach_figures(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path) ->
     a.legend(fontsize=8)
     a.grid(alpha=0.3)
     a.set_title("Distance reduction rate vs distance (000 Fig. 5b)", fontsize=10)
-    out.append(_save(fig, fig_dir, "fig5b_approach_phase.png"))
+    out.append(save_figure(fig, Path(fig_dir, "fig5b_approach_phase.png")))
     out.append(orientation_figure(signals, cfg, fig_dir, "fig6_orientation.png",
                                   "Tool orientation angles, first experiment (000 Fig. 6)"))
     out.append(trajectory_figure(_s(signals, "tool_p_W"), fig_dir, "fig7_trajectory.png",
@@ -261,46 +238,39 @@ def boundary_figures(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path,
     """Figs. 10-14 of the boundary experiment (`relocation_time`, if given, is marked)."""
     t = _s(signals, "time")
     out: list[Path] = []
-    l1 = cfg.level1
     # Fig. 10.
-    fig, ax = _new(2, 1, (8.0, 5.5))
+    fig, ax = new_figure(2, 1, (8.0, 5.5))
     ax[0, 0].plot(t, _s(signals, "boundary_phi"), color=DARK_BLUE, lw=1.0, label="φ_b")
     ax[0, 0].plot(t, _s(signals, "boundary_sigma"), color=LIGHT_CYAN, lw=1.0, label="σ_b")
     ax[0, 0].axhline(0.0, color="k", lw=0.6)
     ax[0, 0].legend(fontsize=8)
     ax[0, 0].set_ylabel("constraint functions")
-    ax[1, 0].step(t, _s(signals, "boundary_active"), where="post", color=DARK_BLUE)
-    ax[1, 0].set_ylabel("boundary active")
-    ax[1, 0].set_ylim(-0.1, 1.1)
-    ax[1, 0].set_xlabel("time [s]")
-    for a in ax[:, 0]:
-        a.grid(alpha=0.3)
+    _flag_row(ax[1, 0], t, _s(signals, "boundary_active"), "boundary active")
+    label_time_axes(ax[:, 0], alpha=0.3)
     _mark_time(ax, relocation_time)
     fig.suptitle("Boundary constraint (000 Fig. 10)", fontsize=10)
-    out.append(_save(fig, fig_dir, "fig10_boundary.png"))
+    out.append(save_figure(fig, Path(fig_dir, "fig10_boundary.png")))
     out.append(orientation_figure(signals, cfg, fig_dir, "fig11_orientation.png",
                                   "Tool orientation angles, second experiment (000 Fig. 11)"))
     # Fig. 12: tool guidance, C3 v vs F in the tool frame (x, y, z, angular z).
     C3 = _C3(cfg)
     F = _s(signals, "F_guide")
     v = _s(signals, "tool_twist_T")
-    fig, ax = _new(4, 1, (8.0, 8.0))
+    fig, ax = new_figure(4, 1, (8.0, 8.0))
     for a, (i, lab, unit) in zip(ax[:, 0], [(0, "x", "N"), (1, "y", "N"), (2, "z", "N"),
                                             (5, "angular z", "N·m")]):
         a.plot(t, F[:, i], color=DARK_BLUE, lw=1.0, label="operator")
         a.plot(t, C3[i] * v[:, i], color=LIGHT_CYAN, lw=1.0, label="C3 × tool velocity")
         a.set_ylabel(f"{lab} [{unit}]", fontsize=9)
-        a.grid(alpha=0.3)
     ax[0, 0].legend(fontsize=8)
-    ax[-1, 0].set_xlabel("time [s]")
+    label_time_axes(ax[:, 0], alpha=0.3)
     _mark_time(ax, relocation_time)
     fig.suptitle("Tool guidance, tool frame (000 Fig. 12)", fontsize=10)
-    out.append(_save(fig, fig_dir, "fig12_guidance.png"))
+    out.append(save_figure(fig, Path(fig_dir, "fig12_guidance.png")))
     # Fig. 13: path in the boundary (workpiece) frame with the superellipsoid.
-    boundary = (np.asarray(l1.center, dtype=float), l1.W, l1.H, l1.M, l1.m)
     out.append(trajectory_figure(_s(signals, "tool_p_boundary"), fig_dir, "fig13_trajectory.png",
                                  "Tool path and allowed region, workpiece frame (000 Fig. 13)",
-                                 frame="workpiece O", boundary=boundary))
+                                 frame="workpiece O", boundary=_boundary(cfg)))
     out.append(control_signals_figure(signals, fig_dir, "fig14_control.png",
                                       "Control signals, second experiment (000 Fig. 14)"))
     return out
@@ -314,7 +284,7 @@ def manual_auto_figures(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path,
     is marked as well."""
     t = _s(signals, "time")
     out: list[Path] = []
-    fig, ax = _new(4, 1, (8.0, 7.5))
+    fig, ax = new_figure(4, 1, (8.0, 7.5))
     ax[0, 0].step(t, _s(signals, "mode"), where="post", color=DARK_BLUE)
     ax[0, 0].set_yticks([0, 1], ["automatic", "manual"])
     ax[0, 0].set_ylabel("mode")
@@ -326,11 +296,7 @@ def manual_auto_figures(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path,
         npts = np.asarray(cfg.automatic.points, dtype=float).reshape(-1, 3).shape[0]
         ax[2, 0].set_yticks(list(range(npts)))
     ax[2, 0].set_ylabel("point")
-    ax[3, 0].plot(t, _s(signals, "d") * 1e3, color=DARK_BLUE, lw=1.0)
-    ax[3, 0].axhline(cfg.level1.eps_d * 1e3, color="tab:red", ls="--", lw=0.8, label="ε_d")
-    ax[3, 0].set_ylabel("d [mm]")
-    ax[3, 0].legend(fontsize=8)
-    ax[3, 0].set_xlabel("time [s]")
+    _distance_row(ax[3, 0], t, _s(signals, "d"), cfg, lw=1.0)
     if _has(signals, "workpiece/X_true"):
         Xw = _s(signals, "workpiece/X_true")
         moving = np.linalg.norm(np.diff(Xw, axis=0), axis=1) > 1e-6
@@ -338,14 +304,11 @@ def manual_auto_figures(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path,
         if moving.any():
             for a in ax[:, 0]:
                 a.axvspan(tw[moving][0], tw[moving][-1], color="0.85", zorder=0)
-    for a in ax[:, 0]:
-        a.grid(alpha=0.3)
+    label_time_axes(ax[:, 0], alpha=0.3)
     _mark_time(ax, relocation_time)
     fig.suptitle("Manual / automatic operation (000 Fig. 15 timeline; grey: relocation)",
                  fontsize=10)
-    out.append(_save(fig, fig_dir, "fig15_timeline.png"))
-    l1 = cfg.level1
-    boundary = (np.asarray(l1.center, dtype=float), l1.W, l1.H, l1.M, l1.m)
+    out.append(save_figure(fig, Path(fig_dir, "fig15_timeline.png")))
     if _has(signals, "tool_p_boundary"):
         P = _s(signals, "tool_p_boundary")
     else:
@@ -353,7 +316,7 @@ def manual_auto_figures(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path,
         P = tool_in_workpiece(_s(signals, "tool_p_W"), p_WO, R_WO)
     out.append(trajectory_figure(P, fig_dir, "fig15_trajectory.png",
                                  "Tool path, workpiece frame, with the automatic points",
-                                 frame="workpiece O", boundary=boundary,
+                                 frame="workpiece O", boundary=_boundary(cfg),
                                  targets=np.asarray(cfg.automatic.points, dtype=float)))
     return out
 

@@ -27,6 +27,8 @@ from pydrake.geometry import Cylinder, Meshcat, Rgba, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import Context, EventStatus, LeafSystem
 
+from hrc_drake.control.superellipsoid import superellipsoid_mesh
+
 PINK = Rgba(1.0, 0.41, 0.71, 0.22)
 GREEN = Rgba(0.1, 0.85, 0.2, 0.30)
 GREEN_SOLID = Rgba(0.1, 0.85, 0.2, 1.0)
@@ -35,21 +37,11 @@ ARROW = Rgba(0.1, 0.3, 1.0, 1.0)
 REF = Rgba(1.0, 0.55, 0.0, 0.9)
 
 
-def superellipsoid_mesh(center: np.ndarray, W: float, H: float, M: float, m: float,
-                        n_lat: int = 48, n_lon: int = 96) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices (3, V) and faces (3, F) of the surface σ_b = 0 of 000 Eq. 13 (in its frame).
-
-    Radial parametrization: each unit direction u of a UV sphere is scaled to the point
-    c + [W H M] ⊙ u / (|u_x|^m + |u_y|^m + |u_z|^m)^(1/m).
-    """
-    th = np.linspace(0.0, np.pi, n_lat + 1)
-    ph = np.linspace(0.0, 2.0 * np.pi, n_lon, endpoint=False)
-    T, P = np.meshgrid(th, ph, indexing="ij")
-    u = np.stack([np.sin(T) * np.cos(P), np.sin(T) * np.sin(P), np.cos(T)], axis=-1).reshape(-1, 3)
-    s = (np.abs(u) ** m).sum(axis=1) ** (1.0 / m)
-    pts = np.asarray(center, float) + np.array([W, H, M]) * (u / s[:, None])
+def grid_triangles(n_rows: int, n_lon: int) -> np.ndarray:
+    """Faces (3, F) of a grid of n_rows × n_lon vertices (row-major), periodic in the column: two
+    triangles per cell between rows i, i + 1 and columns j, j + 1 (mod n_lon)."""
     faces = []
-    for i in range(n_lat):
+    for i in range(n_rows - 1):
         for j in range(n_lon):
             a = i * n_lon + j
             b = i * n_lon + (j + 1) % n_lon
@@ -57,7 +49,16 @@ def superellipsoid_mesh(center: np.ndarray, W: float, H: float, M: float, m: flo
             d = (i + 1) * n_lon + (j + 1) % n_lon
             faces.append([a, c, b])
             faces.append([b, c, d])
-    return pts.T.copy(), np.asarray(faces, dtype=np.int32).T.copy()
+    return np.asarray(faces, dtype=np.int32).T.copy()
+
+
+def boundary_mesh(center: np.ndarray, W: float, H: float, M: float, m: float,
+                  n_lat: int = 48, n_lon: int = 96) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (3, V) and faces (3, F) of the surface σ_b = 0 of 000 Eq. 13 (in its frame), from
+    the grid of hrc_drake.control.superellipsoid.superellipsoid_mesh."""
+    X, Y, Z = superellipsoid_mesh(center, W, H, M, m, n_lat, n_lon)
+    V = np.stack([X.ravel(), Y.ravel(), Z.ravel()])
+    return V, grid_triangles(n_lat + 1, n_lon)
 
 
 def _rotation_z_to(v: np.ndarray) -> RotationMatrix:
@@ -93,7 +94,7 @@ class SandingOverlays(LeafSystem):
         self.DeclarePeriodicPublishEvent(period, 0.0, self._publish)
         self.DeclareForcedPublishEvent(self._publish)
 
-        V, F = superellipsoid_mesh(np.asarray(center_O, float), W, H, M, m)
+        V, F = boundary_mesh(np.asarray(center_O, float), W, H, M, m)
         p = self._prefix
         meshcat.SetTriangleMesh(f"{p}/boundary/idle", V, F, PINK)
         meshcat.SetTriangleMesh(f"{p}/boundary/active", V, F, GREEN)
