@@ -5,6 +5,8 @@ Uses `Diagram.GetGraphvizString` and Graphviz's `dot` (Debian package graphviz).
 
 from __future__ import annotations
 
+import html
+import re
 import shutil
 import subprocess
 import sys
@@ -32,6 +34,13 @@ def render(cell: str, out_dir: Path = DIAGRAMS_DIR) -> Path:
     out = out_dir / f"{cell}.svg"
     subprocess.run([dot, "-Tsvg", "-o", str(out)], input=graphviz_source(cell).encode(), check=True)
     return out
+
+
+def svg_signature(svg: str) -> tuple[tuple[str, ...], int]:
+    """What a picture shows, independent of layout and of the process's system ids: the sorted
+    texts (system types and names, port names) and the number of edges."""
+    texts = tuple(sorted(html.unescape(m).strip() for m in re.findall(r"<text[^>]*>([^<]*)</text>", svg)))
+    return texts, len(re.findall(r'class="edge"', svg))
 
 
 def main() -> int:

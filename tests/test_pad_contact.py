@@ -14,7 +14,7 @@ from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, Multibod
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from hrc_drake.cells.sanding.cell import TOOL_SDF
+from hrc_drake.cells.sanding.scene import TOOL_SDF
 from hrc_drake.systems.sensors.pad_contact import PadContact
 
 #: Tool point (rigid tip) from the sensor mounting face, and the disc's protrusion beyond it (m).

@@ -11,7 +11,8 @@ import pytest
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.analysis import Simulator
 
-from hrc_drake.cells.sanding.cell import build_control_plant, build_sanding_cell
+from hrc_drake.cells.sanding.cell import build_sanding_cell
+from hrc_drake.cells.sanding.scene import build_control_plant
 from hrc_drake.cells.sanding.config import SandingCellConfig
 from hrc_drake.config import ConfigError, apply_overrides, load_config
 from hrc_drake.paths import diagram_config
@@ -119,7 +120,7 @@ def _hand_eval(script: OperatorScript, t: float, grip_z: float = 0.0):
     from pydrake.multibody.plant import MultibodyPlant
     from pydrake.multibody.parsing import Parser
     from pydrake.multibody.tree import BodyIndex
-    from hrc_drake.cells.sanding.cell import TOOL_SDF
+    from hrc_drake.cells.sanding.scene import TOOL_SDF
 
     plant = MultibodyPlant(0.0)
     (tool,) = Parser(plant).AddModels(str(TOOL_SDF))
@@ -206,7 +207,7 @@ def test_cell_builds_with_all_ports_connected():
     ctx = cell.create_context()
     # Inputs that may stay unconnected, and why.
     allowed = {
-        ("command_integrator", "hold"),  # the levels stop the tool themselves (holding equations)
+        ("robot.command_integrator", "hold"),  # the levels stop the tool themselves (holding equations)
     }
     unconnected = []
     for sys in cell.diagram.GetSystems():
@@ -221,7 +222,7 @@ def test_cell_builds_with_all_ports_connected():
                            or u[1] in ("actuation", "applied_generalized_force")))]
     assert not unexpected, unexpected
     # The robot and the stand are actuated through their ports.
-    for inst in (cell.robot, cell.stand):
+    for inst in (cell.systems["robot"], cell.systems["stand_instance"]):
         assert cell.plant.get_desired_state_input_port(inst).HasValue(cell.plant.GetMyContextFromRoot(ctx))
 
 
@@ -325,7 +326,7 @@ def test_pad_panel_contact_is_hydroelastic_on_the_true_mesh():
     whose force the guidance sensor measures, pushing the tool back along its axis (≈ 0.3 N, the
     disc's documented force). Tool in the window opening (inside the panel's convex hull, outside
     the mesh): no contact at all."""
-    from hrc_drake.cells.sanding.cell import solve_start_configuration
+    from hrc_drake.cells.common.start_configuration import solve_start_configuration
     from hrc_drake.cells.sanding.experiments import workpiece_pose
 
     cfg0 = manual_cfg()

@@ -18,7 +18,8 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from hrc_drake.cells.sanding.cell import POSE_SOURCES, build_sanding_cell
+from hrc_drake.cells.sanding.cell import build_sanding_cell
+from hrc_drake.cells.sanding.pose_sources import POSE_SOURCES
 from hrc_drake.cells.sanding.config import SandingCellConfig
 from hrc_drake.config import ConfigError, apply_overrides
 from hrc_drake.cells.sanding.experiments import SandingBoundary, SandingManualAuto
