@@ -1,4 +1,5 @@
-"""Renders every cell's Drake diagram to diagrams/<cell>.svg (`make diagrams`).
+"""Renders every cell's Drake diagram to diagrams/<cell>.svg and docs/dataflow.dot to
+docs/dataflow.svg (`make diagrams`).
 
 Uses `Diagram.GetGraphvizString` and Graphviz's `dot` (Debian package graphviz).
 """
@@ -13,7 +14,7 @@ import sys
 from pathlib import Path
 
 from hrc_drake.experiments.registry import cells
-from hrc_drake.paths import DIAGRAMS_DIR
+from hrc_drake.paths import DIAGRAMS_DIR, DOCS_DIR
 
 
 def cell_names() -> list[str]:
@@ -43,9 +44,20 @@ def svg_signature(svg: str) -> tuple[tuple[str, ...], int]:
     return texts, len(re.findall(r'class="edge"', svg))
 
 
+def render_dataflow(docs_dir: Path = DOCS_DIR) -> Path:
+    """docs/dataflow.dot -> docs/dataflow.svg (the README's picture of the data flow and layers)."""
+    dot = shutil.which("dot")
+    if dot is None:
+        raise RuntimeError("Graphviz `dot` not found (Debian package graphviz; `make install` installs it)")
+    out = docs_dir / "dataflow.svg"
+    subprocess.run([dot, "-Tsvg", "-o", str(out), str(docs_dir / "dataflow.dot")], check=True)
+    return out
+
+
 def main() -> int:
     for cell in cell_names():
         print(f"[diagrams] wrote {render(cell)}")
+    print(f"[diagrams] wrote {render_dataflow()}")
     return 0
 
 

@@ -8,6 +8,7 @@ PACKAGE_DIR = Path(__file__).resolve().parent
 REPO_DIR = PACKAGE_DIR.parent
 MODELS_DIR = REPO_DIR / "models"
 DIAGRAMS_DIR = REPO_DIR / "diagrams"
+DOCS_DIR = REPO_DIR / "docs"
 
 
 def diagram_config(cell: str) -> Path:
