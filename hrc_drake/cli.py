@@ -7,7 +7,8 @@
     hrc-drake compare-activation NAME [--out DIR] [--duration S] [--set dotted.key=value ...]
     hrc-drake bench [--quick] [--out FILE]
 
-Exit codes of `run`: 0 all checks passed, 1 a check failed, 2 bad usage or configuration.
+Exit codes of `run`: 0 all checks passed, 1 a check failed, 2 bad usage or configuration, 3 a
+registered cell's module does not import (the message names the cell).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from pathlib import Path
 from typing import Sequence
 
 from hrc_drake.config import ConfigError, dump_config
+from hrc_drake.experiments.registry import CellImportError
 from hrc_drake.experiments.runner import (
     EXIT_OK,
     EXIT_USAGE,
@@ -26,6 +28,9 @@ from hrc_drake.experiments.runner import (
     resolve_config,
     run_experiment,
 )
+
+
+EXIT_BROKEN_CELL = 3
 
 
 class _Parser(argparse.ArgumentParser):
@@ -162,6 +167,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (UsageError, ConfigError) as e:
         print(f"hrc-drake: error: {e}", file=sys.stderr)
         return EXIT_USAGE
+    except CellImportError as e:  # a registered cell that does not import: name it, simulate nothing
+        print(f"hrc-drake: error: {e}", file=sys.stderr)
+        return EXIT_BROKEN_CELL
     return EXIT_USAGE
 
 

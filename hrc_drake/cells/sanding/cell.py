@@ -41,10 +41,12 @@ from hrc_drake.cells.sanding.scene import add_sanding_scene, build_control_plant
 from hrc_drake.cells.sanding.sensing import add_sanding_sensing
 from hrc_drake.cells.sanding.signals import log_operator_signals, log_robot_signals, log_workpiece_signals
 from hrc_drake.cells.sanding.stand import add_stand_drive, set_stand_gains
+from hrc_drake.cells.sanding.visualization import add_sanding_visualization
 from hrc_drake.levels.approach_and_boundary import ApproachAndBoundaryLevel
+from hrc_drake.levels.base import PriorityLevel
 from hrc_drake.levels.operation_mode import OperationModeLevel
 from hrc_drake.levels.surface_orientation import SurfaceOrientationLevel
-from hrc_drake.systems.controller.priority_controller import add_priority_controller
+from hrc_drake.systems.controller.priority_controller import PriorityController, add_priority_controller
 from hrc_drake.systems.operator.hand_model import OperatorScript, add_hand
 from hrc_drake.systems.references.automatic_cycle import AutomaticCycle
 from hrc_drake.systems.references.position_latch import PositionLatch
@@ -68,7 +70,7 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     operator_script, relocation_script = operator_script or OperatorScript(), relocation_script or RelocationScript()
     operator_script.validate()
     relocation_script.validate()
-    T_s, l1, l2, l3, a = cfg.T_s, cfg.level1, cfg.level2, cfg.level3, cfg.automatic
+    T_s = cfg.T_s
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
         time_step=cfg.plant_dt, discrete_contact_approximation="sap",
@@ -96,15 +98,11 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
 
     # --- the priority controller: Levels 1-3 (000 §3.2-3.4), solver, integrator, joint PD
     R_WN = RotationMatrix(RollPitchYaw(cfg.robot.R_WN_rpy))
-    level1 = ApproachAndBoundaryLevel(NUM_JOINTS, l1.eps_d, l1.K_d1, l1.K_b1, l1.u1_plus, l1.W, l1.H, l1.M,
-                                      l1.m, l1.center, activation=l1.activation, T_s=T_s)
-    level2 = SurfaceOrientationLevel(NUM_JOINTS, T_s, l2.K_p2, l2.K_d2, l2.u2_plus, R_WN)
-    level3 = OperationModeLevel(NUM_JOINTS, T_s, l3.M3, l3.C3, l3.F_th, l3.u3m_plus, l3.u3a_plus,
-                                l3.K_p3, l3.K_d3)
+    levels = sanding_levels(cfg, R_WN)
+    level1, level2, level3 = (level for _, level in levels)
     ctrl = add_priority_controller(
-        builder, "robot", T_s, plant, scene.robot, control_plant, tcp_c, R_WN,
-        [("level1_approach_boundary", level1), ("level2_orientation", level2),
-         ("level3_operation_mode", level3)], q0, cfg.robot.kp, cfg.robot.kd,
+        builder, "robot", T_s, plant, scene.robot, control_plant, tcp_c, R_WN, levels, q0,
+        cfg.robot.kp, cfg.robot.kd,
         sv_threshold=cfg.solver.sv_threshold, one_side_rows=(2,), qdd_max=cfg.robot.qdd_max,
         hold_decel=cfg.robot.hold_decel)
     sensing = add_sanding_sensing(builder, plant, cfg, scene.tool, mesh, ctrl.port("tool_p_W"), X_WO,
@@ -117,17 +115,8 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     builder.Connect(level2.GetOutputPort("o_ref"), level3.GetInputPort("o_ref"))
 
     # --- automatic operation (000 §3.4.2), or the latched position when it is off (§5.3)
-    if a.enabled:
-        normals = a.normals or [list(mesh.skin_normal(p[0], p[1])) for p in a.points]
-        cycle = builder.AddNamedSystem("automatic_cycle", AutomaticCycle(
-            a.points, normals, a.approach_distance, a.fast_speed, a.slow_speed, a.dwell_time, T_s,
-            reach_distance=a.reach_distance if a.reach_distance > 0 else None, reach_timeout=a.reach_timeout))
-        builder.Connect(X_WO, cycle.GetInputPort("X_WO"))
-        builder.Connect(ctrl.port("hold"), cycle.GetInputPort("hold"))   # a hold pauses the cycle
-    else:
-        cycle = builder.AddNamedSystem("position_latch", PositionLatch(T_s))
+    cycle = add_automatic_reference(builder, cfg, mesh, X_WO, ctrl)
     builder.Connect(level3.GetOutputPort("mode"), cycle.GetInputPort("mode"))
-    builder.Connect(ctrl.port("tool_p_W"), cycle.GetInputPort("tool_p_W"))
     builder.Connect(cycle.GetOutputPort("p_ref_position"), level3.GetInputPort("p_ref_position"))
 
     # --- the world around: stand, operator, disc contact; logging; Meshcat
@@ -142,8 +131,6 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
                    hand=hand, stand=stand, true_pose=true_pose, robot=scene.robot, stand_instance=scene.stand,
                    control_plant=control_plant, q0=q0)
     if meshcat is not None:
-        from hrc_drake.cells.sanding.visualization import add_sanding_visualization
-
         systems["overlays"] = add_sanding_visualization(builder, scene_graph, meshcat, cfg, X_WO, ctrl,
                                                         sensing.proximity)
     diagram = builder.Build()
@@ -152,6 +139,39 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
                 initial_positions=[(scene.robot, q0), (scene.stand, stand_q0)],
                 initializers=[pose_src.initialize] if pose_src.initialize else [], meshcat=meshcat,
                 recording_fps=cfg.visualization.recording_fps, systems=systems, chunk_seconds=5.0)
+
+
+def sanding_levels(cfg: SandingCellConfig, R_WN: RotationMatrix) -> list[tuple[str, PriorityLevel]]:
+    """Levels 1-3 of 000 §3.2-3.4 in priority order, with the values of cfg.level1-3."""
+    l1, l2, l3 = cfg.level1, cfg.level2, cfg.level3
+    return [
+        ("level1_approach_boundary", ApproachAndBoundaryLevel(
+            NUM_JOINTS, l1.eps_d, l1.K_d1, l1.K_b1, l1.u1_plus, l1.W, l1.H, l1.M, l1.m, l1.center,
+            activation=l1.activation, T_s=cfg.T_s)),
+        ("level2_orientation", SurfaceOrientationLevel(NUM_JOINTS, cfg.T_s, l2.K_p2, l2.K_d2, l2.u2_plus, R_WN)),
+        ("level3_operation_mode", OperationModeLevel(
+            NUM_JOINTS, cfg.T_s, l3.M3, l3.C3, l3.F_th, l3.u3m_plus, l3.u3a_plus, l3.K_p3, l3.K_d3)),
+    ]
+
+
+def add_automatic_reference(builder: DiagramBuilder, cfg: SandingCellConfig, mesh, X_WO,
+                            ctrl: PriorityController):
+    """Level 3's automatic position reference: the 4-stage AutomaticCycle over cfg.automatic's
+    points (paused while the controller holds), or, with automatic.enabled = false, the tool
+    position latched when the automatic mode starts. Inputs "mode" and the outputs are the
+    caller's to connect; "tool_p_W" (and "X_WO", "hold") are connected here."""
+    a, T_s = cfg.automatic, cfg.T_s
+    if a.enabled:
+        normals = a.normals or [list(mesh.skin_normal(p[0], p[1])) for p in a.points]
+        cycle = builder.AddNamedSystem("automatic_cycle", AutomaticCycle(
+            a.points, normals, a.approach_distance, a.fast_speed, a.slow_speed, a.dwell_time, T_s,
+            reach_distance=a.reach_distance if a.reach_distance > 0 else None, reach_timeout=a.reach_timeout))
+        builder.Connect(X_WO, cycle.GetInputPort("X_WO"))
+        builder.Connect(ctrl.port("hold"), cycle.GetInputPort("hold"))   # a hold pauses the cycle
+    else:
+        cycle = builder.AddNamedSystem("position_latch", PositionLatch(T_s))
+    builder.Connect(ctrl.port("tool_p_W"), cycle.GetInputPort("tool_p_W"))
+    return cycle
 
 
 def _start_configuration(cfg: SandingCellConfig, plant, stand, panel_body, stand_q0, control_plant, tcp_c) -> np.ndarray:
