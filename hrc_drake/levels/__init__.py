@@ -1,1 +1,1 @@
-"""hrc_drake."""
+"""One LeafSystem per priority level of a paper, each on levels/base.py PriorityLevel."""

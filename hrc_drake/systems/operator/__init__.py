@@ -1,1 +1,1 @@
-"""operator."""
+"""The human operator: the scripted hand on the tool (and its parameters)."""

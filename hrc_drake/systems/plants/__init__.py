@@ -1,1 +1,1 @@
-"""plants."""
+"""Plants that are not MultibodyPlants (the DC motor of 001 §5)."""

@@ -1,1 +1,1 @@
-"""sensors."""
+"""Sensors: force/torque (with its config), surface proximity {d, n}, disc contact."""

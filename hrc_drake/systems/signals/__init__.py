@@ -1,1 +1,1 @@
-"""signals."""
+"""Small signal adapters: pose smoothing, poses as vectors, the minimum of validity flags."""
