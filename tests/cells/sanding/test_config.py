@@ -1,0 +1,55 @@
+"""The sanding cell's configuration (hrc_drake/cells/sanding/config.py, diagrams/sanding_cell.yaml):
+the paper's values, validation naming the offending key."""
+
+from __future__ import annotations
+
+import pytest
+
+from hrc_drake.cells.sanding.config import SandingCellConfig
+from hrc_drake.config import ConfigError, apply_overrides, load_config
+from hrc_drake.paths import diagram_config
+
+
+def test_yaml_defaults_are_the_papers_values():
+    cfg = load_config(SandingCellConfig, diagram_config("sanding_cell"))
+    # The YAML runs the experiments with the camera network; the dataclass default (used by the
+    # unit tests that build the cell directly) takes the plant's pose. Everything else is equal.
+    assert cfg.vision.mode == "cameras"
+    defaults = SandingCellConfig()
+    defaults.vision.mode = "cameras"
+    assert cfg == defaults
+    cfg.validate()
+    l1, l2, l3 = cfg.level1, cfg.level2, cfg.level3
+    assert (cfg.T_s, l1.eps_d, l1.K_d1, l1.K_b1, l1.u1_plus, l1.m, l1.W, l1.H, l1.M) == \
+        (0.01, 0.002, 2.5, 1.6, 0.65, 4.0, 0.2, 0.25, 0.35)
+    assert (l2.K_p2, l2.K_d2, l2.u2_plus) == (1.5, 1.8, 0.01)
+    assert (l3.M3, l3.C3, l3.F_th, l3.u3m_plus, l3.u3a_plus, l3.K_p3, l3.K_d3) == \
+        (10.0, 70.0, 1.0, 0.01, 0.01, 2.0, 4.2)
+
+
+@pytest.mark.parametrize("override, message", [
+    ("level1.W=-1", "level1.W: must be > 0 (got -1"),
+    ("level1.H=0", "level1.H: must be > 0"),
+    ("level1.M=-0.3", "level1.M: must be > 0"),
+    ("level1.m=1.0", "level1.m: must be > 1"),
+    ("T_s=0", "T_s: must be > 0"),
+    ("level1.K_d1=-2.5", "level1.K_d1: must be >= 0"),
+    ("level1.u1_plus=-0.1", "level1.u1_plus: must be >= 0"),
+    ("level2.u2_plus=-1", "level2.u2_plus: must be >= 0"),
+    ("level3.F_th=-1", "level3.F_th: must be >= 0"),
+    ("level3.u3a_plus=-0.01", "level3.u3a_plus: must be >= 0"),
+    ("automatic.points=[[-0.22,-0.02,-0.006],[0.5,0.0,0.0]]", "automatic.points[1]"),
+    ("vision.mode=lidar", "vision.mode"),
+    ("faults.force_nan=[[3.0,1.0]]", "faults.force_nan[0]"),
+])
+def test_config_validation_names_the_offending_key(override, message):
+    cfg = apply_overrides(SandingCellConfig(), [override])
+    with pytest.raises(ConfigError) as e:
+        cfg.validate()
+    assert str(e.value).startswith(message.split(":")[0])
+    assert message in str(e.value)
+
+
+def test_config_rejects_unknown_keys():
+    with pytest.raises(ConfigError):
+        apply_overrides(SandingCellConfig(), ["level1.radius=3"])
