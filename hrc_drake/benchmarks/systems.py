@@ -7,8 +7,9 @@ kinematics -> three pose levels (2+2+6 rows, the 000 stack shape) -> solver -> i
 kinematic loop (the command fed back as the state, no plant), and, for comparison, Drake's
 DoDifferentialInverseKinematics on the same KR6 and tool point.
 
-Also holds the small builders the tests and benches share: `add_kr6_with_sanding_tool` and
-`PoseTaskLevel` (a minimal PD pose task, not one of the paper's levels).
+Also holds the benches' small builders: `add_kr6_with_sanding_tool` (the sanding cell's robot +
+tool, hrc_drake/cells/sanding/scene.py) and `PoseTaskLevel` (a minimal PD pose task, not one of the
+papers' levels).
 """
 
 from __future__ import annotations

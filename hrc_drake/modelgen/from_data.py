@@ -82,7 +82,7 @@ def pd_actuator(
     """Actuator with PD gains p = I ω², d = 2 ζ I ω (ω = 2π f) for a joint whose reference
     inertia about its axis is ``reference_inertia`` (kg·m²); both rounded to 2 significant
     digits. The reference inertias are listed in each robot generator (``REFERENCE_INERTIA``)
-    and checked against the model's mass matrix by tests/test_models.py."""
+    and checked against the model's mass matrix by tests/modelgen/test_models.py."""
     w = 2.0 * math.pi * frequency_hz
     p = _round2(reference_inertia * w * w)
     d = _round2(2.0 * damping_ratio * reference_inertia * w)

@@ -82,7 +82,7 @@ REFERENCE_CONFIGURATION = (0.0, -math.pi / 2, math.pi / 2, 0.0, math.pi / 2, 0.0
 REFERENCE_PAYLOAD = (3.0, 0.05, 0.10)
 
 #: Diagonal of the mass matrix (kg·m²) at REFERENCE_CONFIGURATION with REFERENCE_PAYLOAD
-#: (computed with Drake from this model; re-checked by tests/test_models.py).
+#: (computed with Drake from this model; re-checked by tests/modelgen/test_models.py).
 REFERENCE_INERTIA: dict[str, float] = {
     "joint_a1": 1.6,
     "joint_a2": 5.04,

@@ -7,7 +7,7 @@ axis is the tool axis, starting at the payload mounting face (``PAYLOAD_MOUNT``)
 p = I ω², d = 2 ζ I ω (``from_data.pd_actuator``).
 
 ``python -m hrc_drake.modelgen.reference_inertia`` prints the values computed from a fresh
-generation, to paste into the generators after a change of masses; tests/test_models.py checks
+generation, to paste into the generators after a change of masses; tests/modelgen/test_models.py checks
 that the committed values still match.
 """
 

@@ -16,7 +16,7 @@ of the generated models in ``models/``. Each table carries its documented mappin
     q_dh = q + joint_offset,
 
 and two constant rigid transforms (verified by ``../shared/robot-data/fk_check.py`` and by
-``tests/test_dh.py`` against the generated Drake model):
+``tests/robots/test_dh.py`` against the generated Drake model):
 
     X_BD   pose of the DH base frame D in the URDF base frame B,
     X_FE   pose of the DH end frame E in the URDF flange frame F (``flange_frame``),

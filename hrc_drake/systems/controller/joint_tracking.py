@@ -24,7 +24,7 @@ Two inner loops are offered (``mode``):
   actuator PD gains of the robot instance are removed in this mode (see add_joint_tracking).
 
 Why "pd" is the default (measured on the KR6 + sanding tool, 1 ms SAP plant, smooth 0.5 Hz joint
-motion, then a 10 N push on the tool; tests/test_systems_generic.py asserts the PD numbers):
+motion, then a 10 N push on the tool; tests/systems/controller/test_joint_tracking.py asserts the PD numbers):
 at the same per-joint bandwidth both loops have the same stiffness (Kp_pd = M_ii ω² vs M Kp_id)
 and both track to about 0.05 mrad at 50 Hz and 0.01 mrad at 100 Hz, with about 0.9 / 0.23 mrad
 of wrist deflection under the push. But the explicit inverse-dynamics loop stops working above

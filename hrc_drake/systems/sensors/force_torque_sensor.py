@@ -22,7 +22,7 @@ connected (otherwise the static reading: tool at rest or moving slowly). The pla
 reaction is computed at the *pre-step* state (q0, v0) of the last plant step, while its sampled
 body poses and velocities are *post-step*; with the acceleration connected the sensor steps the
 pose and velocity back by one plant time step (v0 = v1 - dt a, R0 = exp(-dt ω_mid) R1), which
-makes the compensation exact to O(dt²) (verified in tests/test_systems_generic.py: 0.01 N at
+makes the compensation exact to O(dt²) (verified in tests/systems/sensors/test_force_torque_sensor.py: 0.01 N at
 90 m/s² tool acceleration). Without it the weight term carries an O(ω dt) orientation error
 (about 0.015 N for a 1.5 kg tool turning at 1 rad/s with a 1 ms plant step).
 
