@@ -13,6 +13,7 @@ import math
 from pathlib import Path
 from typing import Any, Iterable, TypeVar
 
+import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
@@ -120,10 +121,8 @@ def require_finite(key: str, values: Iterable[float] | float) -> None:
             raise ConfigError(f"{key}: must be finite (got {values})")
 
 
-def require_vector(key: str, v: Any, n: int) -> "np.ndarray":
+def require_vector(key: str, v: Any, n: int) -> np.ndarray:
     """`v` as n finite floats, or ConfigError("key: must be n numbers / finite (got …)")."""
-    import numpy as np
-
     try:
         a = np.asarray(v, dtype=float).reshape(-1)
     except (TypeError, ValueError):

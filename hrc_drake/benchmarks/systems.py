@@ -7,9 +7,8 @@ kinematics -> three pose levels (2+2+6 rows, the 000 stack shape) -> solver -> i
 kinematic loop (the command fed back as the state, no plant), and, for comparison, Drake's
 DoDifferentialInverseKinematics on the same KR6 and tool point.
 
-Also holds the benches' small builders: `add_kr6_with_sanding_tool` (the sanding cell's robot +
-tool, hrc_drake/cells/sanding/scene.py) and `PoseTaskLevel` (a minimal PD pose task, not one of the
-papers' levels).
+The kinematic loop and its pose levels are hrc_drake/systems/controller/kinematic_loop.py and
+hrc_drake/levels/pose_task.py, on the sanding cell's robot + tool (hrc_drake/cells/sanding/scene.py).
 """
 
 from __future__ import annotations
@@ -18,21 +17,20 @@ import math
 from typing import Sequence
 
 import numpy as np
-from pydrake.common.value import AbstractValue
 from pydrake.math import RotationMatrix
 from pydrake.multibody.math import SpatialVelocity
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import Frame, ModelInstanceIndex
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import Context, Diagram, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import VectorLogSink
+from pydrake.systems.framework import Diagram, DiagramBuilder, LeafSystem
 
 from hrc_drake.benchmarks.base import BenchCase
 from hrc_drake.cells.sanding.scene import add_robot_and_tool, build_control_plant
 from hrc_drake.systems.controller.command_integrator import CommandIntegrator
+from hrc_drake.systems.controller.kinematic_loop import build_kinematic_loop as kinematic_loop
 from hrc_drake.systems.controller.robot_kinematics import RobotKinematics
 from hrc_drake.systems.controller.task_priority_solver import TaskPrioritySolver
-from hrc_drake.systems.controller.types import Kinematics, TaskEquation
+from hrc_drake.systems.controller.types import TaskEquation
 
 GROUP = "drake systems"
 #: The sanding tool model (F/T sensor weld + sander + pad), its sensor-side and tool-point frames
@@ -61,75 +59,11 @@ def kr6_control_plant() -> tuple[MultibodyPlant, Frame]:
     return build_control_plant()
 
 
-class PoseTaskLevel(LeafSystem):
-    """A minimal PD pose task for tests and benches: rows S of J q̈ = Kp (p_ref - p) - Kd ṗ.
-
-    Input "kinematics"; output "task" (TaskEquation). Angle errors are wrapped to (-π, π].
-    Holds (J q̈ = -Kd ṗ on the rows, zero if the state is non-finite) when kinematics are invalid.
-    """
-
-    def __init__(self, n: int, rows: Sequence[int], p_ref: Sequence[float], kp: float, kd: float,
-                 name: str = "pose") -> None:
-        super().__init__()
-        self._rows = np.asarray(rows, dtype=int)
-        self._p_ref = np.asarray(p_ref, dtype=float).reshape(6)
-        self._kp, self._kd = float(kp), float(kd)
-        self._name = name
-        self._kin = self.DeclareAbstractInputPort("kinematics", AbstractValue.Make(Kinematics.empty(n)))
-        self.DeclareAbstractOutputPort(
-            "task", lambda: AbstractValue.Make(TaskEquation.empty(n, name)), self._calc,
-            prerequisites_of_calc={self.input_port_ticket(self._kin.get_index())})
-
-    def _calc(self, context: Context, output: AbstractValue) -> None:
-        k: Kinematics = self._kin.Eval(context)
-        r = self._rows
-        A = k.J[r]
-        if not k.valid:
-            b = -self._kd * k.pd[r] if np.isfinite(k.pd).all() else np.zeros(len(r))
-            output.set_value(TaskEquation(A, b, self._name))
-            return
-        e = self._p_ref - k.p
-        e[3:] = (e[3:] + math.pi) % (2.0 * math.pi) - math.pi
-        output.set_value(TaskEquation(A, self._kp * e[r] - self._kd * k.pd[r], self._name))
-
-
-def build_kinematic_loop(
-    p_ref: Sequence[float],
-    T_s: float = 0.01,
-    q0: np.ndarray = KR6_Q_TOOL_DOWN,
-    stack: Sequence[Sequence[int]] = ((2, 5), (3, 4), (0, 1, 2, 3, 4, 5)),
-    kp: float = 2.0,
-    kd: float = 4.2,
-    qdd_max: float | None = None,
-    log_period: float | None = None,
-) -> tuple[Diagram, dict[str, LeafSystem]]:
-    """Kinematics -> pose levels -> solver -> integrator, the command fed back as the robot state
-    (perfect joint tracking). Default stack: rows (z, γ), (α, β), full pose, the 000 2+2+6 shape;
-    Kp, Kd = 000 §5.2 K_p3, K_d3. With ``log_period``, VectorLogSinks of q̈_cmd, q̈_applied, the
-    pose and the desired state are added (keys "log_...")."""
+def build_kinematic_loop(p_ref: Sequence[float], T_s: float = 0.01, q0: np.ndarray = KR6_Q_TOOL_DOWN,
+                         **kw) -> tuple[Diagram, dict[str, LeafSystem]]:
+    """hrc_drake.systems.controller.kinematic_loop.build_kinematic_loop on the KR6 + sanding tool."""
     control_plant, tcp = kr6_control_plant()
-    n = control_plant.num_velocities()
-    b = DiagramBuilder()
-    kin = b.AddNamedSystem("kinematics", RobotKinematics(control_plant, tcp, R_WN_DOWN))
-    solver = b.AddNamedSystem("solver", TaskPrioritySolver(n, len(stack)))
-    integ = b.AddNamedSystem("integrator", CommandIntegrator(n, T_s, q0, qdd_max=qdd_max))
-    for i, rows in enumerate(stack):
-        lvl = b.AddNamedSystem(f"level{i + 1}", PoseTaskLevel(n, rows, p_ref, kp, kd, f"level{i + 1}"))
-        b.Connect(kin.GetOutputPort("kinematics"), lvl.GetInputPort("kinematics"))
-        b.Connect(lvl.GetOutputPort("task"), solver.GetInputPort(f"task_{i}"))
-    b.Connect(solver.GetOutputPort("qdd_cmd"), integ.GetInputPort("qdd_cmd"))
-    b.Connect(integ.GetOutputPort("desired_state"), kin.GetInputPort("state"))
-    systems = {"kinematics": kin, "solver": solver, "integrator": integ}
-    if log_period is not None:
-        for key, port in (("log_qdd_cmd", solver.GetOutputPort("qdd_cmd")),
-                          ("log_qdd_applied", integ.GetOutputPort("qdd_applied")),
-                          ("log_pose", kin.GetOutputPort("pose")),
-                          ("log_desired_state", integ.GetOutputPort("desired_state"))):
-            systems[key] = b.AddSystem(VectorLogSink(port.size(), log_period))
-            b.Connect(port, systems[key].get_input_port())
-    diagram = b.Build()
-    systems["control_plant"] = control_plant
-    return diagram, systems
+    return kinematic_loop(control_plant, tcp, R_WN_DOWN, p_ref, q0, T_s=T_s, **kw)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -231,7 +165,6 @@ def _tick_case(quick: bool) -> list[BenchCase]:
     diagram, _ = build_kinematic_loop(p_ref, T_s)
     sim = Simulator(diagram)
     sim.Initialize()
-    ctx = sim.get_mutable_context()
     t = [0.0]
 
     def fn():
@@ -270,5 +203,5 @@ def cases(quick: bool) -> list[BenchCase]:
     return out
 
 
-__all__ = ["cases", "add_kr6_with_sanding_tool", "kr6_control_plant", "PoseTaskLevel",
-           "build_kinematic_loop", "KR6_Q_TOOL_DOWN", "R_WN_DOWN"]
+__all__ = ["cases", "add_kr6_with_sanding_tool", "kr6_control_plant", "build_kinematic_loop",
+           "KR6_Q_TOOL_DOWN", "R_WN_DOWN"]

@@ -241,7 +241,7 @@ def approach_checks(signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
     out: list[Check] = []
     t = _sig(signals, "time")
     l1, l3 = cfg.level1, cfg.level3
-    eps_d, K_d1 = float(l1.eps_d), float(l1.K_d1)
+    eps_d = float(l1.eps_d)
     band = _band(cfg)
     d = _sig(signals, "d")
 

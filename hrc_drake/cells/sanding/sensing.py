@@ -7,7 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import DiagramBuilder, LeafSystem, OutputPort
+from pydrake.systems.framework import DiagramBuilder, OutputPort
 
 from hrc_drake.systems.sensors.force_torque_sensor import ForceTorqueSensor
 from hrc_drake.systems.sensors.surface_proximity import SurfaceProximity
