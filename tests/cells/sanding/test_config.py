@@ -53,3 +53,29 @@ def test_config_validation_names_the_offending_key(override, message):
 def test_config_rejects_unknown_keys():
     with pytest.raises(ConfigError):
         apply_overrides(SandingCellConfig(), ["level1.radius=3"])
+
+
+def test_vision_modes_are_the_pose_sources():
+    """vision.mode accepts exactly the cell's pose sources (hrc_drake/cells/sanding/pose_sources.py)."""
+    from hrc_drake.cells.sanding.config import VISION_MODES
+    from hrc_drake.cells.sanding.pose_sources import POSE_SOURCES
+
+    assert VISION_MODES == tuple(POSE_SOURCES) == ("ground_truth", "cameras")
+
+
+def test_block_configs_name_their_keys():
+    """The guidance sensor's and the arm's configs (beside their blocks) report the dotted key."""
+    import pytest
+
+    from hrc_drake.cells.sanding.config import SandingCellConfig
+    from hrc_drake.config import ConfigError
+
+    cfg = SandingCellConfig()
+    cfg.validate()
+    cfg.guidance_sensor.noise_std = [0.0, 0.0, -1.0, 0.0, 0.0, 0.0]
+    with pytest.raises(ConfigError, match=r"^guidance_sensor\.noise_std: must be >= 0"):
+        cfg.validate()
+    cfg = SandingCellConfig()
+    cfg.robot.kd = [1.0] * 5
+    with pytest.raises(ConfigError, match=r"^robot\.kd: must be 6 numbers"):
+        cfg.validate()
