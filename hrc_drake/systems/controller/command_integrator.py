@@ -1,4 +1,4 @@
-"""Integration of the commanded joint accelerations (or velocities) at the controller period T_s.
+"""Double integration of the commanded joint accelerations at the controller period T_s.
 
 000 Table 1 lines 32-33 (semi-implicit Euler, velocity first):
 
@@ -6,10 +6,9 @@
     q_c  = q_c,prev  + q̇_c T_s          (line 33)
 
 and line 34 sends q_c (here with q̇_c, as "desired_state") to the joint controllers, which hold it
-for the period. With order = 1 the input is a joint velocity (001_920554ab7f6b80e6.txt Table,
-line 23: the levels solve for q̇_c and q_c = q_c,prev + q̇_c T_s); the step then applies the
-acceleration a = (q̇_c − q̇_c,prev)/T_s through the same hold, bound and limits, so both orders
-share one safety path. Discrete state, updated by a periodic event every T_s (offset 0); every output
+for the period. 001_920554ab7f6b80e6.txt (Table, lines 23-24) integrates once and sends q̇_c to
+joint velocity controllers: the same q̇_c (line 32 = 001 line 23), the joint loop reading only
+its velocity (hrc_drake/systems/controller/priority_controller.py, joint_command = "velocity"). Discrete state, updated by a periodic event every T_s (offset 0); every output
 depends on the state only (no direct feedthrough), so what the joint loop receives is what the
 controller held during the period, as on the real robot.
 
@@ -61,7 +60,6 @@ class CommandIntegrator(LeafSystem):
         q_lower: ArrayLike | None = None,
         q_upper: ArrayLike | None = None,
         hold_decel: float | Sequence[float] = DEFAULT_HOLD_DECEL,
-        order: int = 2,
     ) -> None:
         """
         Args:
@@ -71,8 +69,6 @@ class CommandIntegrator(LeafSystem):
             qdd_max: optional bound on |q̈_i| (scalar or (n,)), rad/s².
             q_lower, q_upper: optional joint position limits (n,) for q_c (rad).
             hold_decel: deceleration of a hold (scalar or (n,)), rad/s², > 0.
-            order: 2 = the input "qdd_cmd" is q̈_c (double integration); 1 = the input
-                "qd_cmd" is q̇_c (single integration).
         """
         super().__init__()
         if n <= 0:
@@ -93,10 +89,7 @@ class CommandIntegrator(LeafSystem):
         if self._has_limits and np.any((self._q0 < lo) | (self._q0 > hi)):
             raise ValueError(f"q0 {self._q0} outside the joint limits [{lo}, {hi}]")
 
-        if order not in (1, 2):
-            raise ValueError(f"order must be 1 or 2, got {order!r}")
-        self._order = int(order)
-        self._qdd_port = self.DeclareVectorInputPort("qdd_cmd" if order == 2 else "qd_cmd", n)
+        self._qdd_port = self.DeclareVectorInputPort("qdd_cmd", n)
         self._hold_port = self.DeclareVectorInputPort("hold", 1)
         x0 = np.concatenate([self._q0, np.zeros(2 * n + 1)])
         self._xi = self.DeclareDiscreteState(BasicVector(x0))
@@ -122,8 +115,7 @@ class CommandIntegrator(LeafSystem):
         context.SetDiscreteState(self._xi, x)
 
     def step(self, x: np.ndarray, qdd: np.ndarray, hold: bool) -> np.ndarray:
-        """One update of the state vector x = [q_c, q̇_c, q̈_applied, fault] (pure function);
-        `qdd` is the input: q̈_c (order 2) or q̇_c (order 1)."""
+        """One update of the state vector x = [q_c, q̇_c, q̈_applied, fault] (pure function)."""
         n, T_s = self._n, self._T_s
         q = x[:n]
         qd = x[n:2 * n]
@@ -136,7 +128,7 @@ class CommandIntegrator(LeafSystem):
             t_stop = max(T_s, float(np.max(np.abs(qd) / self._hold_decel)))
             a = -qd / t_stop
         else:
-            a = np.array(qdd, dtype=float) if self._order == 2 else (np.asarray(qdd, float) - qd) / T_s
+            a = np.array(qdd, dtype=float)
             if self._qdd_max is not None:
                 ratio = float(np.max(np.abs(a) / self._qdd_max))
                 if ratio > 1.0:

@@ -3,13 +3,16 @@
 The controller of every paper is the same chain, at the arm's own period T_s:
 
     plant state ─► RobotKinematics ─ kinematics ─► level 1 … level K ─ task_i ─► TaskPrioritySolver
-        ─ command ─► CommandIntegrator ─ (q_c, q̇_c) ─► joint tracking ─► plant
+        ─ q̈_c ─► CommandIntegrator ─ (q_c, q̇_c) ─► joint tracking ─► plant
 
-- 000_a0458bdf489b65e5.txt Table 1 (and 003_add137451ab957de.txt, the same table per arm): the
-  levels are second-order equations A q̈ = b, the solver (Eqs 4-6) gives q̈_c, integrated twice
-  (lines 32-33): integration = "acceleration".
-- 001_920554ab7f6b80e6.txt Table, line 23: the levels are first-order equations A q̇ = b, the
-  solver gives q̇_c, integrated once to q_c: integration = "velocity".
+In every paper the levels are equations on the joint accelerations, A q̈ = b, and the solver
+(000 Eqs 4-6, 001 Eqs 5-7) gives q̈_c; what the joint controllers receive differs:
+- 000_a0458bdf489b65e5.txt Table 1 lines 32-34 (and 003_add137451ab957de.txt, per arm): q̈_c
+  integrated twice, q_c sent to position controllers: joint_command = "position" (the joint PD
+  servo tracks q_c and q̇_c).
+- 001_920554ab7f6b80e6.txt Table lines 23-24: q̈_c integrated once, q̇_c sent to the robot's joint
+  velocity controllers: joint_command = "velocity" (the joint servo has no position gain: it
+  tracks q̇_c, the measured position is whatever the velocity loop makes of it).
 
 The caller builds the levels (each a LeafSystem with a "kinematics" input and "task" / "hold"
 outputs, hrc_drake/levels/base.py) and connects their other inputs; this function adds the
@@ -18,8 +21,8 @@ group `name` (so two arms in one diagram, at two rates, are logged apart). Every
 named "<name>.<part>", so several controllers live in one diagram.
 
 Logged (group `name`, period T_s; shared/spec/outputs.md): q, qd (measured), q_cmd, qd_cmd,
-qdd_applied, command_fault (the integrator's state, held), the solver's command and each level's
-share (qdd_cmd and qdd_level<i>; with single integration qd_solver and qd_level<i>), solver_rank, tool_p_W, tool_rpy_W, tool_twist_T,
+qdd_applied, command_fault (the integrator's state, held), qdd_cmd and qdd_level<i> (the solver's
+q̈_c and each level's share), solver_rank, tool_p_W, tool_rpy_W, tool_twist_T,
 pose, tool_z_W, tracking_error and hold. A cell adds its own signals with `controller.log`.
 """
 
@@ -42,7 +45,7 @@ from hrc_drake.systems.controller.joint_tracking import PD, add_joint_tracking
 from hrc_drake.systems.controller.robot_kinematics import RobotKinematics
 from hrc_drake.systems.controller.task_priority_solver import TaskPrioritySolver
 
-INTEGRATIONS = ("acceleration", "velocity")
+JOINT_COMMANDS = ("position", "velocity")
 
 
 @dataclass
@@ -58,7 +61,7 @@ class PriorityController:
     tracking: LeafSystem
     monitor: HoldMonitor
     log: SignalRecorder
-    command: str                     # "qdd" or "qd": the solver's unknowns
+    joint_command: str               # "position" or "velocity": what the joint loop tracks
     _ports: dict[str, OutputPort] = field(default_factory=dict)
 
     @property
@@ -68,7 +71,7 @@ class PriorityController:
 
     def port(self, name: str) -> OutputPort:
         """A named output of the controller: "kinematics", "pose", "tool_p_W", "tool_rpy_W",
-        "tool_twist_T", "tool_z_W", "command" (q̈_c or q̇_c), "one_side_active",
+        "tool_twist_T", "tool_z_W", "qdd_cmd", "one_side_active",
         "desired_state", "q_cmd", "qd_cmd", "fault", "tracking_error", "hold"."""
         if name not in self._ports:
             raise KeyError(f"{self.name}: no port {name!r} (ports: {', '.join(self._ports)})")
@@ -96,7 +99,7 @@ def add_priority_controller(
     q0: ArrayLike,
     kp: float | Sequence[float] | None,
     kd: float | Sequence[float] | None,
-    integration: str = "acceleration",
+    joint_command: str = "position",
     sv_threshold: float = 1e-6,
     one_side_rows: Sequence[int] = (),
     qdd_max: float | None = None,
@@ -118,8 +121,9 @@ def add_priority_controller(
         levels: (short name, level system) in priority order; each has a "kinematics" input and
             a "task" and "hold" output; the caller connects the levels' other inputs.
         q0: the initial commanded configuration (n,).
-        kp, kd: joint servo gains (see add_joint_tracking).
-        integration: "acceleration" (q̈_c, 000/003) or "velocity" (q̇_c, 001).
+        kp, kd: joint servo gains (see add_joint_tracking); with joint_command = "velocity" kp is
+            not used (the servo has no position gain).
+        joint_command: "position" (q_c to the joint servo, 000/003) or "velocity" (q̇_c, 001).
         sv_threshold: the solver's singular-value threshold.
         one_side_rows: one-side rows per level (TaskPrioritySolver).
         qdd_max: |q̈| bound of the integrator (None or <= 0: none).
@@ -127,12 +131,15 @@ def add_priority_controller(
         joint_limits: clamp q_c to the plant's joint position limits.
         tracking_mode: "pd" or "inverse_dynamics" (add_joint_tracking).
     """
-    if integration not in INTEGRATIONS:
-        raise ValueError(f"integration must be one of {INTEGRATIONS}, got {integration!r}")
+    if joint_command not in JOINT_COMMANDS:
+        raise ValueError(f"joint_command must be one of {JOINT_COMMANDS}, got {joint_command!r}")
     if not levels:
         raise ValueError(f"{name}: a priority controller needs at least one level")
     n = control_plant.num_velocities()
-    command = "qdd" if integration == "acceleration" else "qd"
+    if joint_command == "velocity":
+        if kd is None:
+            raise ValueError(f"{name}: joint_command 'velocity' needs the velocity gains kd")
+        kp = np.zeros(n)
 
     def add(part: str, system: LeafSystem) -> LeafSystem:
         return builder.AddNamedSystem(f"{name}.{part}", system)
@@ -144,7 +151,7 @@ def add_priority_controller(
         level_systems.append(add(part, level))
         builder.Connect(kin.GetOutputPort("kinematics"), level.GetInputPort("kinematics"))
     solver = add("task_priority_solver", TaskPrioritySolver(
-        n, len(levels), sv_threshold, one_side_rows=one_side_rows, command=command))
+        n, len(levels), sv_threshold, one_side_rows=one_side_rows))
     for i, level in enumerate(level_systems):
         builder.Connect(level.GetOutputPort("task"), solver.GetInputPort(f"task_{i}"))
     lower = upper = None
@@ -153,9 +160,8 @@ def add_priority_controller(
         upper = plant.GetPositionsFromArray(robot, plant.GetPositionUpperLimits())
     integrator = add("command_integrator", CommandIntegrator(
         n, T_s, q0, qdd_max=(qdd_max if qdd_max is not None and qdd_max > 0 else None),
-        q_lower=lower, q_upper=upper, hold_decel=hold_decel,
-        order=2 if integration == "acceleration" else 1))
-    builder.Connect(solver.GetOutputPort(f"{command}_cmd"), integrator.get_input_port(0))
+        q_lower=lower, q_upper=upper, hold_decel=hold_decel))
+    builder.Connect(solver.GetOutputPort("qdd_cmd"), integrator.GetInputPort("qdd_cmd"))
     tracking = add_joint_tracking(builder, plant, robot, control_plant, kp, kd, mode=tracking_mode,
                                   command_period=T_s, name=f"{name}.joint_tracking")
     builder.Connect(integrator.GetOutputPort("desired_state"), tracking.GetInputPort("desired_state"))
@@ -166,7 +172,7 @@ def add_priority_controller(
 
     ports: dict[str, OutputPort] = {p: kin.GetOutputPort(p) for p in (
         "kinematics", "pose", "tool_p_W", "tool_rpy_W", "tool_twist_T", "tool_z_W")}
-    ports["command"] = solver.GetOutputPort(f"{command}_cmd")
+    ports["qdd_cmd"] = solver.GetOutputPort("qdd_cmd")
     ports["one_side_active"] = solver.GetOutputPort("one_side_active")
     for p in ("desired_state", "q_cmd", "qd_cmd", "fault"):
         ports[p] = integrator.GetOutputPort(p)
@@ -181,10 +187,9 @@ def add_priority_controller(
     log.add("qd_cmd", integrator.GetOutputPort("qd_cmd"), held=True)
     log.add("qdd_applied", integrator.GetOutputPort("qdd_applied"), held=True)
     log.add("command_fault", integrator.GetOutputPort("fault"), held=True)
-    # (velocity: "qd_cmd" is the integrator's held q̇_c, the solver's q̇ is "qd_solver")
-    log.add("qdd_cmd" if command == "qdd" else "qd_solver", ports["command"])
+    log.add("qdd_cmd", ports["qdd_cmd"])
     for i in range(len(levels)):
-        log.add(f"{command}_level{i + 1}", solver.GetOutputPort(f"{command}_level{i + 1}"))
+        log.add(f"qdd_level{i + 1}", solver.GetOutputPort(f"qdd_level{i + 1}"))
     log.add("solver_rank", solver.GetOutputPort("solver_rank"))
     for p in ("tool_p_W", "tool_rpy_W", "tool_twist_T", "pose"):
         log.add(p, kin.GetOutputPort(p))
@@ -193,5 +198,5 @@ def add_priority_controller(
     log.add("tool_z_W", ports["tool_z_W"])
     return PriorityController(name=name, T_s=float(T_s), kinematics=kin, levels=level_systems,
                               solver=solver, integrator=integrator, tracking=tracking,
-                              monitor=monitor, log=log, command=command, _ports=ports)
+                              monitor=monitor, log=log, joint_command=joint_command, _ports=ports)
 

@@ -33,7 +33,7 @@ from hrc_drake.systems.controller.types import TaskEquation
 
 
 class TaskPrioritySolver(LeafSystem):
-    """K prioritized TaskEquation inputs -> q̈_c (000 Eqs 4-6), or q̇_c with command = "qd".
+    """K prioritized TaskEquation inputs -> q̈_c (000 Eqs 4-6).
 
     Input ports: "task_0" .. "task_{K-1}" (abstract `TaskEquation`, "task_0" highest priority).
     Output ports:
@@ -47,8 +47,7 @@ class TaskPrioritySolver(LeafSystem):
     """
 
     def __init__(self, n: int, num_levels: int, sv_threshold: float = 1e-6,
-                 sv_relative: bool = False, one_side_rows: Sequence[int] = (),
-                 command: str = "qdd") -> None:
+                 sv_relative: bool = False, one_side_rows: Sequence[int] = ()) -> None:
         """
         Args:
             n: number of joints (unknowns).
@@ -58,15 +57,10 @@ class TaskPrioritySolver(LeafSystem):
             sv_relative: scale the threshold by ||A_i||_F (see solve_task_priority).
             one_side_rows: per level (first levels; missing = 0), how many of its first rows are
                 one-side rows to report on "one_side_active".
-            command: what the unknowns are, which names the outputs "<command>_cmd" and
-                "<command>_level<i>": "qdd" (joint accelerations, 000/003 Table 1) or "qd" (joint
-                velocities, 001 Table line 23: the levels are first-order equations A q̇ = b).
         """
         super().__init__()
         if n <= 0 or num_levels <= 0:
             raise ValueError(f"n and num_levels must be positive, got {n}, {num_levels}")
-        if command not in ("qdd", "qd"):
-            raise ValueError(f"command must be 'qdd' or 'qd', got {command!r}")
         if not sv_threshold >= 0.0:
             raise ValueError(f"sv_threshold must be >= 0, got {sv_threshold}")
         self._n = int(n)
@@ -92,9 +86,9 @@ class TaskPrioritySolver(LeafSystem):
             tickets,
         )
         dep = {self._result_entry.ticket()}
-        self.DeclareVectorOutputPort(f"{command}_cmd", n, self._calc_qdd, dep)
+        self.DeclareVectorOutputPort("qdd_cmd", n, self._calc_qdd, dep)
         for i in range(self._K):
-            self.DeclareVectorOutputPort(f"{command}_level{i + 1}", n, self._make_level_calc(i), dep)
+            self.DeclareVectorOutputPort(f"qdd_level{i + 1}", n, self._make_level_calc(i), dep)
         self.DeclareVectorOutputPort("solver_rank", self._K, self._calc_rank, dep)
         self.DeclareVectorOutputPort("level_dropped", self._K, self._calc_dropped, dep)
         self.DeclareVectorOutputPort(

@@ -1,6 +1,7 @@
 """add_priority_controller: two arms in one diagram, each with its own controller, rate and log
-group (the bimanual cell of 003_add137451ab957de.txt: an iiwa at 200 Hz, a KR6 at 75 Hz), and the
-single integration of 001_920554ab7f6b80e6.txt (Table, line 23)."""
+group (the bimanual cell of 003_add137451ab957de.txt: an iiwa at 200 Hz, a KR6 at 75 Hz), with
+joint position commands (000/003 Table 1) and with the joint velocity commands of
+001_920554ab7f6b80e6.txt (Table, lines 23-24)."""
 
 import numpy as np
 import pytest
@@ -22,8 +23,7 @@ IIWA_X_WB = RigidTransform([1.4, 0.0, 0.0])
 
 
 class PoseHoldLevel(PriorityLevel):
-    """Test level: the tool pose to "p_ref" (6), A = J, b = K_p e − K_d ṗ (the order of the law
-    is the integrator's: q̈ or q̇)."""
+    """Test level: the tool pose to "p_ref" (6), J q̈ = K_p e − K_d ṗ."""
 
     def __init__(self, n: int, K_p: float, K_d: float) -> None:
         super().__init__(n, "pose_hold")
@@ -66,7 +66,7 @@ def _tool_pose(cp: MultibodyPlant, frame: str, q: np.ndarray, R_WN) -> np.ndarra
     return RobotKinematics(cp, cp.GetFrameByName(frame), R_WN).compute(q, np.zeros(len(q))).p
 
 
-def _two_arm_diagram(integration: str = "acceleration", T_kr6: float = 1.0 / 75.0, T_iiwa: float = 0.005):
+def _two_arm_diagram(joint_command: str = "position", T_kr6: float = 1.0 / 75.0, T_iiwa: float = 0.005):
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.001, discrete_contact_approximation="sap"),
                                  builder)
@@ -75,7 +75,7 @@ def _two_arm_diagram(integration: str = "acceleration", T_kr6: float = 1.0 / 75.
     iiwa = add_robot(plant, parser, "iiwa14", IIWA_X_WB)
     plant.Finalize()
     R_WN = RotationMatrix.MakeXRotation(np.pi)
-    K_p, K_d = (25.0, 10.0) if integration == "acceleration" else (5.0, 0.0)
+    K_p, K_d = 25.0, 10.0
     ctrls = {}
     for name, inst, robot, frame, q0, T_s, kp, kd, X_WB in (
             ("kr6", kr6, "kr6", KR6_TOOL0, KR6_Q0, T_kr6, [2e5, 2e5, 1e5, 2e4, 2e4, 1e4],
@@ -85,7 +85,7 @@ def _two_arm_diagram(integration: str = "acceleration", T_kr6: float = 1.0 / 75.
         n = cp.num_velocities()
         levels = [("level1_pose", PoseHoldLevel(n, K_p, K_d)), ("level2_damping", JointDampingLevel(n, 5.0))]
         ctrl = add_priority_controller(builder, name, T_s, plant, inst, cp, cp.GetFrameByName(frame), R_WN,
-                                       levels, q0, kp, kd, integration=integration, qdd_max=50.0)
+                                       levels, q0, kp, kd, joint_command=joint_command, qdd_max=50.0)
         p_ref = builder.AddNamedSystem(f"{name}.p_ref", ConstantVectorSource(_tool_pose(cp, frame, q0, R_WN)))
         builder.Connect(p_ref.get_output_port(), ctrl.level(1).GetInputPort("p_ref"))
         stop = builder.AddNamedSystem(f"{name}.no_stop", ConstantVectorSource(np.zeros(1)))
@@ -110,11 +110,15 @@ def _unconnected_inputs(diagram, root_context, plant, arms, prefixes) -> list[st
     return out
 
 
-@pytest.mark.parametrize("integration", ["acceleration", "velocity"])
-def test_two_priority_controllers_at_two_rates_in_one_diagram(integration):
-    diagram, plant, (kr6, iiwa), ctrls = _two_arm_diagram(integration)
+@pytest.mark.parametrize("joint_command", ["position", "velocity"])
+def test_two_priority_controllers_at_two_rates_in_one_diagram(joint_command):
+    diagram, plant, (kr6, iiwa), ctrls = _two_arm_diagram(joint_command)
     names = [s.get_name() for s in diagram.GetSystems()]
     assert len(names) == len(set(names))
+    gains = [plant.get_joint_actuator(i).get_controller_gains() for inst in (kr6, iiwa)
+             for i in plant.GetJointActuatorIndices(inst)]
+    # 001 Table line 24: velocity commands, the joint servo has no position gain
+    assert all((g.p == 0.0) == (joint_command == "velocity") and g.d > 0 for g in gains)
     assert {"kr6.kinematics", "iiwa.kinematics", "kr6.task_priority_solver", "iiwa.command_integrator"} <= set(names)
     ctx = diagram.CreateDefaultContext()
     pc = plant.GetMyMutableContextFromRoot(ctx)
@@ -126,14 +130,12 @@ def test_two_priority_controllers_at_two_rates_in_one_diagram(integration):
     sig = {}
     for c in ctrls.values():
         sig.update(c.log.collect(sim.get_context()))
-    command = "qdd" if integration == "acceleration" else "qd"
-    solved = "qdd_cmd" if integration == "acceleration" else "qd_solver"
     for name, T_s, n in (("kr6", 1.0 / 75.0, 6), ("iiwa", 0.005, 7)):
         t = sig[f"{name}/time"]
         # one row per tick of the arm's own period (the last held row is dropped)
         assert len(t) in (int(1.0 / T_s), int(1.0 / T_s) + 1)
         np.testing.assert_allclose(np.diff(t), T_s, rtol=1e-9)
-        for key in ("q", "qd", "q_cmd", solved, f"{command}_level1", f"{command}_level2",
+        for key in ("q", "qd", "q_cmd", "qdd_cmd", "qdd_level1", "qdd_level2",
                     "tool_p_W", "pose", "tracking_error", "hold", "solver_rank"):
             assert np.all(np.isfinite(sig[f"{name}/{key}"])), f"{name}/{key}"
         assert sig[f"{name}/q"].shape == (len(t), n)
@@ -148,7 +150,7 @@ def test_controller_ports_by_name_and_bad_arguments():
     diagram, plant, _, ctrls = _two_arm_diagram()
     kr6 = ctrls["kr6"]
     assert kr6.port("tool_p_W").size() == 3
-    assert kr6.port("command").size() == 6
+    assert kr6.port("qdd_cmd").size() == 6
     with pytest.raises(KeyError, match="no port 'nope'"):
         kr6.port("nope")
     cp = _arm_plant("kr6")
@@ -156,9 +158,9 @@ def test_controller_ports_by_name_and_bad_arguments():
     p, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.001), b)
     inst = add_robot(p, Parser(p), "kr6")
     p.Finalize()
-    with pytest.raises(ValueError, match="integration"):
+    with pytest.raises(ValueError, match="joint_command"):
         add_priority_controller(b, "x", 0.01, p, inst, cp, cp.GetFrameByName(KR6_TOOL0), np.eye(3),
-                                [("l", JointDampingLevel(6, 1.0))], KR6_Q0, None, None, integration="jerk")
+                                [("l", JointDampingLevel(6, 1.0))], KR6_Q0, None, None, joint_command="torque")
     with pytest.raises(ValueError, match="at least one level"):
         add_priority_controller(b, "y", 0.01, p, inst, cp, cp.GetFrameByName(KR6_TOOL0), np.eye(3),
                                 [], KR6_Q0, None, None)
