@@ -1,0 +1,81 @@
+"""Level 2 of the guided cell: follow the operator's lateral force (one-side SMC).
+
+001_920554ab7f6b80e6.txt §4.5, Eqs 35-39, Table lines 5, 7, 10-11:
+
+    σ_2 = F_l − F_l,0 ≤ 0,   F_l = √(F_g,x² + F_g,y²)                               (Eq 35)
+    φ_2 = σ_2 + K_2 (Ḟ_g,x F_g,x + Ḟ_g,y F_g,y)/F_l                                 (line 7)
+    v2m(pos(φ_2)) K_2 H_2 J_n q̈_c = −W̄_2 pos(φ_2) u_2⁺,  H_2 = [F̄_g,x F̄_g,y 0 0 0 0]  (Eq 38)
+
+with F̄_g,i = F_g,i/F_l and the guide sensor's lateral stiffness folded into W̄_2 (Eq 39). While
+the operator's lateral force stays below F_l,0 the row is 0 = 0 and leaves the tool to the lower
+levels; above it the tool accelerates so that F_l comes back to F_l,0, i.e. it moves with the
+hand.
+
+Sign convention (as Level 1, hrc_drake/levels/treatment_force.py): F_g is the wrench the robot
+side exerts on the operator's hand through the handle (minus the hand's wrench on the handle), in
+the tool frame; then Ḟ_g = +K_g,s J_n q̇ for a hand that holds still, K_g,s > 0 (Eq 36), and the
+motion of Eq 38 goes with the operator's push (§4.5: "in the same direction as the human
+operator's forces").
+
+W̄_2: not in 001 (§7.2 iv gives F_l,0, u_2⁺ and K_2 only); configurable, default 1.
+Hold while F_g is non-finite or the kinematics are invalid. F_l = 0 (no lateral force) gives
+φ_2 = −F_l,0 < 0: inactive.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import Context
+
+from hrc_drake.control.smc import one_side_smc
+from hrc_drake.levels import force_derivative
+from hrc_drake.levels.base import LevelResult, PriorityLevel
+from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, kinematics_usable
+from hrc_drake.systems.controller.types import Kinematics, TaskEquation
+
+#: below this lateral force (N) the direction F̄_g is undefined and the row is inactive
+_F_MIN = 1e-9
+
+
+class GuidanceLevel(PriorityLevel):
+    """Level 2 (001 Eq 38): the one-side constraint F_l ≤ F_l,0 on the guide sensor's force.
+
+    Inputs:  "kinematics", "F_g" (6: the guide wrench, module docstring convention).
+    Outputs: "task" (A_2 (1, n), b_2 (1)), "sigma2" (1), "phi2" (1), "active2" (1), "hold" (1).
+    Discrete state (period T_s, Table line 25): [F_g,prev (6), count].
+
+    Args: n joints; T_s (s); F_l0 (N, ≥ 0); K_2 (s); W2_bar; u2_plus; activation: the one-side
+    switching function (default pos).
+    """
+
+    def __init__(self, n: int, T_s: float, F_l0: float, K_2: float, W2_bar: float, u2_plus: float,
+                 hold_gain: float = DEFAULT_HOLD_GAIN, activation=None) -> None:
+        super().__init__(n, "guidance", hold_gain, T_s, x0=force_derivative.initial_state())
+        if not F_l0 >= 0.0:
+            raise ValueError(f"F_l0 must be >= 0, got {F_l0}")
+        self._F_l0, self._K2, self._W2, self._u2 = float(F_l0), float(K_2), float(W2_bar), float(u2_plus)
+        self._activation = activation
+        self._F = self.declare_input("F_g", 6)
+        self.declare_outputs(("sigma2", 1), ("phi2", 1), ("active2", 1))
+
+    def calc_result(self, context: Context) -> LevelResult:
+        kin: Kinematics = self.kinematics_port.Eval(context)
+        F = np.asarray(self._F.Eval(context), dtype=float)
+        if not (all_finite(F) and kinematics_usable(kin)):
+            nan = np.array([np.nan])
+            return self.hold_result(kin, force_derivative.restart_state(), sigma2=nan, phi2=nan,
+                                    active2=np.zeros(1))
+        Fd, x_next = force_derivative.force_rate(F, self.state(context), self.T_s)
+        F_l = float(np.hypot(F[0], F[1]))
+        sigma = F_l - self._F_l0
+        if F_l > _F_MIN:
+            u = F[:2] / F_l
+            phi = sigma + self._K2 * float(Fd[0] * u[0] + Fd[1] * u[1])
+            Lg = self._K2 * (u[0] * kin.J_n[0] + u[1] * kin.J_n[1])
+        else:
+            phi, Lg = sigma, np.zeros(self.n)
+        args = (np.array([phi]), Lg, self._W2, self._u2)
+        A, b = one_side_smc(*args) if self._activation is None else one_side_smc(*args, self._activation)
+        active = np.array([1.0 if np.any(A != 0.0) else 0.0])
+        return LevelResult(TaskEquation(A, b, self.task_name), 0.0,
+                           {"sigma2": np.array([sigma]), "phi2": np.array([phi]), "active2": active}, x_next)
