@@ -38,7 +38,7 @@ def add_sanding_sensing(builder: DiagramBuilder, plant: MultibodyPlant, cfg, too
     ft = builder.AddNamedSystem("guidance_sensor", ForceTorqueSensor(
         plant, plant.GetJointByName("ft_sensor_weld", tool), sander, p_BP,
         period=s.sensor_period, cutoff_hz=s.cutoff_hz, noise_std=s.noise_std, bias=s.bias,
-        seed=seed, faults=faults))
+        seed=seed, faults=faults, compensate_weight=s.compensate_weight))
     ft.connect_to_plant(builder, plant, compensate_inertia=s.compensate_inertia)
     prox = builder.AddNamedSystem("surface_proximity", SurfaceProximity(
         mesh.vertices, mesh.triangles, cfg.workpiece.proximity_normal))

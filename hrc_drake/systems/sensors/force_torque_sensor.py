@@ -15,8 +15,8 @@ the weight and inertia of the robot tool"), is the *external* wrench applied on 
 
 about the tool point P (the TCP), expressed in the tool frame T, order [Fx Fy Fz τx τy τz].
 Sign convention: pushing the tool along its own +z (towards the surface) gives F_z > 0, so the
-admittance of 000 Eq 22 moves the tool that way. The tool weight is always compensated (the tool
-body's mass and centre of mass from the plant's default inertia); the tool inertia term dH/dt is
+admittance of 000 Eq 22 moves the tool that way. The tool weight is compensated unless compensate_weight
+is False (the tool body's mass and centre of mass from the plant's default inertia); the tool inertia term dH/dt is
 compensated when the inputs "body_spatial_velocities" and "body_spatial_accelerations" are
 connected (otherwise the static reading: tool at rest or moving slowly). The plant's sampled
 reaction is computed at the *pre-step* state (q0, v0) of the last plant step, while its sampled
@@ -72,6 +72,7 @@ class ForceTorqueSensorConfig:
     noise_std: list[float] = field(default_factory=lambda: [0.0] * 6)   # N, N m
     bias: list[float] = field(default_factory=lambda: [0.0] * 6)        # N, N m
     compensate_inertia: bool = True
+    compensate_weight: bool = True   # False: the reading carries the weight of what hangs below
 
     def validate(self, prefix: str) -> None:
         """Raises ConfigError("<prefix>.<key>: …") for the first invalid value."""
@@ -116,6 +117,7 @@ class ForceTorqueSensor(LeafSystem):
         seed: int = 0,
         faults: Sequence[tuple[float, float, str]] = (),
         R_tool_body_to_tool: RotationMatrix | np.ndarray | None = None,
+        compensate_weight: bool = True,
     ) -> None:
         """
         Args:
@@ -133,6 +135,9 @@ class ForceTorqueSensor(LeafSystem):
             faults: list of (t_start, t_end, kind) with kind "nan" or "freeze".
             R_tool_body_to_tool: R_BT, orientation of the tool (sensor) frame in the tool body
                 frame; default identity (tool body frame = tool frame orientation).
+            compensate_weight: subtract the tool body's weight (000 footnote 4); False = the raw
+                reaction, weight included (001 §7.3 reports the guide sensor reading the weight
+                of what hangs below it).
         """
         super().__init__()
         if not plant.is_finalized():
@@ -169,7 +174,7 @@ class ForceTorqueSensor(LeafSystem):
         self._S_PBcm = _skew(R_TB @ (p_BBcm - p_BP))
         self._I_cm_B = M.Shift(p_BBcm).CalcRotationalInertia().CopyToFullMatrix3()
         self._g_W = plant.gravity_field().gravity_vector().copy()
-        self._mg_W = self._mass * self._g_W
+        self._mg_W = self._mass * self._g_W if compensate_weight else np.zeros(3)
         self._dt = float(plant.time_step())
 
         self._alpha = 1.0 if (cutoff_hz is None or math.isinf(cutoff_hz)) else \

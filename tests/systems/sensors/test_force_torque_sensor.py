@@ -120,6 +120,21 @@ def test_tool_weight_is_compensated_and_push_along_tool_z_reads_positive():
     np.testing.assert_allclose(np.delete(w, 2), 0.0, atol=1e-9)
 
 
+def test_without_weight_compensation_the_reading_carries_the_tool_weight():
+    """compensate_weight=False (the guide sensor of 001 §7.3): at rest the reading is the force
+    of the tool's weight on the tool, m g (12 N downwards in world), in the tool frame."""
+    b, plant, sensor = _sensor_rig(False, np.zeros(6), sensor_kwargs=dict(compensate_weight=False))
+    sensor.connect_to_plant(b, plant, compensate_inertia=False)
+    sim = Simulator(b.Build())
+    sim.AdvanceTo(0.05)
+    w = sensor.GetOutputPort("wrench").Eval(sensor.GetMyContextFromRoot(sim.get_context()))
+    tool = plant.GetBodyByName("tool")
+    X_WB = tool.EvalPoseInWorld(plant.GetMyContextFromRoot(sim.get_context()))
+    R_WT = X_WB.rotation() @ RotationMatrix(RollPitchYaw(0.2, -0.1, 0.4))
+    weight_T = R_WT.inverse() @ (1.2 * plant.gravity_field().gravity_vector())
+    np.testing.assert_allclose(w[:3], weight_T, atol=1e-6)
+
+
 def test_sensor_inertia_compensation_on_a_swinging_arm():
     """With velocities and accelerations connected, the reading stays at the applied wrench while
     the tool swings at tens of m/s²; without them it is off by the inertial load."""
