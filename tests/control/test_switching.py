@@ -8,7 +8,9 @@ import pytest
 from hrc_drake.control.switching import (
     SWITCHING_FACTORIES,
     SWITCHING_FUNCTIONS,
+    one_sided,
     pos,
+    quasi_continuous,
     sign,
     switching_function,
 )
@@ -31,13 +33,15 @@ def test_boundary_layer_variants(name):
     y = f(x)
     assert y.shape == x.shape and np.all(np.diff(y) >= -1e-15)  # monotone
     big = np.abs(x) >= 5 * width
+    # distance to sign at |x| = 5 width: 1 - tanh(5) < 1e-4; quasi-continuous 1 - 5/6
+    tol = 1.0 / 6.0 + 1e-12 if name == "quasi_continuous" else 1e-4
     if name == "pos_sat":
         assert np.all(y[x <= 0] == 0.0) and np.all((0 <= y) & (y <= 1))
         np.testing.assert_allclose(y[big & (x > 0)], 1.0)
     else:
         np.testing.assert_allclose(y, -f(-x), atol=1e-15)  # odd
-        assert np.all(np.abs(y) <= 1.0)
-        np.testing.assert_allclose(y[big], np.sign(x[big]), atol=1e-4)
+        assert np.all(np.abs(y) < 1.0) if name == "quasi_continuous" else np.all(np.abs(y) <= 1.0)
+        np.testing.assert_allclose(y[big], np.sign(x[big]), atol=tol)
     # continuous: no jump larger than the slope allows
     assert np.abs(np.diff(y)).max() <= (x[1] - x[0]) / width * 1.0001
 
@@ -52,3 +56,18 @@ def test_switching_function_lookup_errors():
         switching_function("sat", 0.0)
     with pytest.raises(KeyError):
         switching_function("super_twisting_guess")
+
+
+def test_quasi_continuous_and_one_sided():
+    """001 §7.4 [17]: x / (|x| + w): 1/2 at |x| = w, 0.9 at 9 w, slope 1/w at 0;
+    one_sided(f) is 0 for x <= 0 (001 Eq 13) and one_sided(sign) is pos."""
+    w = 0.1
+    qc = quasi_continuous(w)
+    np.testing.assert_allclose(qc(np.array([-0.9, -0.1, 0.0, 0.1, 0.9])), [-0.9, -0.5, 0, 0.5, 0.9])
+    assert float(qc(1e-9)) == pytest.approx(1e-8)
+    x = np.linspace(-1.0, 1.0, 201)
+    np.testing.assert_array_equal(one_sided(sign)(x), pos(x))
+    y = one_sided(qc)(x)
+    assert np.all(y[x <= 0] == 0.0)
+    np.testing.assert_allclose(y[x > 0], qc(x[x > 0]))
+    assert switching_function("quasi_continuous", w)(0.1) == pytest.approx(0.5)
