@@ -1,0 +1,156 @@
+"""The guided-treatment cell of 001_920554ab7f6b80e6.txt as one Drake diagram (§4, §6 Table, §7).
+
+Scene (§7.1, hrc_drake/cells/guided/scene.py): the Sawyer, the guide sensor, the T handle, the
+treatment sensor and the tool on its flange, the plate on a table (a locked 6-DoF support; the
+"held above" phase unlocks it). MultibodyPlant discrete at plant_dt, SAP, hydroelastic tool-plate
+contact.
+
+Controller (§6 Table), every system with state at T_s = 20 ms:
+
+    plant ─► treatment sensor ─ −1 ─ F_t ─► Level 1 treatment force   (Eq 33) ┐
+      │   └► guide sensor ─────── −1 ─ F_g ─► Level 2 guidance         (Eq 38) │ priority controller
+      │                                        Level 3 speed reduction (Eq 40) │ "robot"
+      └──────────────────────────────────────► Level 4 home config.    (Eq 41) ┘
+            ─► solver ─► q̈_c ─► q̇_c = q̇_c,prev + T_s q̈_c (line 23) ─► joint velocity loop ─► plant
+
+Both sensors report the wrench on the body below them (ForceTorqueSensor); the levels read the
+wrench the robot side exerts (−1 ×), in the control frame "tcp_out" = tcp rotated by π about x
+(z from the surface to the tool): the convention that makes F_z,ref = −10 N a push
+(hrc_drake/levels/treatment_force.py).
+
+Signals: group "robot" (the controller's, plus F_treat, F_guide, sigma1, phi1, sigma2, phi2,
+active2), group "operator" (the hand).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from pydrake.geometry import Meshcat
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.tree import FixedOffsetFrame
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, Gain
+
+from hrc_drake.cells.common.runtime import Cell
+from hrc_drake.cells.guided.config import GuidedCellConfig
+from hrc_drake.cells.guided.scene import (GRIP_FRAME, GUIDE_SENSOR_WELD, HANDLE_BODY, ON_TABLE, TCP_FRAME,
+                                          TOOL_BODY, TREATMENT_SENSOR_WELD, GuidedSceneParams,
+                                          add_guided_scene, add_robot_and_tool, lock_support,
+                                          set_support_gains, support_gravity_feedforward)
+from hrc_drake.levels.guidance import GuidanceLevel
+from hrc_drake.levels.home_configuration import HomeConfigurationLevel
+from hrc_drake.levels.speed_reduction import SpeedReductionLevel
+from hrc_drake.levels.treatment_force import TreatmentForceLevel
+from hrc_drake.outputs import SignalRecorder
+from hrc_drake.systems.controller.priority_controller import add_priority_controller
+from hrc_drake.systems.operator.hand_model import OperatorScript, add_hand
+from hrc_drake.systems.sensors.force_torque_sensor import ForceTorqueSensor, ForceTorqueSensorConfig
+
+NUM_JOINTS = 7
+#: the control frame: tcp turned by π about its x axis (z from the surface to the tool)
+CONTROL_FRAME = "tcp_out"
+X_TCP_OUT = RigidTransform(RotationMatrix.MakeXRotation(math.pi))
+
+
+def build_control_plant() -> tuple[MultibodyPlant, object]:
+    """Sawyer + tool (continuous, finalized) with the control frame "tcp_out"."""
+    cp = MultibodyPlant(0.0)
+    _, tool = add_robot_and_tool(cp)
+    cp.AddFrame(FixedOffsetFrame(CONTROL_FRAME, cp.GetFrameByName(TCP_FRAME, tool), X_TCP_OUT))
+    cp.Finalize()
+    return cp, cp.GetFrameByName(CONTROL_FRAME)
+
+
+def _sensor(builder, plant, tool, weld: str, body: str, s: ForceTorqueSensorConfig, name: str, seed: int):
+    """A ForceTorqueSensor on `weld` reporting about the tool point in "tcp_out" axes, and the
+    −1 gain that turns it into the wrench the robot side exerts."""
+    B = plant.GetBodyByName(body, tool)
+    X_B_tcp = plant.GetFrameByName(TCP_FRAME, tool).CalcPose(plant.CreateDefaultContext(), B.body_frame())
+    X_B_out = X_B_tcp.multiply(X_TCP_OUT)
+    ft = builder.AddNamedSystem(name, ForceTorqueSensor(
+        plant, plant.GetJointByName(weld, tool), B, X_B_out.translation(), period=s.sensor_period,
+        cutoff_hz=s.cutoff_hz, noise_std=s.noise_std, bias=s.bias, seed=seed,
+        R_tool_body_to_tool=X_B_out.rotation(), compensate_weight=s.compensate_weight))
+    ft.connect_to_plant(builder, plant, compensate_inertia=s.compensate_inertia)
+    flip = builder.AddNamedSystem(f"{name}_exerted", Gain(-1.0, 6))
+    builder.Connect(ft.GetOutputPort("wrench"), flip.get_input_port())
+    return ft, flip.get_output_port()
+
+
+def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
+                      operator_script: OperatorScript | None = None, seed: int = 0) -> Cell:
+    """Builds the guided-treatment diagram (module docstring); cfg validated here."""
+    cfg.validate()
+    operator_script = operator_script or OperatorScript()
+    operator_script.validate()
+    T_s, n = cfg.T_s, NUM_JOINTS
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=cfg.plant_dt, discrete_contact_approximation="sap",
+        contact_model="hydroelastic_with_fallback"), builder)
+    plant.set_name("plant")
+    scene = add_guided_scene(plant, scene_graph, GuidedSceneParams())
+    plant.Finalize()
+    set_support_gains(plant, scene.support, ON_TABLE.kp, ON_TABLE.kd)
+    control_plant, tcp_out = build_control_plant()
+    q0 = np.asarray(cfg.robot.q0, float)
+
+    # --- the sensors (§7.1: Nano25 guide sensor above the handle, treatment sensor above the tool)
+    treat, F_t = _sensor(builder, plant, scene.tool, TREATMENT_SENSOR_WELD, TOOL_BODY,
+                         cfg.treatment_sensor, "treatment_sensor", seed)
+    guide, F_g = _sensor(builder, plant, scene.tool, GUIDE_SENSOR_WELD, HANDLE_BODY,
+                         cfg.guide_sensor, "guide_sensor", seed + 1)
+
+    # --- the priority controller: Levels 1-4 (§4.4-4.7), solver, q̇_c to the joint velocity loop
+    l1, l2, l3, l4 = cfg.level1, cfg.level2, cfg.level3, cfg.level4
+    level1 = TreatmentForceLevel(n, T_s, l1.F_z_ref, l1.K_1, l1.W1_bar, l1.u1_plus)
+    level2 = GuidanceLevel(n, T_s, l2.F_l0, l2.K_2, l2.W2_bar, l2.u2_plus)
+    levels = [("level1_treatment_force", level1), ("level2_guidance", level2),
+              ("level3_speed_reduction", SpeedReductionLevel(n, l3.K_3v, l3.u3_plus)),
+              ("level4_home_configuration", HomeConfigurationLevel(n, cfg.q0(), l4.K_4p, l4.K_4v))]
+    R_WN = RotationMatrix(RollPitchYaw(cfg.robot.R_WN_rpy))
+    ctrl = add_priority_controller(builder, "robot", T_s, plant, scene.robot, control_plant, tcp_out,
+                                   R_WN, levels, q0, cfg.robot.kp, cfg.robot.kd, joint_command="velocity",
+                                   sv_threshold=cfg.sv_threshold, qdd_max=cfg.robot.qdd_max,
+                                   hold_decel=cfg.robot.hold_decel)
+    builder.Connect(F_t, level1.GetInputPort("F_t"))
+    builder.Connect(F_g, level2.GetInputPort("F_g"))
+
+    # --- the world around: the plate support (on the table), the operator's hand
+    support_ref = builder.AddNamedSystem("plate_support_reference",
+                                         ConstantVectorSource(np.concatenate([ON_TABLE.q, np.zeros(6)])))
+    builder.Connect(support_ref.get_output_port(), plant.get_desired_state_input_port(scene.support))
+    ff = builder.AddNamedSystem("plate_support_feedforward",
+                                ConstantVectorSource(support_gravity_feedforward(plant, scene)))
+    builder.Connect(ff.get_output_port(), plant.get_actuation_input_port(scene.support))
+    hand = add_hand(builder, plant, plant.GetFrameByName(GRIP_FRAME, scene.tool), operator_script, cfg.hand)
+
+    # --- logging (shared/spec/outputs.md)
+    log = ctrl.log
+    log.add("F_treat", F_t)
+    log.add("F_guide", F_g)
+    log.add("F_treat_true", treat.GetOutputPort("wrench_true"))
+    for name, port, idx in (("sigma1", level1.GetOutputPort("sigma1"), None),
+                            ("phi1", level1.GetOutputPort("phi1"), None),
+                            ("sigma2", level2.GetOutputPort("sigma2"), None),
+                            ("phi2", level2.GetOutputPort("phi2"), None),
+                            ("active2", level2.GetOutputPort("active2"), None)):
+        log.add(name, port, idx)
+    op = SignalRecorder(builder, "operator", T_s)
+    op.add("F_hand_W", hand.GetOutputPort("F_hand_W"))
+    op.add("attached", hand.GetOutputPort("attached"))
+
+    diagram = builder.Build()
+    diagram.set_name("guided_cell")
+
+    def on_table(root_context) -> None:
+        lock_support(plant, plant.GetMyMutableContextFromRoot(root_context), scene.support, True, ON_TABLE.q)
+
+    return Cell(diagram=diagram, recorders=[log, op], plant=plant,
+                initial_positions=[(scene.robot, q0)], initializers=[on_table], meshcat=meshcat,
+                systems=dict(controller=ctrl, treatment_sensor=treat, guide_sensor=guide, hand=hand,
+                             robot=scene.robot, support=scene.support, control_plant=control_plant),
+                chunk_seconds=5.0)
