@@ -18,6 +18,8 @@ motion of Eq 38 goes with the operator's push (§4.5: "in the same direction as 
 operator's forces").
 
 W̄_2: not in 001 (§7.2 iv gives F_l,0, u_2⁺ and K_2 only); configurable, default 1.
+Switching (001 §7.4): pos by default; a one-side hrc_drake.control.switching.Switching replaces
+pos(φ_2), its memory (reset while φ_2 ≤ 0) in the level's discrete state.
 Hold while F_g is non-finite or the kinematics are invalid. F_l = 0 (no lateral force) gives
 φ_2 = −F_l,0 < 0: inactive.
 """
@@ -28,6 +30,7 @@ import numpy as np
 from pydrake.systems.framework import Context
 
 from hrc_drake.control.smc import one_side_smc
+from hrc_drake.control.switching import Switching, held, make_switching
 from hrc_drake.levels import force_derivative
 from hrc_drake.levels.base import LevelResult, PriorityLevel
 from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, kinematics_usable
@@ -42,19 +45,23 @@ class GuidanceLevel(PriorityLevel):
 
     Inputs:  "kinematics", "F_g" (6: the guide wrench, module docstring convention).
     Outputs: "task" (A_2 (1, n), b_2 (1)), "sigma2" (1), "phi2" (1), "active2" (1), "hold" (1).
-    Discrete state (period T_s, Table line 25): [F_g,prev (6), count].
+    Discrete state (period T_s, Table line 25): [F_g,prev (6), count, switching memory].
 
-    Args: n joints; T_s (s); F_l0 (N, ≥ 0); K_2 (s); W2_bar; u2_plus; activation: the one-side
-    switching function (default pos).
+    Args: n joints; T_s (s); F_l0 (N, ≥ 0); K_2 (s); W2_bar; u2_plus; switching: a one-side
+    Switching (default pos).
     """
 
     def __init__(self, n: int, T_s: float, F_l0: float, K_2: float, W2_bar: float, u2_plus: float,
-                 hold_gain: float = DEFAULT_HOLD_GAIN, activation=None) -> None:
-        super().__init__(n, "guidance", hold_gain, T_s, x0=force_derivative.initial_state())
+                 hold_gain: float = DEFAULT_HOLD_GAIN, switching: Switching | None = None) -> None:
+        self._sw = switching or make_switching(one_side=True)
+        if not self._sw.one_side:
+            raise ValueError("GuidanceLevel needs a one-side switching (make_switching(..., one_side=True))")
+        self._sw0 = self._sw.initial_state(1)
+        super().__init__(n, "guidance", hold_gain, T_s,
+                         x0=np.concatenate([force_derivative.initial_state(), self._sw0]))
         if not F_l0 >= 0.0:
             raise ValueError(f"F_l0 must be >= 0, got {F_l0}")
         self._F_l0, self._K2, self._W2, self._u2 = float(F_l0), float(K_2), float(W2_bar), float(u2_plus)
-        self._activation = activation
         self._F = self.declare_input("F_g", 6)
         self.declare_outputs(("sigma2", 1), ("phi2", 1), ("active2", 1))
 
@@ -63,9 +70,10 @@ class GuidanceLevel(PriorityLevel):
         F = np.asarray(self._F.Eval(context), dtype=float)
         if not (all_finite(F) and kinematics_usable(kin)):
             nan = np.array([np.nan])
-            return self.hold_result(kin, force_derivative.restart_state(), sigma2=nan, phi2=nan,
-                                    active2=np.zeros(1))
-        Fd, x_next = force_derivative.force_rate(F, self.state(context), self.T_s)
+            return self.hold_result(kin, np.concatenate([force_derivative.restart_state(), self._sw0]),
+                                    sigma2=nan, phi2=nan, active2=np.zeros(1))
+        x = self.state(context)
+        Fd, x_force = force_derivative.force_rate(F, x[:force_derivative.STATE_SIZE], self.T_s)
         F_l = float(np.hypot(F[0], F[1]))
         sigma = F_l - self._F_l0
         if F_l > _F_MIN:
@@ -74,8 +82,9 @@ class GuidanceLevel(PriorityLevel):
             Lg = self._K2 * (u[0] * kin.J_n[0] + u[1] * kin.J_n[1])
         else:
             phi, Lg = sigma, np.zeros(self.n)
-        args = (np.array([phi]), Lg, self._W2, self._u2)
-        A, b = one_side_smc(*args) if self._activation is None else one_side_smc(*args, self._activation)
+        s, sw_next = self._sw.step(np.array([phi]), x[force_derivative.STATE_SIZE:], self.T_s)
+        A, b = one_side_smc(np.array([phi]), Lg, self._W2, self._u2, held(s))
         active = np.array([1.0 if np.any(A != 0.0) else 0.0])
         return LevelResult(TaskEquation(A, b, self.task_name), 0.0,
-                           {"sigma2": np.array([sigma]), "phi2": np.array([phi]), "active2": active}, x_next)
+                           {"sigma2": np.array([sigma]), "phi2": np.array([phi]), "active2": active},
+                           np.concatenate([x_force, sw_next]))

@@ -91,7 +91,7 @@ def test_level2_inactive_below_F_l0_and_eq_38_above():
 
 def test_level3_is_eq_40_and_level4_is_eq_41():
     kin = kinematics(2)
-    _, r = evaluate(SpeedReductionLevel(N, 0.01, 1.1), kin)
+    _, r = evaluate(SpeedReductionLevel(N, T_S, 0.01, 1.1), kin)
     np.testing.assert_allclose(r.task.A, kin.J)
     np.testing.assert_allclose(r.task.b, -0.01 * kin.pd - np.sign(kin.pd) * 1.1)
     _, r = evaluate(HomeConfigurationLevel(N, Q0, 0.75, 4.5), kin)
@@ -99,24 +99,21 @@ def test_level3_is_eq_40_and_level4_is_eq_41():
     np.testing.assert_allclose(r.task.b, -4.5 * kin.qd + 0.75 * (Q0 - kin.q))
     with pytest.raises(ValueError, match="q0"):
         HomeConfigurationLevel(N, Q0[:6], 0.75, 4.5)
-    for lvl in (SpeedReductionLevel(N, 0.01, 1.1), HomeConfigurationLevel(N, Q0, 0.75, 4.5)):
+    for lvl in (SpeedReductionLevel(N, T_S, 0.01, 1.1), HomeConfigurationLevel(N, Q0, 0.75, 4.5)):
         _, r = evaluate(lvl, kinematics(valid=False))
         assert r.hold == 1.0
 
 
-def test_level1_presses_with_F_z_ref_on_a_spring_surface():
-    """Sign convention: a point tool (J_n = I on 6 'joints') above a surface of stiffness k, the
-    tool frame's z pointing from the surface to the tool, F_t the wrench the tool exerts on the
-    surface (F_t,z = −k·penetration). Level 1 alone at T_s, q̈ = A⁺b integrated as in Table line
-    23: F_t,z settles in the chattering band of 001 Eq 24 around F_z,ref = −10 N (a push)."""
-    k = 2000.0                                                      # N/m, a soft plate
-    lvl = TreatmentForceLevel(6, T_S, **L1)
+def _spring_loop(switching=None, k=2000.0, seconds=20.0):
+    """Level 1 alone on a point tool (J_n = I on 6 'joints') above a surface of stiffness k (N/m),
+    the tool frame's z from the surface to the tool, F_t the wrench the tool exerts on the surface
+    (F_t,z = −k·penetration); q̈ = A⁺b integrated as in Table line 23. Returns F_t,z per tick."""
+    lvl = TreatmentForceLevel(6, T_S, **L1, switching=switching)
     ctx = lvl.CreateDefaultContext()
     z, vz = 0.002, 0.0                                              # 2 mm above the surface
     Fz = []
-    for _ in range(int(20.0 / T_S)):
-        pen = max(0.0, -z)
-        F = np.array([0, 0, -k * pen, 0, 0, 0], float)
+    for _ in range(int(seconds / T_S)):
+        F = np.array([0, 0, -k * max(0.0, -z), 0, 0, 0], float)
         kin = Kinematics(q=np.zeros(6), qd=np.array([0, 0, vz, 0, 0, 0]), p=np.zeros(6),
                          pd=np.zeros(6), J=np.eye(6), J_n=np.eye(6), R_WT=np.eye(3), p_WT=np.zeros(3))
         lvl.get_input_port(0).FixValue(ctx, kin)
@@ -127,9 +124,38 @@ def test_level1_presses_with_F_z_ref_on_a_spring_surface():
         z += T_S * vz
         ctx.SetDiscreteState(0, r.x_next)
         Fz.append(F[2])
-    Fz = np.array(Fz)
+    return np.array(Fz)
+
+
+def test_level1_super_twisting_chatters_less_than_sign():
+    """001 §7.4: the super-twisting variant (the paper's best) keeps F_z at F_z,ref with less
+    tick-to-tick switching of the force than the sign law. Gains from Levant's rule
+    (control/super_twisting.py) with g = W̄_1z k u1+ (the gain of the switching on φ̇_z) and a
+    drift bound C = g / 1 s."""
+    from hrc_drake.control.super_twisting import super_twisting_gains
+    from hrc_drake.control.switching import SwitchingConfig, make_switching
+
+    k = 2000.0
+    g = 0.75 * k * 0.06
+    k1, k2 = super_twisting_gains(g / 1.0, g)
+    st = make_switching(SwitchingConfig(name="super_twisting", k1=float(k1), k2=float(k2)))
+    tails = {}
+    for name, sw in (("sign", None), ("super_twisting", st)):
+        Fz = _spring_loop(sw, k)
+        tail = Fz[-int(5.0 / T_S):]
+        assert np.all(tail < 0), f"{name}: contact lost"
+        assert abs(np.mean(tail) + 10.0) < 0.5, name
+        tails[name] = tail
+    jitter = {n: float(np.sqrt(np.mean(np.diff(v) ** 2))) for n, v in tails.items()}
+    assert jitter["super_twisting"] * 3.0 <= jitter["sign"], jitter
+
+
+def test_level1_presses_with_F_z_ref_on_a_spring_surface():
+    """Sign convention (F_z,ref = −10 N is a push; _spring_loop): F_t,z settles in the chattering
+    band of 001 Eq 24 around F_z,ref."""
+    k = 2000.0                                                      # N/m, a soft plate
+    tail = _spring_loop(None, k)[-int(5.0 / T_S):]
     band = T_S * 0.06 * 0.75 * k                                    # Δφ of Eq 24 with W_1,z = W̄ k
-    tail = Fz[-int(5.0 / T_S):]
     assert np.all(tail < 0), "contact lost"
     assert abs(np.mean(tail) + 10.0) < 0.5
     assert np.max(np.abs(tail + 10.0)) <= 4 * band + 0.5, (np.max(np.abs(tail + 10.0)), band)

@@ -40,6 +40,7 @@ from hrc_drake.cells.guided.scene import (GRIP_FRAME, GUIDE_SENSOR_WELD, HANDLE_
                                           TOOL_BODY, TREATMENT_SENSOR_WELD, GuidedSceneParams,
                                           add_guided_scene, add_robot_and_tool, lock_support,
                                           set_support_gains, support_gravity_feedforward)
+from hrc_drake.control.switching import make_switching
 from hrc_drake.levels.guidance import GuidanceLevel
 from hrc_drake.levels.home_configuration import HomeConfigurationLevel
 from hrc_drake.levels.speed_reduction import SpeedReductionLevel
@@ -106,10 +107,13 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
 
     # --- the priority controller: Levels 1-4 (§4.4-4.7), solver, q̇_c to the joint velocity loop
     l1, l2, l3, l4 = cfg.level1, cfg.level2, cfg.level3, cfg.level4
-    level1 = TreatmentForceLevel(n, T_s, l1.F_z_ref, l1.K_1, l1.W1_bar, l1.u1_plus)
-    level2 = GuidanceLevel(n, T_s, l2.F_l0, l2.K_2, l2.W2_bar, l2.u2_plus)
+    level1 = TreatmentForceLevel(n, T_s, l1.F_z_ref, l1.K_1, l1.W1_bar, l1.u1_plus,
+                                 switching=make_switching(l1.switching))
+    level2 = GuidanceLevel(n, T_s, l2.F_l0, l2.K_2, l2.W2_bar, l2.u2_plus,
+                           switching=make_switching(l2.switching, one_side=True))
     levels = [("level1_treatment_force", level1), ("level2_guidance", level2),
-              ("level3_speed_reduction", SpeedReductionLevel(n, l3.K_3v, l3.u3_plus)),
+              ("level3_speed_reduction", SpeedReductionLevel(n, T_s, l3.K_3v, l3.u3_plus,
+                                                             switching=make_switching(l3.switching))),
               ("level4_home_configuration", HomeConfigurationLevel(n, cfg.q0(), l4.K_4p, l4.K_4v))]
     R_WN = RotationMatrix(RollPitchYaw(cfg.robot.R_WN_rpy))
     ctrl = add_priority_controller(builder, "robot", T_s, plant, scene.robot, control_plant, tcp_out,

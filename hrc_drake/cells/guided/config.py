@@ -12,6 +12,7 @@ import numpy as np
 
 from hrc_drake.cells.common.arm_config import ArmConfig
 from hrc_drake.config import ConfigError, require_nonnegative, require_positive, require_vector
+from hrc_drake.control.switching import SwitchingConfig
 from hrc_drake.systems.operator.hand_model import HandParameters
 from hrc_drake.systems.sensors.force_torque_sensor import ForceTorqueSensorConfig
 
@@ -28,6 +29,7 @@ class Level1Config:
     u1_plus: float = 0.06
     W1_bar: list[float] = field(default_factory=lambda: [0.75, 12.0, 12.0])   # z, α, β
     K_1: list[float] = field(default_factory=lambda: [0.15, 0.15, 0.15])      # s
+    switching: SwitchingConfig = field(default_factory=SwitchingConfig)      # 001 §7.4; sign = Eq 33
 
 
 @dataclass
@@ -38,6 +40,7 @@ class Level2Config:
     u2_plus: float = 0.2
     K_2: float = 0.075       # s
     W2_bar: float = 1.0
+    switching: SwitchingConfig = field(default_factory=SwitchingConfig)      # 001 §7.4; pos = Eq 38
 
 
 @dataclass
@@ -46,6 +49,7 @@ class Level3Config:
 
     K_3v: float = 0.01       # 1/s
     u3_plus: float = 1.1
+    switching: SwitchingConfig = field(default_factory=SwitchingConfig)      # 001 §7.4; sign = Eq 40
 
 
 @dataclass
@@ -117,6 +121,11 @@ class GuidedCellConfig:
         require_nonnegative("level4.K_4v", l4.K_4v)
         require_nonnegative("level4.K_4p", l4.K_4p)
         require_vector("level4.q0_deg", l4.q0_deg, NUM_JOINTS)
+        for key in ("level1", "level2", "level3"):
+            try:
+                getattr(self, key).switching.validate(f"{key}.switching")
+            except ValueError as e:
+                raise ConfigError(str(e)) from e
         self.robot.validate("robot", NUM_JOINTS)
         self.guide_sensor.validate("guide_sensor")
         self.treatment_sensor.validate("treatment_sensor")
