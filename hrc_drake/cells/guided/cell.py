@@ -18,8 +18,13 @@ wrench the robot side exerts (−1 ×), in the control frame "tcp_out" = tcp rot
 (z from the surface to the tool): the convention that makes F_z,ref = −10 N a push
 (hrc_drake/levels/treatment_force.py).
 
-Signals: group "robot" (the controller's, plus F_treat, F_guide, sigma1, phi1, sigma2, phi2,
-active2), group "operator" (the hand).
+Level 2 reads the guide sensor (level2.force = "guide", 001 §4.5) or, not in 001, the guide wrench
+minus the treatment wrench ("guide_minus_treatment": what acts on the handle), because the guide
+sensor above the handle also carries the treatment contact: its friction, up to μ |F_z| ≈ 3 N
+with the paper's −10 N, is as large as F_l,0 and activates Level 2 with nobody guiding.
+
+Signals: group "robot" (the controller's, plus F_treat, F_guide, F_level2, sigma1, phi1, sigma2,
+phi2, active2), group "operator" (the hand).
 """
 
 from __future__ import annotations
@@ -32,7 +37,7 @@ from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
 from pydrake.multibody.tree import FixedOffsetFrame
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, Gain
+from pydrake.systems.primitives import Adder, ConstantVectorSource, Gain
 
 from hrc_drake.cells.common.runtime import Cell
 from hrc_drake.cells.guided.config import GuidedCellConfig
@@ -121,7 +126,15 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
                                    sv_threshold=cfg.sv_threshold, qdd_max=cfg.robot.qdd_max,
                                    hold_decel=cfg.robot.hold_decel)
     builder.Connect(F_t, level1.GetInputPort("F_t"))
-    builder.Connect(F_g, level2.GetInputPort("F_g"))
+    F_l2 = F_g
+    if l2.force == "guide_minus_treatment":    # the handle's own wrench: hand (+ handle weight)
+        diff = builder.AddNamedSystem("guide_minus_treatment", Adder(2, 6))
+        minus_t = builder.AddNamedSystem("treatment_sensor_negated", Gain(-1.0, 6))
+        builder.Connect(F_t, minus_t.get_input_port())
+        builder.Connect(F_g, diff.get_input_port(0))
+        builder.Connect(minus_t.get_output_port(), diff.get_input_port(1))
+        F_l2 = diff.get_output_port()
+    builder.Connect(F_l2, level2.GetInputPort("F_g"))
 
     # --- the world around: the plate support (on the table), the operator's hand
     support_ref = builder.AddNamedSystem("plate_support_reference",
@@ -136,6 +149,7 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
     log = ctrl.log
     log.add("F_treat", F_t)
     log.add("F_guide", F_g)
+    log.add("F_level2", F_l2)          # what Level 2 reads (level2.force)
     log.add("F_treat_true", treat.GetOutputPort("wrench_true"))
     for name, port, idx in (("sigma1", level1.GetOutputPort("sigma1"), None),
                             ("phi1", level1.GetOutputPort("phi1"), None),

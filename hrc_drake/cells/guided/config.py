@@ -41,6 +41,10 @@ class Level2Config:
     K_2: float = 0.075       # s
     W2_bar: float = 1.0
     switching: SwitchingConfig = field(default_factory=SwitchingConfig)      # 001 §7.4; pos = Eq 38
+    #: what Level 2 reads: "guide" (the guide sensor, 001 §4.5; it also carries the treatment
+    #: contact, friction included) or "guide_minus_treatment" (not in 001: the guide wrench minus
+    #: the treatment wrench, i.e. what acts on the handle: the operator's hand and the handle's weight)
+    force: str = "guide"
 
 
 @dataclass
@@ -116,6 +120,8 @@ class GuidedCellConfig:
         require_nonnegative("level2.F_l0", l2.F_l0)
         for key in ("u2_plus", "K_2", "W2_bar"):
             require_nonnegative(f"level2.{key}", getattr(l2, key))
+        if l2.force not in ("guide", "guide_minus_treatment"):
+            raise ConfigError(f"level2.force: 'guide' or 'guide_minus_treatment' (got {l2.force!r})")
         require_nonnegative("level3.K_3v", l3.K_3v)
         require_nonnegative("level3.u3_plus", l3.u3_plus)
         require_nonnegative("level4.K_4v", l4.K_4v)
