@@ -57,7 +57,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 
-def _phi_vector(phi: ArrayLike) -> np.ndarray:
+def phi_vector(phi: ArrayLike) -> np.ndarray:
+    """phi as a finite vector (m,); ValueError otherwise (the caller holds instead)."""
     p = np.atleast_1d(np.asarray(phi, dtype=float))
     if p.ndim != 1:
         raise ValueError(f"phi must be a vector (m,), got shape {p.shape}")
@@ -104,7 +105,7 @@ def super_twisting_step(
         (s_k (m,), z_{k+1} (m,)): the switching value for b = -W s u+ over [k T_s, (k+1) T_s)
         and the next state.
     """
-    p = _phi_vector(phi)
+    p = phi_vector(phi)
     zz = _state_vector(z, p.shape[0], "super-twisting")
     T = _period(T_s)
     sg = np.sign(p)
@@ -139,7 +140,7 @@ def twisting_step(
     Returns:
         (s_k (m,), [s_k, phi_k] (2m,)).
     """
-    p = _phi_vector(phi)
+    p = phi_vector(phi)
     m = p.shape[0]
     x = _state_vector(state, 2 * m, "twisting")
     T = _period(T_s)

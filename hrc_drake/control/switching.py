@@ -44,7 +44,7 @@ from typing import Callable
 import numpy as np
 from numpy.typing import ArrayLike
 
-from hrc_drake.control.super_twisting import super_twisting_step, twisting_step
+from hrc_drake.control.super_twisting import phi_vector, super_twisting_step, twisting_step
 
 SwitchingFunction = Callable[[ArrayLike], np.ndarray]
 
@@ -296,7 +296,7 @@ class MemorylessSwitching(Switching):
         self.function = function
 
     def step(self, phi: ArrayLike, state: ArrayLike, T_s: float) -> tuple[np.ndarray, np.ndarray]:
-        p = _finite_vector(phi)
+        p = phi_vector(phi)
         if not (np.isfinite(float(T_s)) and float(T_s) > 0.0):
             raise ValueError(f"T_s must be finite and > 0, got {T_s!r}")
         if np.asarray(state, dtype=float).size != 0:
@@ -378,12 +378,3 @@ def boundary_layer_rate(width: float, T_s: float, g: ArrayLike) -> np.ndarray:
     1..2: decaying oscillation; >= 2: no convergence, chattering like sign.
     """
     return float(T_s) * np.abs(np.asarray(g, dtype=float)) / _check_width(width)
-
-
-def _finite_vector(phi: ArrayLike) -> np.ndarray:
-    p = np.atleast_1d(np.asarray(phi, dtype=float))
-    if p.ndim != 1:
-        raise ValueError(f"phi must be a vector (m,), got shape {p.shape}")
-    if not np.all(np.isfinite(p)):
-        raise ValueError(f"non-finite phi {p}")
-    return p
