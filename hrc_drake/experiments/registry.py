@@ -16,6 +16,7 @@ from hrc_drake.experiments.cell_entry import CellEntry
 CELL_MODULES: dict[str, str] = {
     "dc_motor": "hrc_drake.cells.dc_motor.entry",
     "sanding_cell": "hrc_drake.cells.sanding.entry",
+    "guided_cell": "hrc_drake.cells.guided.entry",
 }
 
 

@@ -33,3 +33,13 @@ def test_bad_values_name_their_key(override, key):
     cfg = apply_overrides(GuidedCellConfig(), [override])
     with pytest.raises(ConfigError, match=rf"^{key}:"):
         cfg.validate()
+
+
+def test_the_yaml_is_the_dataclass_defaults():
+    """diagrams/guided_cell.yaml (the cell's configuration) holds exactly the §7.2 defaults."""
+    from hrc_drake.config import config_to_dict, load_config
+    from hrc_drake.paths import diagram_config
+
+    cfg = load_config(GuidedCellConfig, diagram_config("guided_cell"))
+    cfg.validate()
+    assert config_to_dict(cfg) == config_to_dict(GuidedCellConfig())
