@@ -13,6 +13,7 @@ STATE_SIZE = 7   # [F_prev (6), count]
 
 
 def initial_state() -> np.ndarray:
+    """No previous sample: also the state after an unusable reading (the differences restart)."""
     return np.zeros(STATE_SIZE)
 
 
@@ -23,8 +24,3 @@ def force_rate(F: np.ndarray, x: np.ndarray, T_s: float) -> tuple[np.ndarray, np
     else:
         Fd = (F - x[:6]) / T_s
     return Fd, np.concatenate([F, [1.0]])
-
-
-def restart_state() -> np.ndarray:
-    """The state after an unusable reading: the next usable one starts the differences again."""
-    return initial_state()

@@ -70,7 +70,7 @@ class GuidanceLevel(PriorityLevel):
         F = np.asarray(self._F.Eval(context), dtype=float)
         if not (all_finite(F) and kinematics_usable(kin)):
             nan = np.array([np.nan])
-            return self.hold_result(kin, np.concatenate([force_derivative.restart_state(), self._sw0]),
+            return self.hold_result(kin, np.concatenate([force_derivative.initial_state(), self._sw0]),
                                     sigma2=nan, phi2=nan, active2=np.zeros(1))
         x = self.state(context)
         Fd, x_force = force_derivative.force_rate(F, x[:force_derivative.STATE_SIZE], self.T_s)

@@ -3,11 +3,12 @@ Table lines 12-13:
 
     J q̈_c = −K_3,v ṗ − sign(ṗ) u_3⁺
 
-Switching (001 §7.4): sign by default; a hrc_drake.control.switching.Switching with memory
-(super-twisting, twisting) keeps it in the level's discrete state.
 It brakes the tool wherever the higher levels leave freedom: when the operator lets go (Level 2
-inactive) the tool comes to a smooth stop on the surface. Stateless. Hold while the kinematics are
-invalid.
+inactive) the tool comes to a stop on the surface. Hold while the kinematics are invalid.
+
+Switching (001 §7.4): sign by default (the level is then stateless); a
+hrc_drake.control.switching.Switching with memory (super-twisting, twisting) keeps it in the
+level's discrete state.
 """
 
 from __future__ import annotations

@@ -71,7 +71,7 @@ class TreatmentForceLevel(PriorityLevel):
         kin: Kinematics = self.kinematics_port.Eval(context)
         F = np.asarray(self._F.Eval(context), dtype=float)
         nan3 = np.full(3, np.nan)
-        restart = np.concatenate([force_derivative.restart_state(), self._sw0])
+        restart = np.concatenate([force_derivative.initial_state(), self._sw0])
         if not (all_finite(F) and kinematics_usable(kin)):
             return self.hold_result(kin, restart, sigma1=nan3, phi1=nan3)
         x = self.state(context)

@@ -53,7 +53,7 @@ from hrc_drake.levels.treatment_force import TreatmentForceLevel
 from hrc_drake.outputs import SignalRecorder
 from hrc_drake.systems.controller.priority_controller import add_priority_controller
 from hrc_drake.systems.operator.hand_model import OperatorScript, add_hand
-from hrc_drake.systems.sensors.force_torque_sensor import ForceTorqueSensor, ForceTorqueSensorConfig
+from hrc_drake.systems.sensors.force_torque_sensor import ForceTorqueSensorConfig, add_force_torque_sensor
 
 NUM_JOINTS = 7
 #: the control frame: tcp turned by π about its x axis (z from the surface to the tool)
@@ -76,11 +76,8 @@ def _sensor(builder, plant, tool, weld: str, body: str, s: ForceTorqueSensorConf
     B = plant.GetBodyByName(body, tool)
     X_B_tcp = plant.GetFrameByName(TCP_FRAME, tool).CalcPose(plant.CreateDefaultContext(), B.body_frame())
     X_B_out = X_B_tcp.multiply(X_TCP_OUT)
-    ft = builder.AddNamedSystem(name, ForceTorqueSensor(
-        plant, plant.GetJointByName(weld, tool), B, X_B_out.translation(), period=s.sensor_period,
-        cutoff_hz=s.cutoff_hz, noise_std=s.noise_std, bias=s.bias, seed=seed,
-        R_tool_body_to_tool=X_B_out.rotation(), compensate_weight=s.compensate_weight))
-    ft.connect_to_plant(builder, plant, compensate_inertia=s.compensate_inertia)
+    ft = add_force_torque_sensor(builder, plant, name, plant.GetJointByName(weld, tool), B,
+                                 X_B_out.translation(), s, seed, R_tool_body_to_tool=X_B_out.rotation())
     flip = builder.AddNamedSystem(f"{name}_exerted", Gain(-1.0, 6))
     builder.Connect(ft.GetOutputPort("wrench"), flip.get_input_port())
     return ft, flip.get_output_port()

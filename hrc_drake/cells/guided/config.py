@@ -135,8 +135,5 @@ class GuidedCellConfig:
         self.robot.validate("robot", NUM_JOINTS)
         self.guide_sensor.validate("guide_sensor")
         self.treatment_sensor.validate("treatment_sensor")
-        for k in ("stiffness", "damping", "max_force", "max_torque"):
-            require_nonnegative(f"hand.{k}", getattr(self.hand, k))
-        require_positive("hand.release_time", self.hand.release_time)
-        require_positive("hand.period", self.hand.period)
+        self.hand.validate("hand")
         require_positive("sv_threshold", self.sv_threshold)

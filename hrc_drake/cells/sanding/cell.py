@@ -82,7 +82,7 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     mesh, panel_body = door_panel(), plant.GetBodyByName("door_panel", scene.panel)
     control_plant, tcp_c = build_control_plant()
     stand_q0 = np.asarray(relocation_script.initial, float)
-    q0 = _start_configuration(cfg, plant, scene.stand, panel_body, stand_q0, control_plant, tcp_c)
+    q0 = _start_configuration(cfg, plant, scene.stand, panel_body, mesh, stand_q0, control_plant, tcp_c)
 
     # --- the workpiece pose (000 §1.3.2): ground truth or the camera network, then smoothed
     true_pose = builder.AddNamedSystem("workpiece_true_pose", WorkpiecePoseFromPlant(panel_body.index()))
@@ -174,7 +174,8 @@ def add_automatic_reference(builder: DiagramBuilder, cfg: SandingCellConfig, mes
     return cycle
 
 
-def _start_configuration(cfg: SandingCellConfig, plant, stand, panel_body, stand_q0, control_plant, tcp_c) -> np.ndarray:
+def _start_configuration(cfg: SandingCellConfig, plant, stand, panel_body, mesh, stand_q0, control_plant,
+                         tcp_c) -> np.ndarray:
     """cfg.robot.q0, or, with cfg.robot.start_tool_position_W, the IK solution with the tool
     point there and the tool axis on the panel's normal at the closest skin point."""
     q0 = np.asarray(cfg.robot.q0, float)
@@ -183,7 +184,6 @@ def _start_configuration(cfg: SandingCellConfig, plant, stand, panel_body, stand
     ctx0 = plant.CreateDefaultContext()
     plant.SetPositions(ctx0, stand, stand_q0)
     X_WO0 = panel_body.EvalPoseInWorld(ctx0)
-    mesh = door_panel()
     p_start = np.asarray(cfg.robot.start_tool_position_W, float)
     _, u_O, _ = MeshProximityQuery(mesh.vertices, mesh.triangles).query(X_WO0.inverse().multiply(p_start)[None, :])
     n_W = X_WO0.rotation().matrix() @ u_O[0]

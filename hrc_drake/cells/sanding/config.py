@@ -363,11 +363,7 @@ class SandingCellConfig:
             raise ConfigError(f"workpiece.proximity_normal: must be 'smooth' or 'geometric' "
                               f"(got {w.proximity_normal!r})")
 
-        h = self.hand
-        for k in ("stiffness", "damping", "max_force", "max_torque"):
-            require_nonnegative(f"hand.{k}", getattr(h, k))
-        require_positive("hand.release_time", h.release_time)
-        require_positive("hand.period", h.period)
+        self.hand.validate("hand")
         self.operator.validate("operator")
 
         if self.vision.mode not in VISION_MODES:

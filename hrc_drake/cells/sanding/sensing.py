@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder, OutputPort
 
-from hrc_drake.systems.sensors.force_torque_sensor import ForceTorqueSensor
+from hrc_drake.systems.sensors.force_torque_sensor import ForceTorqueSensor, add_force_torque_sensor
 from hrc_drake.systems.sensors.surface_proximity import SurfaceProximity
 from hrc_drake.systems.signals.min_of import MinOf
 from hrc_drake.workpieces.door_panel import DoorPanelMesh
@@ -35,11 +35,8 @@ def add_sanding_sensing(builder: DiagramBuilder, plant: MultibodyPlant, cfg, too
     s = cfg.guidance_sensor
     faults = [(a, b, "nan") for a, b in cfg.faults.force_nan] + \
              [(a, b, "freeze") for a, b in cfg.faults.force_freeze]
-    ft = builder.AddNamedSystem("guidance_sensor", ForceTorqueSensor(
-        plant, plant.GetJointByName("ft_sensor_weld", tool), sander, p_BP,
-        period=s.sensor_period, cutoff_hz=s.cutoff_hz, noise_std=s.noise_std, bias=s.bias,
-        seed=seed, faults=faults, compensate_weight=s.compensate_weight))
-    ft.connect_to_plant(builder, plant, compensate_inertia=s.compensate_inertia)
+    ft = add_force_torque_sensor(builder, plant, "guidance_sensor", plant.GetJointByName("ft_sensor_weld", tool),
+                                 sander, p_BP, s, seed, faults)
     prox = builder.AddNamedSystem("surface_proximity", SurfaceProximity(
         mesh.vertices, mesh.triangles, cfg.workpiece.proximity_normal))
     prox_true = builder.AddNamedSystem("surface_proximity_true", SurfaceProximity(

@@ -155,6 +155,15 @@ class HandParameters:
     release_time: float = 0.15
     period: float = 0.01
 
+    def validate(self, prefix: str = "hand") -> None:
+        """Raises ConfigError("<prefix>.<key>: ...") for the first invalid value."""
+        from hrc_drake.config import require_nonnegative, require_positive
+
+        for k in ("stiffness", "damping", "max_force", "max_torque"):
+            require_nonnegative(f"{prefix}.{k}", getattr(self, k))
+        require_positive(f"{prefix}.release_time", self.release_time)
+        require_positive(f"{prefix}.period", self.period)
+
 
 @dataclass
 class OperatorConfig:

@@ -349,3 +349,18 @@ def _vec6(v: ArrayLike, name: str) -> np.ndarray:
     if not np.isfinite(a).all():
         raise ValueError(f"{name} must be finite, got {v!r}")
     return a
+
+
+def add_force_torque_sensor(builder: DiagramBuilder, plant: MultibodyPlant, name: str, weld_joint: Joint,
+                            tool_body: RigidBody, tool_point_in_tool_body: ArrayLike,
+                            cfg: ForceTorqueSensorConfig, seed: int = 0,
+                            faults: Sequence[tuple[float, float, str]] = (),
+                            R_tool_body_to_tool: RotationMatrix | np.ndarray | None = None) -> ForceTorqueSensor:
+    """A ForceTorqueSensor with the numbers of `cfg`, added to `builder` as `name` and connected to
+    `plant` (inertia compensation as cfg.compensate_inertia)."""
+    sensor = builder.AddNamedSystem(name, ForceTorqueSensor(
+        plant, weld_joint, tool_body, tool_point_in_tool_body, period=cfg.sensor_period,
+        cutoff_hz=cfg.cutoff_hz, noise_std=cfg.noise_std, bias=cfg.bias, seed=seed, faults=faults,
+        R_tool_body_to_tool=R_tool_body_to_tool, compensate_weight=cfg.compensate_weight))
+    sensor.connect_to_plant(builder, plant, compensate_inertia=cfg.compensate_inertia)
+    return sensor
