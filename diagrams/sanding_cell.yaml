@@ -15,10 +15,12 @@ level1:                   # §3.2, Eqs 10-18; §5.2 ii)
   M: 0.35                 # m, semi-axis along O z
   center: [-0.15, -0.12, 0.05]   # m in O, not in 000
   activation: predictive  # one-side rows: predictive (one step ahead, not in 000) | paper (000 Eq 17)
+  switching: {name: sign} # 001 §7.4, not in 000: sign (= pos of Eq 17) | sat | tanh | quasi_continuous | super_twisting | twisting
 level2:                   # §3.3, Eq 19; §5.2 iii)
   K_p2: 1.5
   K_d2: 1.8
   u2_plus: 0.01
+  switching: {name: sign} # 001 §7.4, not in 000: sign = Eq 19
 level3:                   # §3.4, Eqs 20-23; §5.2 iv)  (M3 = 10 I, C3 = 70 I)
   M3: 10.0
   C3: 70.0
@@ -27,6 +29,7 @@ level3:                   # §3.4, Eqs 20-23; §5.2 iv)  (M3 = 10 I, C3 = 70 I)
   u3a_plus: 0.01
   K_p3: 2.0
   K_d3: 4.2
+  switching: {name: sign} # 001 §7.4, not in 000: sign = Eqs 22-23
 automatic:                # §3.4.2; no values in 000
   enabled: true
   points: [[-0.22, -0.02, -0.00616], [-0.08, -0.22, -0.03104]]   # m in O, on the skin

@@ -21,6 +21,16 @@ predicted position); for φ_d the surface is taken as its tangent plane over one
 d' = d − n·T_s v', so φ_d' = ε_d − d + (T_s + K_d1) n·v' with v' = v + T_s (J̇_v q̇ + J_v q̈_c)
 (the surface curvature over one tick, T_s² v_t²/(2R), is neglected).
 
+Switching (001_920554ab7f6b80e6.txt §7.4, 001 Eq 13): pos by default (000 Eq 17 / Eq 9 exactly;
+the level is then stateless). A one-side hrc_drake.control.switching.Switching (tanh, sat,
+quasi-continuous, super-twisting, twisting made one-side) replaces pos(φ) row by row: in "paper"
+mode b_1 = −W s(φ) u_1⁺ with the rows active where s(φ) > 0, i.e. where φ > 0 (one_side_smc);
+in "predictive" mode a violated row (φ_k > 0) is brought back at the rate W s(φ_k) u_1⁺ instead
+of W u_1⁺ (rule P2 of hrc_drake/control/one_side.py with s in place of pos; this reading is not in
+000/001). A switching with memory keeps it in the level's discrete state (2 rows); the memory of a
+row is reset while φ ≤ 0 (hrc_drake/control/super_twisting.py) and the whole memory restarts
+whenever the level holds.
+
 Frames: n (from the tool point towards the nearest surface point, 000 Fig. 2) and J_v are in the
 world frame W (the robot base frame of the paper); R_w = R_WO is the workpiece rotation, and the
 superellipsoid is expressed in the workpiece frame O with centre `center_O` (000 footnote 3: the
@@ -47,7 +57,8 @@ from pydrake.systems.framework import Context
 from hrc_drake.control.one_side import ACTIVATIONS, OneSideRows, predictive_rows
 from hrc_drake.control.smc import one_side_smc
 from hrc_drake.control.superellipsoid import superellipsoid_constraint, superellipsoid_next_tick
-from hrc_drake.control.switching import pos
+from hrc_drake.control.switching import (MemorylessSwitching, Switching, SwitchingFunction, held,
+                                         make_switching, pos)
 from hrc_drake.levels.base import LevelResult, PriorityLevel
 from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, kinematics_usable
 from hrc_drake.systems.controller.types import Kinematics, TaskEquation
@@ -83,8 +94,11 @@ def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO:
                                W: float, H: float, M: float, m: float,
                                center_O: np.ndarray, weights: ArrayLike = 1.0,
                                activation: str = "paper", T_s: float = 0.01,
-                               ) -> tuple[TaskEquation, np.ndarray, np.ndarray]:
-    """(A_1, b_1) of 000 Eq 17, the 8 diagnostics and L_g φ_1 (2, n), for valid, finite inputs.
+                               switching: Switching | None = None,
+                               switching_state: ArrayLike | None = None,
+                               ) -> tuple[TaskEquation, np.ndarray, np.ndarray, np.ndarray]:
+    """(A_1, b_1) of 000 Eq 17, the 8 diagnostics, L_g φ_1 (2, n) and the next switching memory,
+    for valid, finite inputs.
 
     Args:
         kin: robot kinematics (J_v = kin.J[:3], tool point kin.p_WT, q̇ = kin.qd).
@@ -96,7 +110,13 @@ def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO:
         weights: switching-gain weights W_in of 001 Eq 13 for the (approach, boundary) rows;
             1 reproduces 000 Eq 17, which has none.
         activation: "paper" (Eq 17) or "predictive" (module docstring). T_s: controller period
-            (s), for the predictive rows.
+            (s), for the predictive rows and the switching.
+        switching: a one-side Switching replacing pos(φ) (001 §7.4, module docstring); None:
+            pos, 000 Eq 17. switching_state: its memory at this tick (size
+            switching.state_size(2); None: its initial state).
+
+    Returns:
+        (task, diagnostics (8,), L_g φ_1 (2, n), next switching memory (empty without memory)).
     """
     J_v = np.asarray(kin.J, dtype=float)[:3]
     n = np.asarray(n_W, dtype=float)
@@ -105,26 +125,48 @@ def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO:
     # Eq 18: L_g φ_1 = [K_d1 nᵀ ; K_b1 Cᵀ R_wᵀ] J_v ; Eq 17 / Table 1 lines 16-17.
     Lg = np.vstack([K_d1 * (n @ J_v), K_b1 * (g_W @ J_v)])
     phi = np.array([phi_d, phi_b])
+    switch, sw_next = _one_side_switch(switching, phi, switching_state, T_s)
     rows = None
     if activation == "predictive":
         rows = next_tick_rows(kin, d, n, X_WO, eps_d, K_d1, K_b1, u1_plus, W, H, M, m, center_O,
-                              weights, T_s, phi)
+                              weights, T_s, phi, switch)
         A, b = predictive_rows(rows)
     else:
-        A, b = one_side_smc(phi, Lg, weights, u1_plus)
+        A, b = one_side_smc(phi, Lg, weights, u1_plus, switch)
     active = pos(phi)
     diag = np.array([phi_d, float(active[0]), sigma_b, phi_b, float(active[1]), *p_w])
     task = TaskEquation(A=A, b=b, name="approach_and_boundary",
                         diagnostics=dict(zip(DIAGNOSTICS, diag.tolist()), hold=0.0), one_side=rows)
-    return task, diag, Lg
+    return task, diag, Lg, sw_next
+
+
+def _one_side_switch(switching: Switching | None, phi: np.ndarray, state: ArrayLike | None,
+                     T_s: float) -> tuple[SwitchingFunction, np.ndarray]:
+    """(switching function of this tick, next memory) for the rows φ (001 Eq 13 with the
+    switching of 001 §7.4). A memoryless switching gives its own function (pos by default, the
+    exact law of 000 Eq 17) and no memory; one with memory is stepped once and held."""
+    if switching is None:
+        return pos, np.zeros(0)
+    if not switching.one_side:
+        raise ValueError("the approach and boundary rows need a one-side switching "
+                         "(make_switching(..., one_side=True))")
+    if isinstance(switching, MemorylessSwitching):
+        return switching.function, np.zeros(0)
+    x = switching.initial_state(phi.shape[0]) if state is None else state
+    value, x_next = switching.step(phi, x, T_s)
+    return held(value), x_next
 
 
 def next_tick_rows(kin: Kinematics, d: float, n_W: np.ndarray, X_WO: RigidTransform,
                    eps_d: float, K_d1: float, K_b1: float, u1_plus: float,
                    W: float, H: float, M: float, m: float, center_O: np.ndarray,
-                   weights: ArrayLike, T_s: float, phi: np.ndarray) -> OneSideRows:
+                   weights: ArrayLike, T_s: float, phi: np.ndarray,
+                   switch: SwitchingFunction = pos) -> OneSideRows:
     """The one-tick prediction (hrc_drake/control/one_side.py, P1) of the approach and boundary
-    rows (module docstring): φ_{k+1} ≈ φ_free + T_s L q̈_c."""
+    rows (module docstring): φ_{k+1} ≈ φ_free + T_s L q̈_c.
+
+    The reaching rate of a violated row (φ > 0) is W switch(φ) u_1⁺ (module docstring; with
+    ``pos`` the paper's W u_1⁺, 001 Eq 14); rows with φ ≤ 0 keep W u_1⁺ (unused there, P2)."""
     J_v = np.asarray(kin.J, dtype=float)[:3]
     v = J_v @ np.asarray(kin.qd, dtype=float)
     a0 = np.asarray(kin.a_bias_W, dtype=float)
@@ -136,9 +178,11 @@ def next_tick_rows(kin: Kinematics, d: float, n_W: np.ndarray, X_WO: RigidTransf
     phi_b_free, l_b = superellipsoid_next_tick(kin.p_WT, v, a0, center_W, R_WO.T, W, H, M, m,
                                                K_b1, T_s)
     w = np.broadcast_to(np.asarray(weights, dtype=float), (2,))
-    return OneSideRows(phi=np.asarray(phi, dtype=float), phi_free=np.array([phi_d_free, phi_b_free]),
+    p = np.asarray(phi, dtype=float)
+    s = np.where(p > 0.0, switch(p), 1.0)
+    return OneSideRows(phi=p, phi_free=np.array([phi_d_free, phi_b_free]),
                        L=np.vstack([l_d @ J_v, l_b @ J_v]), T_s=float(T_s),
-                       reach_rate=w * float(u1_plus))
+                       reach_rate=w * float(u1_plus) * s)
 
 
 class ApproachAndBoundaryLevel(PriorityLevel):
@@ -152,8 +196,10 @@ class ApproachAndBoundaryLevel(PriorityLevel):
              output because an input was non-finite or invalid), "Lg_phi" (2n: the rows
              L_g φ_d and L_g φ_b of Eq 18, zero while holding; with the applied q̈_c they give
              the chattering band of 001 Eq 24, Δφ = T_s |L_g φ q̈_c|).
-    No state: Level 1 has no backward differences (Table 1 lines 5-7 use ṗ = J q̇). The output
-    is evaluated by the command integrator at its period T_s, which samples the whole chain.
+    No state with the default switching: Level 1 has no backward differences (Table 1 lines 5-7
+    use ṗ = J q̇). The output is evaluated by the command integrator at its period T_s, which
+    samples the whole chain. A `switching` with memory (001 §7.4) is the level's discrete state
+    (period T_s): its memory for the (approach, boundary) rows, restarted while holding.
 
     `switching_weights` (approach, boundary): the W_in of 001 Eq 13, b_1 = −W pos(φ) u_1⁺.
     The default (1, 1) is 000 Eq 17 exactly. `activation`, `T_s`: see the module docstring;
@@ -163,16 +209,25 @@ class ApproachAndBoundaryLevel(PriorityLevel):
     mode the sliding mode on φ_b needs
     W u_1⁺ > L_f φ_b ≈ σ̇_b + K_b1 vᵀ∇²σ_b v (001 Eq 14), which with 000's u_1⁺ = 0.65,
     K_b1 = 1.6, m = 4 only holds for slow outward motion near the boundary (a few cm/s).
+    `switching`: a one-side Switching (make_switching(config, one_side=True)) replacing pos(φ);
+    default pos (000 Eq 17).
     """
 
     def __init__(self, n: int, eps_d: float, K_d1: float, K_b1: float, u1_plus: float,
                  W: float, H: float, M: float, m: float, center_O: Sequence[float],
                  hold_gain: float = DEFAULT_HOLD_GAIN,
                  switching_weights: Sequence[float] = (1.0, 1.0),
-                 activation: str = "paper", T_s: float = 0.01) -> None:
+                 activation: str = "paper", T_s: float = 0.01,
+                 switching: Switching | None = None) -> None:
         if activation not in ACTIVATIONS:
             raise ValueError(f"activation must be one of {ACTIVATIONS}, got {activation!r}")
-        super().__init__(n, "approach_and_boundary", hold_gain, T_s)
+        self._sw = switching or make_switching(one_side=True)
+        if not self._sw.one_side:
+            raise ValueError("ApproachAndBoundaryLevel needs a one-side switching "
+                             "(make_switching(..., one_side=True))")
+        self._sw0 = self._sw.initial_state(2)
+        super().__init__(n, "approach_and_boundary", hold_gain, T_s,
+                         x0=self._sw0 if self._sw0.size else None)
         for name, val in (("W", W), ("H", H), ("M", M)):
             if not (np.isfinite(val) and val > 0.0):
                 raise ValueError(f"{name} must be > 0, got {val!r}")
@@ -184,7 +239,8 @@ class ApproachAndBoundaryLevel(PriorityLevel):
         self._params = dict(eps_d=float(eps_d), K_d1=float(K_d1), K_b1=float(K_b1),
                             u1_plus=float(u1_plus), W=float(W), H=float(H), M=float(M),
                             m=float(m), center_O=np.asarray(center_O, dtype=float).reshape(3),
-                            weights=w, activation=activation, T_s=self.T_s)
+                            weights=w, activation=activation, T_s=self.T_s,
+                            switching=self._sw)
         self._d = self.declare_input("d", 1)
         self._n_W = self.declare_input("n_W", 3)
         self._X_WO = self.declare_input("X_WO", RigidTransform())
@@ -200,11 +256,16 @@ class ApproachAndBoundaryLevel(PriorityLevel):
         pose_ok = all_finite(X_WO.GetAsMatrix4())
         ok = (kinematics_usable(kin) and all_finite(d, n_W) and pose_ok and valid > 0.5
               and float(np.linalg.norm(n_W)) > 0.5)
+        stateful = self._sw0.size > 0
         if ok:
-            task, diag, Lg = approach_and_boundary_task(kin, d, n_W, X_WO, **self._params)
-            return LevelResult(task, 0.0, {"diagnostics": diag, "Lg_phi": Lg.reshape(-1)})
+            task, diag, Lg, sw_next = approach_and_boundary_task(
+                kin, d, n_W, X_WO, **self._params,
+                switching_state=self.state(context) if stateful else None)
+            return LevelResult(task, 0.0, {"diagnostics": diag, "Lg_phi": Lg.reshape(-1)},
+                               sw_next if stateful else None)
         diag = self._holding_diagnostics(kin, d, n_W, X_WO, pose_ok)
-        return self.hold_result(kin, diagnostics=diag, Lg_phi=np.zeros(2 * self.n))
+        return self.hold_result(kin, self._sw0 if stateful else None,
+                                diagnostics=diag, Lg_phi=np.zeros(2 * self.n))
 
     def _holding_diagnostics(self, kin: Kinematics, d: float, n_W: np.ndarray, X_WO: RigidTransform,
                              pose_ok: bool) -> np.ndarray:

@@ -32,15 +32,26 @@ Readings chosen:
 - Hold (hrc_drake/levels/hold.py) when an input used by the active mode is non-finite or the
   Kinematics is invalid. A non-finite F also forces mode = 1 (manual), so the automatic cycle
   pauses while the guidance sensor is not trustworthy.
+
+Switching (001_920554ab7f6b80e6.txt §7.4): sign by default (Eqs 22-23 exactly); any two-sided
+hrc_drake.control.switching.Switching (sat, tanh, quasi-continuous, super-twisting, twisting)
+replaces sign(C_3 J_n q̇ − F) in the manual law and sign(ė + (K_p3/K_d3) e) in the automatic law
+(one switching for both, six rows). Its memory (if any) is appended to the level's discrete
+state; it restarts at every change of mode (the two laws have different sliding variables) and
+whenever the level holds.
 """
 
 from __future__ import annotations
+
+from typing import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike
 from pydrake.systems.framework import BasicVector, Context
 
 from hrc_drake.control.smc import admittance_rhs, hybrid_tracking_rhs
+from hrc_drake.control.switching import (MemorylessSwitching, Switching, SwitchingFunction, held,
+                                         make_switching)
 from hrc_drake.levels.base import LevelResult, PriorityLevel, backward_differences, wrap_angle
 from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, kinematics_usable
 from hrc_drake.systems.controller.types import Kinematics, TaskEquation
@@ -52,6 +63,7 @@ _ANGULAR = np.array([False, False, False, True, True, True])
 _P_PREV = slice(0, 6)
 _PD_PREV = slice(6, 12)
 _COUNT, _GAMMA, _MODE_PREV = 12, 13, 14
+_SW = 15          # switching memory from here on (none for sign)
 _NO_MODE = -1.0
 
 
@@ -82,13 +94,22 @@ class OperationModeLevel(PriorityLevel):
              Level 2's α_ref, β_ref; see module docstring; may be left unconnected).
     Outputs: "task" (abstract TaskEquation, (6, n)), "mode" (1: 1 manual, 0 automatic; depends on
              "F" only), "p_ref" (6), "hold" (1).
-    Discrete state (period T_s): [p_ref,prev (6), ṗ_ref,prev (6), count, γ_held, mode_prev].
+    Discrete state (period T_s): [p_ref,prev (6), ṗ_ref,prev (6), count, γ_held, mode_prev,
+    switching memory (switching.state_size(6); none for sign)].
+
+    Args: n joints; T_s (s); M3 (kg), C3 (N s/m): scalars, (6,) or (6, 6) diagonal; F_th (N);
+    u3m_plus (N), u3a_plus (m/s², rad/s²); K_p3 (1/s²); K_d3 (1/s); hold_gain (1/s);
+    switching: the two-sided switching of Eqs 22-23 (001 §7.4; default sign).
     """
 
     def __init__(self, n: int, T_s: float, M3: ArrayLike, C3: ArrayLike, F_th: float,
                  u3m_plus: float, u3a_plus: float, K_p3: float, K_d3: float,
-                 hold_gain: float = DEFAULT_HOLD_GAIN) -> None:
-        x0 = np.zeros(15)
+                 hold_gain: float = DEFAULT_HOLD_GAIN, switching: Switching | None = None) -> None:
+        self._sw = switching or make_switching()
+        if self._sw.one_side:
+            raise ValueError("OperationModeLevel needs a two-sided switching (make_switching(config))")
+        self._sw0 = self._sw.initial_state(6)
+        x0 = np.concatenate([np.zeros(_SW), self._sw0])
         x0[_MODE_PREV] = _NO_MODE
         super().__init__(n, "operation_mode", hold_gain, T_s, x0)
         self._M3 = _diag6(M3, "M3")
@@ -130,6 +151,7 @@ class OperationModeLevel(PriorityLevel):
             nxt = x.copy()
             nxt[_COUNT] = 0.0
             nxt[_MODE_PREV] = _NO_MODE
+            nxt[_SW:] = self._sw0
             return self.hold_result(kin, nxt, p_ref=p_ref)
         ref_ok = all_finite(p_ref)
         count = 0 if entering_auto else int(round(x[_COUNT]))
@@ -140,18 +162,24 @@ class OperationModeLevel(PriorityLevel):
         else:  # manual mode with an unusable automatic reference: not needed now.
             pd_ref = pdd_ref = np.zeros(6)
         J = np.asarray(kin.J, dtype=float)
+        # The switching memory restarts at a change of mode (module docstring).
+        memory = x[_SW:] if x[_MODE_PREV] == mode else self._sw0
         if mode == AUTOMATIC:
             e = p_ref - p                                  # line 14
             e[3:] = wrap_angle(e[3:])
             ed = pd_ref - np.asarray(kin.pd, dtype=float)  # line 15
             A = J.copy()                                   # line 24
-            b = hybrid_tracking_rhs(pdd_ref, e, ed, self._K_p3, self._K_d3, self._u3a)  # 25
+            switch, sw_next = self._switch(
+                lambda: ed + (np.full(6, self._K_p3) / np.full(6, self._K_d3)) * e, memory)
+            b = hybrid_tracking_rhs(pdd_ref, e, ed, self._K_p3, self._K_d3, self._u3a,
+                                    switch)                # line 25
         else:
             J_n = np.asarray(kin.J_n, dtype=float)
             v_n = J_n @ np.asarray(kin.qd, dtype=float)
             A = self._M3[:, None] * J_n                    # line 21
-            b = admittance_rhs(F, self._C3, v_n, self._u3m)  # line 22
-        nxt = np.empty(15)
+            switch, sw_next = self._switch(lambda: self._C3 * v_n - F, memory)
+            b = admittance_rhs(F, self._C3, v_n, self._u3m, switch)  # line 22
+        nxt = np.empty(_SW + self._sw0.size)
         if ref_ok:
             nxt[_P_PREV] = p_ref                           # lines 37-38
             nxt[_PD_PREV] = pd_ref
@@ -162,6 +190,18 @@ class OperationModeLevel(PriorityLevel):
             nxt[_COUNT] = 0.0
         nxt[_GAMMA] = gamma_held
         nxt[_MODE_PREV] = mode
+        nxt[_SW:] = sw_next
         task = TaskEquation(A=A, b=b, name=self.task_name,
                             diagnostics={"mode": mode, "hold": 0.0})
         return LevelResult(task, 0.0, {"p_ref": p_ref}, nxt)
+
+    def _switch(self, sliding: Callable[[], np.ndarray],
+                memory: np.ndarray) -> tuple[SwitchingFunction, np.ndarray]:
+        """(switching function of this tick, next memory) on the sliding variable of the active
+        law (`sliding()`: C_3 J_n q̇ − F, Eq 22, or ė + (K_p3/K_d3) e, Eq 23). A memoryless
+        switching is passed on as it is (sign: the paper's laws exactly), one with memory is
+        stepped once and held."""
+        if isinstance(self._sw, MemorylessSwitching):
+            return self._sw.function, self._sw0
+        value, x_next = self._sw.step(sliding(), memory, self.T_s)
+        return held(value), x_next

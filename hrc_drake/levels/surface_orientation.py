@@ -20,6 +20,11 @@ Readings chosen (the paper is silent on them):
 - Angle differences (o_ref − o_prev, o_ref − M_2 p) are wrapped to (−π, π].
 - Non-finite n (or |n| ≈ 0) or an invalid Kinematics → holding equation (hrc_drake/levels/
   hold.py), "hold" output = 1, o_ref / e_o outputs NaN where they cannot be computed.
+
+Switching (001_920554ab7f6b80e6.txt §7.4): sign by default (Eq 19 exactly); any two-sided
+hrc_drake.control.switching.Switching (sat, tanh, quasi-continuous, super-twisting, twisting)
+replaces sign(ė_o + (K_p2/K_d2) e_o), its memory (if any) appended to the level's discrete state
+and restarted whenever the level holds.
 """
 
 from __future__ import annotations
@@ -31,6 +36,8 @@ from pydrake.systems.framework import Context
 
 from hrc_drake.control.orientation import orientation_of_vector
 from hrc_drake.control.smc import hybrid_tracking_rhs
+from hrc_drake.control.switching import (MemorylessSwitching, Switching, SwitchingFunction, held,
+                                         make_switching)
 from hrc_drake.levels.base import LevelResult, PriorityLevel, backward_differences, wrap_angle
 from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, kinematics_usable
 from hrc_drake.systems.controller.types import Kinematics, TaskEquation
@@ -52,14 +59,24 @@ class SurfaceOrientationLevel(PriorityLevel):
     Inputs:  "kinematics" (abstract Kinematics), "n_W" (3, world).
     Outputs: "task" (abstract TaskEquation, A = M_2 J (2, n), b (2,)), "o_ref" (2: α_ref, β_ref),
              "e_o" (2), "hold" (1).
-    Discrete state (period T_s, Table 1 lines 35-36): [o_ref,prev (2), ȯ_ref,prev (2), count].
+    Discrete state (period T_s, Table 1 lines 35-36): [o_ref,prev (2), ȯ_ref,prev (2), count,
+    switching memory (switching.state_size(2); none for sign)].
     Outputs are computed from the inputs and the state held since the last tick, i.e. exactly
     the quantities of Table 1 at the tick where the command integrator samples them.
+
+    Args: n joints; T_s (s); K_p2 (1/s²); K_d2 (1/s); u2_plus (rad/s²); R_WN; hold_gain (1/s);
+    switching: the two-sided switching of Eq 19 (001 §7.4; default sign).
     """
 
     def __init__(self, n: int, T_s: float, K_p2: float, K_d2: float, u2_plus: float,
-                 R_WN: RotationMatrix | ArrayLike, hold_gain: float = DEFAULT_HOLD_GAIN) -> None:
-        super().__init__(n, "surface_orientation", hold_gain, T_s, x0=np.zeros(5))
+                 R_WN: RotationMatrix | ArrayLike, hold_gain: float = DEFAULT_HOLD_GAIN,
+                 switching: Switching | None = None) -> None:
+        self._sw = switching or make_switching()
+        if self._sw.one_side:
+            raise ValueError("SurfaceOrientationLevel needs a two-sided switching (make_switching(config))")
+        self._sw0 = self._sw.initial_state(2)
+        super().__init__(n, "surface_orientation", hold_gain, T_s,
+                         x0=np.concatenate([np.zeros(5), self._sw0]))
         self._K_p2 = float(K_p2)
         self._K_d2 = float(K_d2)
         self._u2_plus = float(u2_plus)
@@ -76,7 +93,7 @@ class SurfaceOrientationLevel(PriorityLevel):
         n_ok = all_finite(n_W) and float(np.linalg.norm(n_W)) > 0.5
         o_ref = np.array(orientation_of_vector(self._R_WN.T @ n_W)) if n_ok else nan2
         if not (n_ok and kinematics_usable(kin)):
-            return self.hold_result(kin, np.concatenate([o_prev, od_prev, [0.0]]),
+            return self.hold_result(kin, np.concatenate([o_prev, od_prev, [0.0], self._sw0]),
                                     o_ref=o_ref, e_o=nan2)
         # Table 1 lines 8-9 (backward differences at T_s).
         od_ref, odd_ref = backward_differences(o_ref, o_prev, od_prev, count, self.T_s,
@@ -86,10 +103,23 @@ class SurfaceOrientationLevel(PriorityLevel):
         e_o = wrap_angle(o_ref - p[3:5])          # line 12
         ed_o = od_ref - pd[3:5]                   # line 13
         A = np.array(kin.J, dtype=float)[3:5].copy()   # line 18: A_2 = M_2 J
-        b = hybrid_tracking_rhs(odd_ref, e_o, ed_o, self._K_p2, self._K_d2, self._u2_plus)
+        switch, sw_next = self._switch(e_o, ed_o, x[5:])
+        b = hybrid_tracking_rhs(odd_ref, e_o, ed_o, self._K_p2, self._K_d2, self._u2_plus,
+                                switch)
         task = TaskEquation(A=A, b=b, name=self.task_name,
                             diagnostics={"e_alpha": float(e_o[0]), "e_beta": float(e_o[1]),
                                          "hold": 0.0})
         # Table 1 lines 35-36: o_ref,prev = o_ref ; ȯ_ref,prev = ȯ_ref.
         return LevelResult(task, 0.0, {"o_ref": o_ref, "e_o": e_o},
-                           np.concatenate([o_ref, od_ref, [float(min(count + 1, 2))]]))
+                           np.concatenate([o_ref, od_ref, [float(min(count + 1, 2))], sw_next]))
+
+    def _switch(self, e_o: np.ndarray, ed_o: np.ndarray,
+                memory: np.ndarray) -> tuple[SwitchingFunction, np.ndarray]:
+        """(switching function of this tick, next memory) on the sliding variable
+        φ = ė_o + (K_p2/K_d2) e_o of Eq 19 (line 19). A memoryless switching is passed on as it
+        is (sign: Eq 19 exactly), one with memory is stepped once and held."""
+        if isinstance(self._sw, MemorylessSwitching):
+            return self._sw.function, self._sw0
+        kp, kd = np.full(2, self._K_p2), np.full(2, self._K_d2)
+        value, x_next = self._sw.step(ed_o + (kp / kd) * e_o, memory, self.T_s)
+        return held(value), x_next

@@ -42,6 +42,7 @@ from hrc_drake.cells.sanding.sensing import add_sanding_sensing
 from hrc_drake.cells.sanding.signals import log_operator_signals, log_robot_signals, log_workpiece_signals
 from hrc_drake.cells.sanding.stand import add_stand_drive, set_stand_gains
 from hrc_drake.cells.sanding.visualization import add_sanding_visualization
+from hrc_drake.control.switching import make_switching
 from hrc_drake.levels.approach_and_boundary import ApproachAndBoundaryLevel
 from hrc_drake.levels.base import PriorityLevel
 from hrc_drake.levels.operation_mode import OperationModeLevel
@@ -142,15 +143,20 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
 
 
 def sanding_levels(cfg: SandingCellConfig, R_WN: RotationMatrix) -> list[tuple[str, PriorityLevel]]:
-    """Levels 1-3 of 000 §3.2-3.4 in priority order, with the values of cfg.level1-3."""
+    """Levels 1-3 of 000 §3.2-3.4 in priority order, with the values of cfg.level1-3 (and their
+    switching, 001_920554ab7f6b80e6.txt §7.4: one-side for Level 1's rows of 000 Eq 17)."""
     l1, l2, l3 = cfg.level1, cfg.level2, cfg.level3
     return [
         ("level1_approach_boundary", ApproachAndBoundaryLevel(
             NUM_JOINTS, l1.eps_d, l1.K_d1, l1.K_b1, l1.u1_plus, l1.W, l1.H, l1.M, l1.m, l1.center,
-            activation=l1.activation, T_s=cfg.T_s)),
-        ("level2_orientation", SurfaceOrientationLevel(NUM_JOINTS, cfg.T_s, l2.K_p2, l2.K_d2, l2.u2_plus, R_WN)),
+            activation=l1.activation, T_s=cfg.T_s,
+            switching=make_switching(l1.switching, one_side=True, prefix="level1.switching"))),
+        ("level2_orientation", SurfaceOrientationLevel(
+            NUM_JOINTS, cfg.T_s, l2.K_p2, l2.K_d2, l2.u2_plus, R_WN,
+            switching=make_switching(l2.switching, prefix="level2.switching"))),
         ("level3_operation_mode", OperationModeLevel(
-            NUM_JOINTS, cfg.T_s, l3.M3, l3.C3, l3.F_th, l3.u3m_plus, l3.u3a_plus, l3.K_p3, l3.K_d3)),
+            NUM_JOINTS, cfg.T_s, l3.M3, l3.C3, l3.F_th, l3.u3m_plus, l3.u3a_plus, l3.K_p3, l3.K_d3,
+            switching=make_switching(l3.switching, prefix="level3.switching"))),
     ]
 
 

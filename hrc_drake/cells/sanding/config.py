@@ -18,6 +18,7 @@ from hrc_drake.cells.common.arm_config import ArmConfig
 from hrc_drake.config import (ConfigError, require_finite, require_nonnegative, require_positive,
                               require_vector)
 from hrc_drake.control.superellipsoid import superellipsoid_sigma
+from hrc_drake.control.switching import SwitchingConfig
 from hrc_drake.systems.sensors.force_torque_sensor import ForceTorqueSensorConfig
 from hrc_drake.systems.operator.hand_model import HandParameters, OperatorConfig, OperatorScript
 from hrc_drake.cells.sanding.pose_sources import POSE_SOURCES
@@ -49,6 +50,10 @@ class Level1Config:
     #: at the next tick under the command of all levels, and then holds φ at 0; "paper": 000
     #: Eq 17 exactly, a row is active when φ > 0 at the current tick, with b = −u1⁺.
     activation: str = "predictive"
+    #: Switching of the one-side rows (001_920554ab7f6b80e6.txt §7.4; not in 000): "sign" = pos
+    #: of 000 Eq 17 (the paper's law); a chattering-free variant replaces pos(φ) (made one-side,
+    #: hrc_drake/levels/approach_and_boundary.py).
+    switching: SwitchingConfig = field(default_factory=SwitchingConfig)
 
 
 @dataclass
@@ -58,6 +63,8 @@ class Level2Config:
     K_p2: float = 1.5
     K_d2: float = 1.8
     u2_plus: float = 0.01
+    #: Switching of Eq 19 (001_920554ab7f6b80e6.txt §7.4; not in 000): "sign" = Eq 19.
+    switching: SwitchingConfig = field(default_factory=SwitchingConfig)
 
 
 @dataclass
@@ -71,6 +78,9 @@ class Level3Config:
     u3a_plus: float = 0.01
     K_p3: float = 2.0
     K_d3: float = 4.2
+    #: Switching of Eqs 22 and 23 (001_920554ab7f6b80e6.txt §7.4; not in 000): "sign" = the
+    #: paper's laws.
+    switching: SwitchingConfig = field(default_factory=SwitchingConfig)
 
 
 @dataclass
@@ -311,6 +321,11 @@ class SandingCellConfig:
             require_nonnegative(f"level3.{k}", getattr(l3, k))
         if l3.K_d3 == 0.0 and l3.K_p3 != 0.0:
             raise ConfigError("level3.K_d3: must be > 0 when K_p3 > 0 (Eq 23 divides by it)")
+        for key in ("level1", "level2", "level3"):
+            try:
+                getattr(self, key).switching.validate(f"{key}.switching")
+            except ValueError as e:
+                raise ConfigError(str(e)) from e
 
         a = self.automatic
         require_nonnegative("automatic.approach_distance", a.approach_distance)

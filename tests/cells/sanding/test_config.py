@@ -41,6 +41,11 @@ def test_yaml_defaults_are_the_papers_values():
     ("automatic.points=[[-0.22,-0.02,-0.006],[0.5,0.0,0.0]]", "automatic.points[1]"),
     ("vision.mode=lidar", "vision.mode"),
     ("faults.force_nan=[[3.0,1.0]]", "faults.force_nan[0]"),
+    ("level1.switching.name=bang_bang", "level1.switching.name: unknown switching"),
+    ("level2.switching.name=bang_bang", "level2.switching.name: unknown switching"),
+    ("level3.switching.name=bang_bang", "level3.switching.name: unknown switching"),
+    ("level2.switching.name=super_twisting", "level2.switching.k1: must be > 0"),
+    ("level3.switching.width=-0.1", "level3.switching.width: must be finite and >= 0"),
 ])
 def test_config_validation_names_the_offending_key(override, message):
     cfg = apply_overrides(SandingCellConfig(), [override])
@@ -79,3 +84,31 @@ def test_block_configs_name_their_keys():
     cfg.robot.kd = [1.0] * 5
     with pytest.raises(ConfigError, match=r"^robot\.kd: must be 6 numbers"):
         cfg.validate()
+
+
+def test_level_switching_defaults_to_sign_and_reaches_the_levels():
+    """level1-3.switching (001_920554ab7f6b80e6.txt §7.4) default to the paper's sign (pos on
+    Level 1's one-side rows of 000 Eq 17: no state) and are passed to the cell's levels."""
+    from pydrake.math import RollPitchYaw, RotationMatrix
+
+    from hrc_drake.cells.sanding.cell import sanding_levels
+    from hrc_drake.control.switching import SwitchingConfig
+
+    def state_sizes(cfg):
+        cfg.validate()
+        levels = sanding_levels(cfg, RotationMatrix(RollPitchYaw(cfg.robot.R_WN_rpy)))
+        out = []
+        for _, lvl in levels:
+            ctx = lvl.CreateDefaultContext()
+            out.append(ctx.get_discrete_state_vector().size() if ctx.num_discrete_state_groups() else 0)
+        return out
+
+    cfg = SandingCellConfig()
+    assert cfg.level1.switching == cfg.level2.switching == cfg.level3.switching == SwitchingConfig()
+    assert state_sizes(cfg) == [0, 5, 15]
+    cfg = apply_overrides(SandingCellConfig(), [
+        "level1.switching={name: super_twisting, k1: 2.0, k2: 5.0}",
+        "level2.switching={name: twisting, r1: 4.0, r2: 2.0}",
+        "level3.switching={name: tanh, width: 0.05}"])
+    assert cfg.level1.switching.name == "super_twisting" and cfg.level3.switching.width == 0.05
+    assert state_sizes(cfg) == [2, 5 + 4, 15]        # memories: 2 rows; [s, φ_prev] of 2 rows
