@@ -95,6 +95,11 @@ class Experiment:
     def configure(self, cfg: Any) -> Any:
         return cfg
 
+    def duration_for(self, cfg: Any) -> float:
+        """The run's length without --duration: default_duration, or (experiments whose script
+        follows the configuration) computed from cfg."""
+        return self.default_duration
+
     def build(self, ctx: RunContext) -> Cell:
         """The cell of this run (ctx.config, ctx.seed; a Meshcat when ctx.replay or live)."""
         raise NotImplementedError

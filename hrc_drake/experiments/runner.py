@@ -87,7 +87,7 @@ def run_experiment(name: str, out_dir: Path, duration: float | None = None,
     exp = get_experiment(name)
     cfg = resolve_config(exp, overrides)
     if duration is None:
-        duration = exp.default_duration
+        duration = exp.duration_for(cfg)
     if not (np.isfinite(duration) and duration > 0):
         raise UsageError(f"--duration: must be > 0 (got {duration})")
     if not (np.isfinite(realtime_rate) and realtime_rate >= 0):

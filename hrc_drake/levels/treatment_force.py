@@ -21,6 +21,18 @@ Switching (001 §7.4): sign by default; any hrc_drake.control.switching.Switchin
 quasi-continuous, super-twisting, twisting) replaces sign(φ_1) in b_1, its memory (if any) in the
 level's discrete state.
 
+Optional lateral-force row (001 §7.4, the chattering-free experiment: "the following inequality
+constraint is also included in Level 1 to adapt the tool position to the surface obstacles ...
+fulfilled using the proposed one-side SMC. Details omitted for brevity"): with F_xy_max > 0,
+
+    σ_1,xy = √(F_t,x² + F_t,y²) − F_xy,max ≤ 0,   φ_1,xy = σ_1,xy + K_1,z (F̄_t,x Ḟ_t,x + F̄_t,y Ḟ_t,y)
+    v2m(pos(φ_1,xy)) K_1,z (F̄_t,x J_n,x + F̄_t,y J_n,y) q̈_c = −W̄_1,xy pos(φ_1,xy) u_1⁺
+
+built like Level 2's row (Eq 38, F̄ = F/|F|; 001 omits the details, this is the reading here): the
+tool yields along its lateral force when it exceeds F_xy,max (e.g. against an obstacle). The row
+is appended as a fourth row (0 = 0 while inactive); W̄_1,xy is not in 001. Its switching is the
+one-side form of the level's (sign → pos).
+
 Hold (hrc_drake/levels/hold.py) while F_t is non-finite or the kinematics are invalid; the
 differences and the switching memory restart afterwards.
 """
@@ -31,7 +43,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from pydrake.systems.framework import Context
 
-from hrc_drake.control.smc import equality_smc, modified_constraint
+from hrc_drake.control.smc import equality_smc, modified_constraint, one_side_smc
 from hrc_drake.control.switching import Switching, held, make_switching
 from hrc_drake.levels import force_derivative
 from hrc_drake.levels.base import LevelResult, PriorityLevel
@@ -46,41 +58,82 @@ class TreatmentForceLevel(PriorityLevel):
     """Level 1 (001 Eq 33): treatment force F_z,ref and zero torques about the tool x, y axes.
 
     Inputs:  "kinematics", "F_t" (6: the treatment wrench, module docstring convention).
-    Outputs: "task" (A_1 (3, n), b_1 (3)), "sigma1" (3), "phi1" (3), "hold" (1).
-    Discrete state (period T_s, Table line 25): [F_t,prev (6), count, switching memory].
+    Outputs: "task" (A_1 (3, n), b_1 (3); 4 rows with the lateral-force row), "sigma1" (3),
+    "phi1" (3), "sigma1_xy" (1), "phi1_xy" (1), "active1_xy" (1) (NaN / 0 without the row), "hold".
+    Discrete state (period T_s, Table line 25): [F_t,prev (6), count, switching memory,
+    lateral-row switching memory].
 
     Args: n joints; T_s (s); F_z_ref (N); K_1 (s, scalar or (3,)); W1_bar (scalar or (3,));
-    u1_plus; switching: the switching of b_1 (001 §7.4; default sign).
+    u1_plus; switching: the switching of b_1 (001 §7.4; default sign), applied to φ_1,i /
+    phi_scale_i (N, N m, N m: gives the rows of different units one width / one set of
+    super-twisting gains; sign is unaffected); F_xy_max (N; None or <= 0: no lateral row),
+    W1_xy_bar: its weight.
     """
 
     def __init__(self, n: int, T_s: float, F_z_ref: float, K_1: ArrayLike, W1_bar: ArrayLike,
                  u1_plus: float, hold_gain: float = DEFAULT_HOLD_GAIN,
-                 switching: Switching | None = None) -> None:
+                 switching: Switching | None = None, F_xy_max: float | None = None,
+                 W1_xy_bar: float = 1.0, switching_xy: Switching | None = None,
+                 phi_scale: ArrayLike = 1.0) -> None:
         self._sw = switching or make_switching()
         self._sw0 = self._sw.initial_state(3)
+        self._scale = np.broadcast_to(np.asarray(phi_scale, float), (3,)).copy()
+        if not np.all(self._scale > 0):
+            raise ValueError(f"phi_scale must be > 0, got {phi_scale}")
+        self._F_xy = float(F_xy_max) if F_xy_max is not None and F_xy_max > 0 else None
+        self._W_xy = float(W1_xy_bar)
+        self._sw_xy = switching_xy or make_switching(one_side=True)
+        if not self._sw_xy.one_side:
+            raise ValueError("the lateral-force row needs a one-side switching")
+        self._sw_xy0 = self._sw_xy.initial_state(1) if self._F_xy is not None else np.zeros(0)
         super().__init__(n, "treatment_force", hold_gain, T_s,
-                         x0=np.concatenate([force_derivative.initial_state(), self._sw0]))
+                         x0=np.concatenate([force_derivative.initial_state(), self._sw0, self._sw_xy0]))
         self._F_ref = float(F_z_ref)
         self._K1 = np.broadcast_to(np.asarray(K_1, float), (3,)).copy()
         self._W1 = np.broadcast_to(np.asarray(W1_bar, float), (3,)).copy()
         self._u1 = float(u1_plus)
         self._F = self.declare_input("F_t", 6)
-        self.declare_outputs(("sigma1", 3), ("phi1", 3))
+        self.declare_outputs(("sigma1", 3), ("phi1", 3), ("sigma1_xy", 1), ("phi1_xy", 1), ("active1_xy", 1))
 
     def calc_result(self, context: Context) -> LevelResult:
         kin: Kinematics = self.kinematics_port.Eval(context)
         F = np.asarray(self._F.Eval(context), dtype=float)
-        nan3 = np.full(3, np.nan)
-        restart = np.concatenate([force_derivative.initial_state(), self._sw0])
+        nan3, nan1 = np.full(3, np.nan), np.full(1, np.nan)
+        restart = np.concatenate([force_derivative.initial_state(), self._sw0, self._sw_xy0])
         if not (all_finite(F) and kinematics_usable(kin)):
-            return self.hold_result(kin, restart, sigma1=nan3, phi1=nan3)
+            return self.hold_result(kin, restart, sigma1=nan3, phi1=nan3, sigma1_xy=nan1, phi1_xy=nan1,
+                                    active1_xy=np.zeros(1))
         x = self.state(context)
-        Fd, x_force = force_derivative.force_rate(F, x[:force_derivative.STATE_SIZE], self.T_s)
+        k0 = force_derivative.STATE_SIZE
+        k1 = k0 + self._sw0.size
+        Fd, x_force = force_derivative.force_rate(F, x[:k0], self.T_s)
         rows = list(H1_ROWS)
         sigma = np.array([F[2] - self._F_ref, F[3], F[4]])
         phi = modified_constraint(sigma, Fd[rows], self._K1)
         A = self._K1[:, None] * kin.J_n[rows]
-        s, sw_next = self._sw.step(phi, x[force_derivative.STATE_SIZE:], self.T_s)
+        s, sw_next = self._sw.step(phi / self._scale, x[k0:k1], self.T_s)
         b = equality_smc(phi, self._W1, self._u1, held(s))
-        return LevelResult(TaskEquation(A, b, self.task_name), 0.0, {"sigma1": sigma, "phi1": phi},
-                           np.concatenate([x_force, sw_next]))
+        out = {"sigma1": sigma, "phi1": phi, "sigma1_xy": nan1, "phi1_xy": nan1, "active1_xy": np.zeros(1)}
+        x_next = np.concatenate([x_force, sw_next])
+        if self._F_xy is not None:
+            A_xy, b_xy, sig_xy, phi_xy, sw_xy_next = self._lateral_row(kin, F, Fd, x[k1:])
+            A, b = np.vstack([A, A_xy]), np.concatenate([b, b_xy])
+            out.update(sigma1_xy=np.array([sig_xy]), phi1_xy=np.array([phi_xy]),
+                       active1_xy=np.array([1.0 if np.any(A_xy != 0.0) else 0.0]))
+            x_next = np.concatenate([x_next, sw_xy_next])
+        return LevelResult(TaskEquation(A, b, self.task_name), 0.0, out, x_next)
+
+    def _lateral_row(self, kin: Kinematics, F: np.ndarray, Fd: np.ndarray, x_sw: np.ndarray):
+        """The one-side lateral-force row (module docstring): (A (1, n), b (1,), σ, φ, memory)."""
+        F_l = float(np.hypot(F[0], F[1]))
+        sigma = F_l - self._F_xy
+        K = float(self._K1[0])
+        if F_l > 1e-9:
+            u = F[:2] / F_l
+            phi = sigma + K * float(Fd[0] * u[0] + Fd[1] * u[1])
+            Lg = K * (u[0] * kin.J_n[0] + u[1] * kin.J_n[1])
+        else:
+            phi, Lg = sigma, np.zeros(self.n)
+        s, x_next = self._sw_xy.step(np.array([phi]), x_sw, self.T_s)
+        A, b = one_side_smc(np.array([phi]), Lg, self._W_xy, self._u1, held(s))
+        return A, b, sigma, phi, x_next

@@ -14,7 +14,8 @@ def test_every_registered_cell_loads_with_its_experiments():
     cells = registry.cells()
     assert list(cells) == list(registry.CELL_MODULES)
     names = list(registry.experiments())
-    assert names == ["dc-motor-smc", "sanding-approach", "sanding-boundary", "sanding-manual-auto"]
+    assert names == ["dc-motor-smc", "sanding-approach", "sanding-boundary", "sanding-manual-auto",
+                     "guided-treatment", "guided-chattering"]
     for exp in registry.experiments().values():
         assert exp.cell in cells
         assert exp.CHECKS, f"{exp.name} has no checks"

@@ -40,6 +40,10 @@ class Cell:
         systems: the cell's parts by short name (for tests and tools).
         chunk_seconds: progress is reported every chunk_seconds of simulated time
             (0 = ten reports per run).
+        events: (t, callback(root_context)): changes of the context the diagram cannot make
+            itself (e.g. unlocking a joint, a context parameter), applied when the simulation
+            reaches t (the simulator stops there and applies it; the diagram's caches see the
+            change, its periodic events keep their schedule: no re-initialization).
     """
 
     diagram: Diagram
@@ -51,6 +55,7 @@ class Cell:
     recording_fps: float = 30.0
     systems: dict[str, object] = field(default_factory=dict)
     chunk_seconds: float = 0.0
+    events: list[tuple[float, Callable[[Context], None]]] = field(default_factory=list)
 
     def create_context(self) -> Context:
         """A diagram context in the cell's initial state."""
@@ -122,7 +127,18 @@ def simulate_cell(cell: Cell, duration: float, progress: Callable[[float], None]
         cell.start_recording()
     chunks = max(1, int(math.ceil(duration / cell.chunk_seconds))) if cell.chunk_seconds > 0 else 10
     wall0 = time.perf_counter()
-    advance_with_progress(simulator, duration, progress, chunks=chunks)
+    t_done = 0.0
+    for t_event, apply in sorted(cell.events, key=lambda e: e[0]):
+        if not 0.0 <= t_event < duration:
+            continue
+        span = t_event - t_done
+        if span > 0:
+            advance_with_progress(simulator, span, progress,
+                                  chunks=max(1, int(math.ceil(chunks * span / duration))))
+        apply(simulator.get_mutable_context())   # caches follow; the event schedule is unchanged
+        t_done = t_event
+    span = duration - t_done
+    advance_with_progress(simulator, span, progress, chunks=max(1, int(math.ceil(chunks * span / duration))))
     wall = time.perf_counter() - wall0
     html = cell.finish_recording() if record else None
     return SimulationOutcome(cell.collect(simulator.get_context()), html, float(duration), wall)

@@ -41,19 +41,25 @@ from pydrake.systems.primitives import Adder, ConstantVectorSource, Gain
 
 from hrc_drake.cells.common.runtime import Cell
 from hrc_drake.cells.guided.config import GuidedCellConfig
-from hrc_drake.cells.guided.scene import (GRIP_FRAME, GUIDE_SENSOR_WELD, HANDLE_BODY, ON_TABLE, TCP_FRAME,
-                                          TOOL_BODY, TREATMENT_SENSOR_WELD, GuidedSceneParams,
+from hrc_drake.cells.guided.scene import (GRIP_FRAME, GUIDE_SENSOR_WELD, HANDLE_BODY, ON_TABLE, PLATE_BODY, TCP_FRAME,
+                                          HEAD_BODY, PLATE_FRAME, TREATMENT_SENSOR_WELD, GuidedSceneParams, add_bump,
                                           add_guided_scene, add_robot_and_tool, lock_support,
                                           set_support_gains, support_gravity_feedforward)
 from hrc_drake.control.switching import make_switching
 from hrc_drake.levels.guidance import GuidanceLevel
 from hrc_drake.levels.home_configuration import HomeConfigurationLevel
+from hrc_drake.levels.path_tracking import PathTrackingLevel
 from hrc_drake.levels.speed_reduction import SpeedReductionLevel
 from hrc_drake.levels.treatment_force import TreatmentForceLevel
 from hrc_drake.outputs import SignalRecorder
 from hrc_drake.systems.controller.priority_controller import add_priority_controller
 from hrc_drake.systems.operator.hand_model import OperatorScript, add_hand
+from hrc_drake.systems.references.workpiece_stand import (RelocationMove, RelocationScript,
+                                                          WorkpieceStandTrajectory)
+from hrc_drake.systems.signals.pose_vector import WorkpiecePoseFromPlant
 from hrc_drake.systems.sensors.force_torque_sensor import ForceTorqueSensorConfig, add_force_torque_sensor
+from hrc_drake.systems.sensors.sensor_fault import SensorFaultConfig, add_sensor_fault
+from hrc_drake.systems.sensors.stale_reading_guard import add_stale_guard
 
 NUM_JOINTS = 7
 #: the control frame: tcp turned by π about its x axis (z from the surface to the tool)
@@ -64,23 +70,51 @@ X_TCP_OUT = RigidTransform(RotationMatrix.MakeXRotation(math.pi))
 def build_control_plant() -> tuple[MultibodyPlant, object]:
     """Sawyer + tool (continuous, finalized) with the control frame "tcp_out"."""
     cp = MultibodyPlant(0.0)
-    _, tool = add_robot_and_tool(cp)
+    _, tool = add_robot_and_tool(cp, rigid_head=True)
     cp.AddFrame(FixedOffsetFrame(CONTROL_FRAME, cp.GetFrameByName(TCP_FRAME, tool), X_TCP_OUT))
     cp.Finalize()
     return cp, cp.GetFrameByName(CONTROL_FRAME)
 
 
-def _sensor(builder, plant, tool, weld: str, body: str, s: ForceTorqueSensorConfig, name: str, seed: int):
-    """A ForceTorqueSensor on `weld` reporting about the tool point in "tcp_out" axes, and the
-    −1 gain that turns it into the wrench the robot side exerts."""
+def _sensor(builder, plant, tool, weld: str, body: str, s: ForceTorqueSensorConfig, name: str, seed: int,
+            fault: SensorFaultConfig, T_s: float, stale_repeats: int):
+    """A ForceTorqueSensor on `weld` reporting about the tool point in "tcp_out" axes; the
+    scripted fault (if any) and the stale-reading guard at T_s on its reading; the −1 gain that
+    turns it into the wrench the robot side exerts. Returns (sensor, wrench port, stale port)."""
     B = plant.GetBodyByName(body, tool)
     X_B_tcp = plant.GetFrameByName(TCP_FRAME, tool).CalcPose(plant.CreateDefaultContext(), B.body_frame())
     X_B_out = X_B_tcp.multiply(X_TCP_OUT)
     ft = add_force_torque_sensor(builder, plant, name, plant.GetJointByName(weld, tool), B,
                                  X_B_out.translation(), s, seed, R_tool_body_to_tool=X_B_out.rotation())
+    reading = add_sensor_fault(builder, f"{name}_fault", ft.GetOutputPort("wrench"), fault, T_s)
+    guarded, stale = add_stale_guard(builder, f"{name}_stale_guard", reading, T_s, stale_repeats)
     flip = builder.AddNamedSystem(f"{name}_exerted", Gain(-1.0, 6))
-    builder.Connect(ft.GetOutputPort("wrench"), flip.get_input_port())
-    return ft, flip.get_output_port()
+    builder.Connect(guarded, flip.get_input_port())
+    return ft, flip.get_output_port(), stale
+
+
+def _tcp_at_q0(cfg: GuidedCellConfig) -> np.ndarray:
+    cp, tcp_out = build_control_plant()
+    ctx = cp.CreateDefaultContext()
+    cp.SetPositions(ctx, np.asarray(cfg.robot.q0, float))
+    return tcp_out.CalcPoseInWorld(ctx).translation()
+
+
+def _circle_center(cfg: GuidedCellConfig) -> np.ndarray:
+    """The §7.4 circle's centre (world x y): the tool at q0 is its start point (angle 0)."""
+    return _tcp_at_q0(cfg)[:2] - np.array([cfg.path.radius, 0.0])
+
+
+def _bump_position_O(cfg: GuidedCellConfig, center: np.ndarray) -> np.ndarray:
+    """The bump's centre on the plate (frame O at rest, x y): the circle point at bump_angle."""
+    probe = MultibodyPlant(0.0)
+    scene = add_guided_scene(probe, None, GuidedSceneParams())
+    probe.Finalize()
+    X_WO = probe.GetFrameByName(PLATE_FRAME, scene.plate).CalcPoseInWorld(probe.CreateDefaultContext())
+    a = cfg.path.bump_angle
+    p_W = np.array([center[0] + cfg.path.radius * math.cos(a), center[1] + cfg.path.radius * math.sin(a),
+                    X_WO.translation()[2]])
+    return (X_WO.inverse() @ p_W)[:2]
 
 
 def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
@@ -95,28 +129,47 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
         time_step=cfg.plant_dt, discrete_contact_approximation="sap",
         contact_model="hydroelastic_with_fallback"), builder)
     plant.set_name("plant")
-    scene = add_guided_scene(plant, scene_graph, GuidedSceneParams())
+    scene = add_guided_scene(plant, scene_graph, GuidedSceneParams(
+        tool_modulus=cfg.contact.face_modulus, head_stiffness=cfg.contact.head_stiffness))
+    circle_center = _circle_center(cfg)
+    if cfg.path.enabled and cfg.path.bump_height > 0:
+        add_bump(plant, scene_graph, scene, _bump_position_O(cfg, circle_center),
+                 cfg.path.bump_height, cfg.path.bump_radius)
     plant.Finalize()
-    set_support_gains(plant, scene.support, ON_TABLE.kp, ON_TABLE.kd)
+    # the held phase's gains (model values in pydrake 1.51; unused while the joints are locked)
+    set_support_gains(plant, scene.support, cfg.plate.held_kp, cfg.plate.held_kd)
     control_plant, tcp_out = build_control_plant()
     q0 = np.asarray(cfg.robot.q0, float)
 
     # --- the sensors (§7.1: Nano25 guide sensor above the handle, treatment sensor above the tool)
-    treat, F_t = _sensor(builder, plant, scene.tool, TREATMENT_SENSOR_WELD, TOOL_BODY,
-                         cfg.treatment_sensor, "treatment_sensor", seed)
-    guide, F_g = _sensor(builder, plant, scene.tool, GUIDE_SENSOR_WELD, HANDLE_BODY,
-                         cfg.guide_sensor, "guide_sensor", seed + 1)
+    faults = cfg.faults
+    treat, F_t, treat_stale = _sensor(builder, plant, scene.tool, TREATMENT_SENSOR_WELD, HEAD_BODY,
+                                      cfg.treatment_sensor, "treatment_sensor", seed,
+                                      faults.treatment_sensor, T_s, faults.stale_repeats)
+    guide, F_g, guide_stale = _sensor(builder, plant, scene.tool, GUIDE_SENSOR_WELD, HANDLE_BODY,
+                                      cfg.guide_sensor, "guide_sensor", seed + 1,
+                                      faults.guide_sensor, T_s, faults.stale_repeats)
 
     # --- the priority controller: Levels 1-4 (§4.4-4.7), solver, q̇_c to the joint velocity loop
     l1, l2, l3, l4 = cfg.level1, cfg.level2, cfg.level3, cfg.level4
     level1 = TreatmentForceLevel(n, T_s, l1.F_z_ref, l1.K_1, l1.W1_bar, l1.u1_plus,
-                                 switching=make_switching(l1.switching))
-    level2 = GuidanceLevel(n, T_s, l2.F_l0, l2.K_2, l2.W2_bar, l2.u2_plus,
-                           switching=make_switching(l2.switching, one_side=True))
-    levels = [("level1_treatment_force", level1), ("level2_guidance", level2),
-              ("level3_speed_reduction", SpeedReductionLevel(n, T_s, l3.K_3v, l3.u3_plus,
-                                                             switching=make_switching(l3.switching))),
-              ("level4_home_configuration", HomeConfigurationLevel(n, cfg.q0(), l4.K_4p, l4.K_4v))]
+                                 switching=make_switching(l1.switching), F_xy_max=l1.F_xy_max,
+                                 W1_xy_bar=l1.W1_xy_bar, switching_xy=make_switching(l1.switching, one_side=True),
+                                 phi_scale=l1.phi_scale)
+    level2 = path_level = None
+    home = ("level4_home_configuration", HomeConfigurationLevel(n, cfg.q0(), l4.K_4p, l4.K_4v))
+    if cfg.path.enabled:        # 001 §7.4: Levels 2 and 3 replaced by reference tracking
+        pc = cfg.path
+        path_level = PathTrackingLevel(n, circle_center, pc.radius, pc.period, pc.t_start, pc.ramp,
+                                       pc.kp, pc.kd)
+        levels = [("level1_treatment_force", level1), ("level2_path_tracking", path_level), home]
+    else:
+        level2 = GuidanceLevel(n, T_s, l2.F_l0, l2.K_2, l2.W2_bar, l2.u2_plus,
+                               switching=make_switching(l2.switching, one_side=True))
+        levels = [("level1_treatment_force", level1), ("level2_guidance", level2),
+                  ("level3_speed_reduction", SpeedReductionLevel(n, T_s, l3.K_3v, l3.u3_plus,
+                                                                 switching=make_switching(l3.switching))),
+                  home]
     R_WN = RotationMatrix(RollPitchYaw(cfg.robot.R_WN_rpy))
     ctrl = add_priority_controller(builder, "robot", T_s, plant, scene.robot, control_plant, tcp_out,
                                    R_WN, levels, q0, cfg.robot.kp, cfg.robot.kd, joint_command="velocity",
@@ -131,14 +184,23 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
         builder.Connect(F_g, diff.get_input_port(0))
         builder.Connect(minus_t.get_output_port(), diff.get_input_port(1))
         F_l2 = diff.get_output_port()
-    builder.Connect(F_l2, level2.GetInputPort("F_g"))
+    if level2 is not None:
+        builder.Connect(F_l2, level2.GetInputPort("F_g"))
 
-    # --- the world around: the plate support (on the table), the operator's hand
-    support_ref = builder.AddNamedSystem("plate_support_reference",
-                                         ConstantVectorSource(np.concatenate([ON_TABLE.q, np.zeros(6)])))
-    builder.Connect(support_ref.get_output_port(), plant.get_desired_state_input_port(scene.support))
-    ff = builder.AddNamedSystem("plate_support_feedforward",
-                                ConstantVectorSource(support_gravity_feedforward(plant, scene)))
+    # --- the world around: the plate support (on the table, then held: cfg.plate), the hand
+    plate = cfg.plate
+    lifted = plate.lift_time >= 0.0
+    moves = [RelocationMove(t_start=plate.lift_time, duration=plate.lift_duration,
+                            target=list(plate.held_q))] if lifted else []
+    support_ref = builder.AddNamedSystem("plate_support_reference", WorkpieceStandTrajectory(
+        RelocationScript(initial=list(ON_TABLE.q), moves=moves)))
+    builder.Connect(support_ref.GetOutputPort("desired_state"),
+                    plant.get_desired_state_input_port(scene.support))
+    # the hands hold the plate's weight and, once it is off the table, push back against the
+    # treatment force (they keep it where they took it instead of letting the tool press it
+    # |F_z,ref|/kp lower); unused while the support is locked on the table
+    hold_ff = support_gravity_feedforward(plant, scene) + np.array([0.0, 0.0, -l1.F_z_ref, 0.0, 0.0, 0.0])
+    ff = builder.AddNamedSystem("plate_support_feedforward", ConstantVectorSource(hold_ff))
     builder.Connect(ff.get_output_port(), plant.get_actuation_input_port(scene.support))
     hand = add_hand(builder, plant, plant.GetFrameByName(GRIP_FRAME, scene.tool), operator_script, cfg.hand)
 
@@ -148,12 +210,23 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
     log.add("F_guide", F_g)
     log.add("F_level2", F_l2)          # what Level 2 reads (level2.force)
     log.add("F_treat_true", treat.GetOutputPort("wrench_true"))
-    for name, port, idx in (("sigma1", level1.GetOutputPort("sigma1"), None),
-                            ("phi1", level1.GetOutputPort("phi1"), None),
-                            ("sigma2", level2.GetOutputPort("sigma2"), None),
-                            ("phi2", level2.GetOutputPort("phi2"), None),
-                            ("active2", level2.GetOutputPort("active2"), None)):
-        log.add(name, port, idx)
+    log.add("F_treat_stale", treat_stale)
+    log.add("F_guide_stale", guide_stale)
+    for name in ("sigma1", "phi1") + (("sigma1_xy", "phi1_xy", "active1_xy") if l1.F_xy_max > 0 else ()):
+        log.add(name, level1.GetOutputPort(name))
+    if level2 is not None:
+        for name in ("sigma2", "phi2", "active2"):
+            log.add(name, level2.GetOutputPort(name))
+    if path_level is not None:
+        log.add("p_ref_xy", path_level.GetOutputPort("p_ref"))
+    q0_source = builder.AddNamedSystem("home_configuration_q0", ConstantVectorSource(cfg.q0()))
+    log.add("q0", q0_source.get_output_port())
+    plate_pose = builder.AddNamedSystem("plate_pose", WorkpiecePoseFromPlant(
+        plant.GetBodyByName(PLATE_BODY, scene.plate).index()))
+    builder.Connect(plant.get_body_poses_output_port(), plate_pose.GetInputPort("body_poses"))
+    plate_log = SignalRecorder(builder, "plate", T_s)
+    plate_log.add("X_true", plate_pose.GetOutputPort("X_WO_vector"))     # frame O: top face, z up
+    plate_log.add("support_q_ref", support_ref.GetOutputPort("stand_q"))
     op = SignalRecorder(builder, "operator", T_s)
     op.add("F_hand_W", hand.GetOutputPort("F_hand_W"))
     op.add("attached", hand.GetOutputPort("attached"))
@@ -164,8 +237,12 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
     def on_table(root_context) -> None:
         lock_support(plant, plant.GetMyMutableContextFromRoot(root_context), scene.support, True, ON_TABLE.q)
 
-    return Cell(diagram=diagram, recorders=[log, op], plant=plant,
+    def held(root_context) -> None:        # someone takes the plate off the table
+        lock_support(plant, plant.GetMyMutableContextFromRoot(root_context), scene.support, False)
+
+    return Cell(diagram=diagram, recorders=[log, plate_log, op], plant=plant,
                 initial_positions=[(scene.robot, q0)], initializers=[on_table], meshcat=meshcat,
+                events=[(plate.lift_time, held)] if lifted else [],
                 systems=dict(controller=ctrl, treatment_sensor=treat, guide_sensor=guide, hand=hand,
                              robot=scene.robot, support=scene.support, control_plant=control_plant),
                 chunk_seconds=5.0)

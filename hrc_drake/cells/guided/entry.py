@@ -1,11 +1,11 @@
-"""The guided-treatment cell (001_920554ab7f6b80e6.txt §7) in the registry of cells. Its
-experiments (guided-treatment, guided-chattering) are not built yet: the cell is registered for its
-diagram picture (diagrams/guided_cell.svg)."""
+"""The guided-treatment cell (001_920554ab7f6b80e6.txt §7) in the registry of cells: its
+experiments (hrc_drake/cells/guided/experiments.py) and its picture (diagrams/guided_cell.svg)."""
 
 from __future__ import annotations
 
 from pydrake.systems.framework import Diagram
 
+from hrc_drake.cells.guided.benchmarks import cases
 from hrc_drake.cells.guided.cell import build_guided_cell
 from hrc_drake.cells.guided.config import GuidedCellConfig
 from hrc_drake.experiments.cell_entry import CellEntry
@@ -19,4 +19,11 @@ def default_diagram() -> Diagram:
     return build_guided_cell(load_config(GuidedCellConfig, diagram_config("guided_cell"))).diagram
 
 
-CELL = CellEntry(name="guided_cell", experiments=lambda: [], diagram=default_diagram)
+def _experiments() -> list:
+    from hrc_drake.cells.guided.chattering import GuidedChattering
+    from hrc_drake.cells.guided.experiments import GuidedTreatment
+
+    return [GuidedTreatment(), GuidedChattering()]
+
+
+CELL = CellEntry(name="guided_cell", experiments=_experiments, diagram=default_diagram, bench_cases=cases)

@@ -27,6 +27,8 @@ of the flange/tool towards the surface; distances along z from right_hand):
       grip                         24.6                     on the axis, cross-bar centre (chosen)
     treatment_sensor  (Nano25)    27.6 .. 49.2  0.0634
       treatment_sensor_weld, treatment_ft 49.2
+    head  (compliant head)        49.2          0.002       chosen (001's compliance: the Sawyer's elastic joints)
+      head_spring (prismatic z, spring 3300 N/m, damping 8 N s/m, ±8 mm)
     tool  (cylinder)              49.2 .. 59.2  0.017426    001 "43x43x10mm" read as Ø43 x 10 mm; 1.2 g/cm³ chosen
       tcp                          59.2                     contact-face centre, z out of the tool
 
@@ -35,13 +37,16 @@ of the flange/tool towards the surface; distances along z from right_hand):
   the flange, 24.5 mm beyond the joint-6 frame right_l6, rotated 90° about z), the frame the
   Intera SDK (used by 001 §7.1) reports as the endpoint; right_l6 is the joint-6 frame inside
   the wrist. Inertias: solid cylinders/boxes (guided_tool.sdf). Weight below the guide sensor
-  (handle + treatment sensor + tool) 0.1205 kg = 1.18 N, below the treatment sensor 0.0174 kg.
+  (handle + treatment sensor + head + tool) 0.1225 kg = 1.20 N, below the treatment sensor
+  0.0194 kg (head + tool).
 
   Tool-plate contact (not in 001): the tool's collision cylinder is compliant hydroelastic,
   E = 1.0e5 Pa, relaxation_time 0.005 s (the plate's and the table's too; Drake's SAP adds them:
-  0.01 s for the pair), Hunt-Crossley 5 s/m, mu 0.3/0.4. Measured in a 1 ms SAP plant, tool axis
-  on the normal, 10 N against the rigid plate: 0.357 mm of penetration (steady, within 0.02 s),
-  i.e. K_t,s,z ≈ 2.8e4 N/m with the plate on the table. The sensors and the handle are
+  0.01 s for the pair), Hunt-Crossley 5 s/m, mu 0.3/0.4: K_face,z = E πr²/(L/2) = 2.9e4 N/m,
+  K_face,α = 3.4 N m/rad (``face_stiffness``). In series with the head spring (3300 N/m):
+  K_t,s,z = 2.96e3 N/m with the plate on the table (``contact_stiffness``). Measured in a 1 ms SAP
+  plant, tool axis on the normal, 10 N against the rigid plate: 0.354 mm of face penetration and
+  2.97 mm of spring compression (tests/cells/guided/test_scene.py). The sensors and the handle are
   compliant hydroelastic with E = 1e7 Pa (stiff; contact detected, none expected); the plate,
   table top and floor are rigid hydroelastic boxes.
 
@@ -56,13 +61,14 @@ straight down: the tool is above the plate, pointing down (the table height was 
 Plate support (the two phases of 001 §7.3; presets ``ON_TABLE`` and ``HELD_ABOVE``):
 
     resting on the table:  joints LOCKED at q = 0 (``lock_support``; Joint.Lock is a context
-        parameter of a discrete plant, switchable during a run): rigid support, K_t,s,z ≈ 2.8e4
-        N/m (the tool face's).
+        parameter of a discrete plant, switchable during a run): rigid support, K_t,s,z ≈ 2.96e3
+        N/m (the tool face and the head spring).
     held above the table:  joints unlocked, PD (drake:controller_gains of the SDF, = the
         HELD_ABOVE gains) towards q = (0, 0, 0.06 m, yaw 0, pitch 4°, roll 10°): O 6 cm higher
         and the plate tilted by 10.8°; kp = 1500 N/m (x, y, z), 20 N m/rad (yaw, pitch, roll), kd
         = 40 N s/m, 0.1 N m s/rad (hands holding a light plate, chosen). In series with the tool
-        face K_t,s,z ≈ 1.4e3 N/m, ~20 times lower (001: lower stiffness, smaller chattering).
+        face and the head K_t,s,z ≈ 9.9e2 N/m, 3 times lower (001: lower stiffness, smaller
+        chattering; the cell's plate section sets the gains and the held pose).
     The cell feeds the support's desired state (plant desired_state input of the instance; the
     PD acts only while it is connected) and the gravity feed-forward of the z joint
     (``support_gravity_feedforward``, actuation input). pydrake 1.51 has PD gains only as model
@@ -96,11 +102,14 @@ from dataclasses import dataclass, field
 from typing import Any, Sequence
 
 import numpy as np
-from pydrake.geometry import CollisionFilterDeclaration, GeometrySet, SceneGraph
+from pydrake.geometry import (AddContactMaterial, AddRigidHydroelasticProperties, CollisionFilterDeclaration,
+                              GeometrySet, ProximityProperties, RoleAssign, SceneGraph, Sphere)
+from pydrake.multibody.plant import CoulombFriction
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.parsing import ModelDirectives
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import Frame, ModelInstanceIndex, PdControllerGains
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.tree import Frame, ModelInstanceIndex, PdControllerGains, PrismaticSpring
 from pydrake.systems.framework import Context
 
 from hrc_drake.cells.common.scene import SCENES_DIR, add_scene, load_directives, set_weld_pose
@@ -133,7 +142,7 @@ PLATE_FRAME = "O"
 TOOL_MOUNT_FRAME = "right_hand"
 #: The F/T sensor welds (parent sensor body -> child) and the tool bodies.
 GUIDE_SENSOR_WELD = "guide_sensor_weld"          # guide_sensor -> handle
-TREATMENT_SENSOR_WELD = "treatment_sensor_weld"  # treatment_sensor -> tool
+TREATMENT_SENSOR_WELD = "treatment_sensor_weld"  # treatment_sensor -> head (the tool slides in it)
 TOOL_BODIES = ("guide_sensor", "handle", "treatment_sensor", "tool")
 TOOL_BODY = "tool"
 HANDLE_BODY = "handle"
@@ -172,10 +181,18 @@ class GuidedSceneParams:
             on the floor.
         support_xy_yaw: the plate support's base (= the resting plate's centre and heading) on
             the table top frame `top`, [x y yaw] (m, rad).
+        tool_modulus: hydroelastic modulus E of the tool face (Pa), replacing the SDF's
+            (``set_tool_modulus``).
+        head_stiffness: the spring of the compliant head (N/m, ``add_head_spring``);
+            ``contact_stiffness(E, head_stiffness)`` gives K_t,s,z and K_t,s,α.
     """
 
     table_xyz_yaw: list[float] = field(default_factory=lambda: [0.65, 0.15, FLOOR_Z, 0.0])
     support_xy_yaw: list[float] = field(default_factory=lambda: [-0.035, 0.01, 0.0])
+    #: the tool face's hydroelastic modulus (Pa); None keeps the SDF's value
+    tool_modulus: float | None = None
+    #: the compliant head's spring (N/m)
+    head_stiffness: float = 3300.0
 
 
 @dataclass(frozen=True)
@@ -252,6 +269,8 @@ def filter_guided_collisions(plant: MultibodyPlant, scene_graph: SceneGraph, sce
     Filtered:
       * robot - tool: the tool is welded to right_hand, whose source collision cylinder overlaps
         the guide sensor and the handle at every configuration;
+      * within the tool assembly: the tool face slides on head_spring against the treatment
+        sensor's face (bodies on a moving joint are not filtered by Drake);
       * plate - table/floor: the plate's support chain models the table (a flush rigid-rigid
         pair would be a permanent point contact);
       * robot - plate, robot - table/floor: the arm's envelopes are coarse capsules, the pedestal
@@ -263,6 +282,47 @@ def filter_guided_collisions(plant: MultibodyPlant, scene_graph: SceneGraph, sce
     table, plate = _geometries(plant, scene.table), _geometries(plant, scene.plate)
     for a, b in ((robot, tool), (plate, table), (robot, plate), (robot, table)):
         manager.Apply(CollisionFilterDeclaration().ExcludeBetween(a, b))
+    # the tool slides in its head (head_spring): Drake filters only bodies welded together
+    manager.Apply(CollisionFilterDeclaration().ExcludeWithin(tool))
+
+
+#: the tool face (guided_tool.sdf tool_collision): radius, length of the collision cylinder
+TOOL_RADIUS = 0.0215
+TOOL_COLLISION_LENGTH = 0.010
+#: the compliant head: its body (the treatment sensor's child) and the tool's prismatic joint
+HEAD_BODY = "head"
+HEAD_SPRING = "head_spring"
+
+
+def face_stiffness(E: float) -> tuple[float, float]:
+    """(K_face,z N/m, K_face,α N m/rad) of the tool face of hydroelastic modulus E (Pa) pressed
+    flat on a rigid plate, small tilt about a diameter.
+
+    Drake's compliant hydroelastic cylinder has the pressure field p = E·d/h at depth d below its
+    surface, h = min(r, L/2) = L/2 = 5 mm its extent; a flat face pressed by δ < h carries
+    p = E δ/h over πr²: K_z = E πr²/h; tilted by θ the pressure varies as E θ x/h: K_α = E (πr⁴/4)/h.
+    """
+    h = TOOL_COLLISION_LENGTH / 2
+    return float(E) * math.pi * TOOL_RADIUS**2 / h, float(E) * math.pi * TOOL_RADIUS**4 / 4 / h
+
+
+def contact_stiffness(E: float, head_stiffness: float) -> tuple[float, float]:
+    """(K_t,s,z, K_t,s,α) of 001 Eq 34 with the plate on the table: the face in series with the
+    head spring along z; about x and y the face's alone (the head does not tilt)."""
+    kz, ka = face_stiffness(E)
+    return 1.0 / (1.0 / kz + 1.0 / float(head_stiffness)), ka
+
+
+def set_tool_modulus(plant: MultibodyPlant, scene_graph: SceneGraph, tool: ModelInstanceIndex,
+                     E: float) -> None:
+    """Replace the hydroelastic modulus of the tool face's collision geometry (Pa)."""
+    if not (math.isfinite(E) and E > 0):
+        raise ValueError(f"tool_modulus must be > 0 (got {E})")
+    inspector = scene_graph.model_inspector()
+    for gid in plant.GetCollisionGeometriesForBody(plant.GetBodyByName(TOOL_BODY, tool)):
+        props = ProximityProperties(inspector.GetProximityProperties(gid))
+        props.UpdateProperty("hydroelastic", "hydroelastic_modulus", float(E))
+        scene_graph.AssignRole(plant.get_source_id(), gid, props, RoleAssign.kReplace)
 
 
 def add_guided_scene(plant: MultibodyPlant, scene_graph: SceneGraph | None,
@@ -277,27 +337,73 @@ def add_guided_scene(plant: MultibodyPlant, scene_graph: SceneGraph | None,
         raise RuntimeError(f"{GUIDED_CELL_DMD.name}: model instances {list(instances)}, "
                            f"expected {list(INSTANCE_NAMES)}")
     scene = GuidedScene(*(instances[name] for name in INSTANCE_NAMES))
+    add_head_spring(plant, scene.tool, getattr(params, "head_stiffness", GuidedSceneParams.head_stiffness))
     if scene_graph is not None:
         filter_guided_collisions(plant, scene_graph, scene)
+        if params is not None and getattr(params, "tool_modulus", None) is not None:
+            set_tool_modulus(plant, scene_graph, scene.tool, params.tool_modulus)
     elif plant.geometry_source_is_registered():
         raise ValueError("the plant has a SceneGraph: pass it for the collision filters")
     return scene
 
 
-def add_robot_and_tool(plant: MultibodyPlant) -> tuple[ModelInstanceIndex, ModelInstanceIndex]:
+def add_head_spring(plant: MultibodyPlant, tool: ModelInstanceIndex, stiffness: float) -> None:
+    """The compliant head's spring on the tool's prismatic joint (nominal position 0, N/m)."""
+    if not (math.isfinite(stiffness) and stiffness > 0):
+        raise ValueError(f"head_stiffness must be > 0 (got {stiffness})")
+    plant.AddForceElement(PrismaticSpring(plant.GetJointByName(HEAD_SPRING, tool), 0.0, float(stiffness)))
+
+
+def add_bump(plant: MultibodyPlant, scene_graph: SceneGraph, scene: GuidedScene, xy_O: Sequence[float],
+             height: float, sphere_radius: float) -> None:
+    """A fixed obstacle on the plate (001 §7.4: "a fixed obstacle"; its shape is not in 001): a
+    rigid hydroelastic spherical cap of `height` (m) above the plate's top face at (x, y) of O,
+    cut from a sphere of `sphere_radius` (m) welded to the plate body (before Finalize). Its
+    pairs with the table are filtered like the plate's."""
+    if not (0 < height < sphere_radius):
+        raise ValueError(f"need 0 < height < sphere_radius (got {height}, {sphere_radius})")
+    body = plant.GetBodyByName(PLATE_BODY, scene.plate)
+    X_OB = RigidTransform([float(xy_O[0]), float(xy_O[1]), float(height) - float(sphere_radius)])
+    props = ProximityProperties()
+    AddRigidHydroelasticProperties(0.002, props)
+    AddContactMaterial(friction=CoulombFriction(0.3, 0.3), properties=props)
+    props.AddProperty("hydroelastic", "relaxation_time", 0.005)
+    plant.RegisterCollisionGeometry(body, X_OB, Sphere(sphere_radius), "bump_collision", props)
+    plant.RegisterVisualGeometry(body, X_OB, Sphere(sphere_radius), "bump_visual", [0.2, 0.2, 0.8, 1.0])
+    filter_guided_collisions(plant, scene_graph, scene)
+
+
+def add_robot_and_tool(plant: MultibodyPlant, rigid_head: bool = False
+                       ) -> tuple[ModelInstanceIndex, ModelInstanceIndex]:
     """Add the Sawyer (base at the world origin) and the guided tool welded to its right_hand
-    frame (sawyer_guided_tool.dmd.yaml) to a not yet finalized ``plant``; returns (robot, tool)."""
-    instances = add_scene(plant, load_directives(SAWYER_GUIDED_TOOL_DMD))
-    if list(instances) != [ROBOT_NAME, TOOL_NAME]:
-        raise RuntimeError(f"{SAWYER_GUIDED_TOOL_DMD.name}: model instances {list(instances)}")
-    return instances[ROBOT_NAME], instances[TOOL_NAME]
+    frame (sawyer_guided_tool.dmd.yaml) to a not yet finalized ``plant``; returns (robot, tool).
+    rigid_head: the tool's head_spring joint welded at 0 (the controller's model, 7 joints); else
+    the joint stays and the caller adds its spring (``add_head_spring``)."""
+    directives = load_directives(SAWYER_GUIDED_TOOL_DMD)
+    if not rigid_head:
+        instances = add_scene(plant, directives)
+        if list(instances) != [ROBOT_NAME, TOOL_NAME]:
+            raise RuntimeError(f"{SAWYER_GUIDED_TOOL_DMD.name}: model instances {list(instances)}")
+        return instances[ROBOT_NAME], instances[TOOL_NAME]
+    robot_only = ModelDirectives(directives=[d for d in directives.directives
+                                             if TOOL_NAME not in str(getattr(d, "add_model", None) or "")
+                                             and TOOL_NAME not in str(getattr(d, "add_weld", None) or "")])
+    robot = add_scene(plant, robot_only)[ROBOT_NAME]
+    sdf = TOOL_SDF.read_text()
+    prismatic = f'<joint name="{HEAD_SPRING}" type="prismatic">'
+    if sdf.count(prismatic) != 1:
+        raise RuntimeError(f"{TOOL_SDF.name}: expected one {prismatic}")
+    tool = Parser(plant).AddModelsFromString(sdf.replace(prismatic, f'<joint name="{HEAD_SPRING}" type="fixed">'),
+                                            "sdf")[0]
+    plant.WeldFrames(plant.GetFrameByName(TOOL_MOUNT_FRAME, robot), plant.GetFrameByName("guide_sensor", tool))
+    return robot, tool
 
 
 def build_control_plant() -> tuple[MultibodyPlant, Frame]:
-    """Sawyer + guided tool only (the controller's model): a finalized continuous plant and its
-    tcp frame (W = the Sawyer base frame, as in the cell's scene)."""
+    """Sawyer + guided tool only (the controller's model, the head welded): a finalized
+    continuous plant and its tcp frame (W = the Sawyer base frame, as in the cell's scene)."""
     plant = MultibodyPlant(0.0)
-    _, tool = add_robot_and_tool(plant)
+    _, tool = add_robot_and_tool(plant, rigid_head=True)
     plant.Finalize()
     return plant, plant.GetFrameByName(TCP_FRAME, tool)
 
@@ -350,6 +456,8 @@ def support_gravity_feedforward(plant: MultibodyPlant, scene: GuidedScene) -> np
 
 
 __all__ = ["GuidedScene", "GuidedSceneParams", "SupportPhase", "ON_TABLE", "HELD_ABOVE",
+           "TOOL_RADIUS", "TOOL_COLLISION_LENGTH", "HEAD_BODY", "HEAD_SPRING", "face_stiffness",
+           "contact_stiffness", "set_tool_modulus", "add_head_spring", "add_bump",
            "add_guided_scene", "filter_guided_collisions", "add_robot_and_tool", "build_control_plant",
            "guided_cell_directives", "set_support_gains", "lock_support", "support_joints",
            "support_gravity_feedforward", "X_WT_from_params", "X_TopS_from_params", "X_S_O",

@@ -11,8 +11,10 @@ In every paper the levels are equations on the joint accelerations, A q̈ = b, a
   integrated twice, q_c sent to position controllers: joint_command = "position" (the joint PD
   servo tracks q_c and q̇_c).
 - 001_920554ab7f6b80e6.txt Table lines 23-24: q̈_c integrated once, q̇_c sent to the robot's joint
-  velocity controllers: joint_command = "velocity" (the joint servo has no position gain: it
-  tracks q̇_c, the measured position is whatever the velocity loop makes of it).
+  velocity controllers: joint_command = "velocity" (the joint servo tracks q̇_c with the velocity
+  gain kd; kp is the integral gain of a PI velocity loop, which acts on ∫(q̇_c − q̇) dt = q_c − q,
+  the integral of q̇_c being the q_c of the integrator; kp = 0 is a pure velocity loop, back-
+  drivable by any external force as a damper of kd).
 
 The caller builds the levels (each a LeafSystem with a "kinematics" input and "task" / "hold"
 outputs, hrc_drake/levels/base.py) and connects their other inputs; this function adds the
@@ -121,8 +123,8 @@ def add_priority_controller(
         levels: (short name, level system) in priority order; each has a "kinematics" input and
             a "task" and "hold" output; the caller connects the levels' other inputs.
         q0: the initial commanded configuration (n,).
-        kp, kd: joint servo gains (see add_joint_tracking); with joint_command = "velocity" kp is
-            not used (the servo has no position gain).
+        kp, kd: joint servo gains (see add_joint_tracking); with joint_command = "velocity" kd is
+            the velocity gain and kp the integral gain of the PI velocity loop (None: 0).
         joint_command: "position" (q_c to the joint servo, 000/003) or "velocity" (q̇_c, 001).
         sv_threshold: the solver's singular-value threshold.
         one_side_rows: one-side rows per level (TaskPrioritySolver).
@@ -139,7 +141,7 @@ def add_priority_controller(
     if joint_command == "velocity":
         if kd is None:
             raise ValueError(f"{name}: joint_command 'velocity' needs the velocity gains kd")
-        kp = np.zeros(n)
+        kp = np.zeros(n) if kp is None else kp
 
     def add(part: str, system: LeafSystem) -> LeafSystem:
         return builder.AddNamedSystem(f"{name}.{part}", system)

@@ -5,10 +5,12 @@ experiments; the paper gives no trajectory. Here the stand of models/workpieces/
 workpiece_stand.sdf (joints x, y, z, yaw, PD-driven by the plant's implicit PD actuators) follows
 a scripted sequence of moves, each a minimum-jerk (quintic) blend from the stand pose at the
 start of the move to its target over its duration (zero velocity and acceleration at both ends:
-a person pushing a stand on wheels starts and stops smoothly).
+a person pushing a stand on wheels starts and stops smoothly). The guided cell's plate support
+(001 §7.3: the plate lifted and held above the table) uses the same script on its six joints.
 
-Output "desired_state" (8) = [x y z yaw, ẋ ẏ ż yaw_rate] for the stand model instance's
-desired-state input port; "stand_q" (4) the same positions. Pure function of time: no state.
+Output "desired_state" (2n) = [q, q̇] for the support model instance's desired-state input port
+(n = 4 for the stand: [x y z yaw, ẋ ẏ ż yaw_rate]); "stand_q" (n) the same positions. Pure
+function of time: no state.
 """
 
 
@@ -38,13 +40,14 @@ class RelocationScript:
     def validate(self, prefix: str = "relocation") -> None:
         from hrc_drake.config import ConfigError
 
-        if len(self.initial) != 4 or not np.all(np.isfinite(self.initial)):
-            raise ConfigError(f"{prefix}.initial: must be 4 finite values [x y z yaw] (got {self.initial})")
+        n = len(self.initial)
+        if n < 1 or not np.all(np.isfinite(self.initial)):
+            raise ConfigError(f"{prefix}.initial: must be finite joint values, e.g. [x y z yaw] (got {self.initial})")
         t_prev = -np.inf
         for i, m in enumerate(self.moves):
             key = f"{prefix}.moves[{i}]"
-            if len(m.target) != 4 or not np.all(np.isfinite(m.target)):
-                raise ConfigError(f"{key}.target: must be 4 finite values [x y z yaw] (got {m.target})")
+            if len(m.target) != n or not np.all(np.isfinite(m.target)):
+                raise ConfigError(f"{key}.target: must be {n} finite values like initial (got {m.target})")
             if not (np.isfinite(m.duration) and m.duration > 0):
                 raise ConfigError(f"{key}.duration: must be > 0 (got {m.duration})")
             if not (np.isfinite(m.t_start) and m.t_start >= t_prev):
@@ -52,14 +55,14 @@ class RelocationScript:
             t_prev = m.t_start + m.duration
 
     def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        """Stand joint positions (4,) and velocities (4,) at time t."""
+        """Joint positions (n,) and velocities (n,) at time t (n = len(initial))."""
         q = np.asarray(self.initial, float).copy()
-        v = np.zeros(4)
+        v = np.zeros(q.size)
         for m in self.moves:
             target = np.asarray(m.target, float)
             if t >= m.t_start + m.duration:
                 q = target.copy()
-                v = np.zeros(4)
+                v = np.zeros(q.size)
                 continue
             if t > m.t_start:
                 s = (t - m.t_start) / m.duration
@@ -75,14 +78,17 @@ class RelocationScript:
 
 
 class WorkpieceStandTrajectory(LeafSystem):
-    """Desired state of the stand's four PD-driven joints from a RelocationScript (see module)."""
+    """Desired state of a workpiece support's n PD-driven joints from a RelocationScript (see
+    module; n = len(script.initial): 4 for the sanding cell's stand, 6 for the guided cell's plate
+    support, hrc_drake/cells/guided/scene.py)."""
 
     def __init__(self, script: RelocationScript) -> None:
         super().__init__()
         script.validate()
         self._script = script
-        self.DeclareVectorOutputPort("desired_state", 8, self._calc_desired)
-        self.DeclareVectorOutputPort("stand_q", 4, self._calc_q)
+        n = len(script.initial)
+        self.DeclareVectorOutputPort("desired_state", 2 * n, self._calc_desired)
+        self.DeclareVectorOutputPort("stand_q", n, self._calc_q)
 
     def _calc_desired(self, context: Context, out: BasicVector) -> None:
         q, v = self._script.evaluate(context.get_time())

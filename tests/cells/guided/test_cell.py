@@ -1,6 +1,7 @@
 """The guided-treatment cell (001_920554ab7f6b80e6.txt §4, §6, §7) built from the cell kit: its
 diagram builds with every controller input connected, and a short run makes contact and presses
-(F_t,z < 0, the push of hrc_drake/levels/treatment_force.py) with every signal finite."""
+(F_t,z < 0, the push of hrc_drake/levels/treatment_force.py) with every signal finite (Level 1's
+lateral-force row is off by default, level1.F_xy_max = 0, and then not logged)."""
 
 import numpy as np
 import pytest
@@ -29,6 +30,7 @@ def test_treatment_friction_reaches_level2_only_through_the_guide_sensor(force, 
     cfg = apply_overrides(GuidedCellConfig(), [f"level2.force={force}"])
     s = simulate_cell(build_guided_cell(cfg), 2.0).signals
     assert all(np.all(np.isfinite(v)) for v in s.values())
+    assert cfg.level1.F_xy_max == 0.0 and "robot/active1_xy" not in s     # no lateral-force row
     t = s["robot/time"]
     assert np.all(s["robot/F_treat"][t >= 0.5, 2] < 0.0), "contact lost"   # pressing: F_t,z < 0
     assert s["robot/hold"].max() == 0.0 and s["robot/qdd_level4"].shape == (len(t), 7)

@@ -28,6 +28,15 @@ def test_defaults_are_the_papers_values():
     ("level1.switching.name=bang_bang", "level1.switching.name"),
     ("level3.switching.name=super_twisting", "level3.switching.k1"),
     ("guide_sensor.cutoff_hz=-5", "guide_sensor.cutoff_hz"),
+    ("contact.head_stiffness=-1", "contact.head_stiffness"),
+    ("plate.held_kp=[1500, 1500, 0, 20, 20, 20]", "plate.held_kp"),
+    ("plate.held_q=[0, 0, 0.06]", "plate.held_q"),
+    ("operator.speed_scale=0", "operator.speed_scale"),
+    ("operator.table_strokes=[[0.1, 0.0, 0.0]]", r"operator.table_strokes\[0\]"),
+    ("path.radius=0", "path.radius"),
+    ("path.bump_height=0.05", "path.bump_height"),
+    ("level1.phi_scale=[1, 0, 1]", "level1.phi_scale"),
+    ("faults.treatment_sensor.kind=stuck", "faults.treatment_sensor.kind"),
 ])
 def test_bad_values_name_their_key(override, key):
     cfg = apply_overrides(GuidedCellConfig(), [override])

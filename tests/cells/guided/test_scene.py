@@ -1,7 +1,10 @@
 """The guided cell's scene (hrc_drake/cells/guided/scene.py; 001_920554ab7f6b80e6.txt §7.1-7.3):
-the models build, the Sawyer matches its data, the tool's frames and sensor welds, the tool above
-the plate at the 001 §7.2 vi home configuration q0, 10 N of treatment force compress the tool face
-by less than 2 mm (and both sensor welds carry it), and the plate support's two phases."""
+the models build, the Sawyer matches its data, the tool's frames and sensor welds, the compliant
+head (the tool on the prismatic head_spring joint; welded in the controller's model, whose tcp
+at q0 is the simulation's with the spring at 0), the tool above the plate at the 001 §7.2 vi home
+configuration q0, 10 N of treatment force compress the tool face (~0.35 mm, 10 N / K_face,z) and
+the head spring (~3 mm, 10 N / 3300 N/m) in series (and both sensor welds carry it), and the
+plate support's two phases."""
 
 from __future__ import annotations
 
@@ -13,6 +16,7 @@ import pytest
 import yaml
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.tree import ForceElementIndex, PrismaticSpring
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
@@ -56,7 +60,23 @@ def test_scene_builds_with_instances_joints_and_filters():
     robot_joints = [plant.get_joint(j).name() for j in plant.GetJointIndices(scene.robot)
                     if plant.get_joint(j).num_velocities() == 1]
     assert tuple(robot_joints) == ROBOTS["sawyer"].joint_names
-    assert plant.num_positions(scene.tool) == plant.num_positions(scene.table) == plant.num_positions(scene.plate) == 0
+    assert plant.num_positions(scene.table) == plant.num_positions(scene.plate) == 0
+    # tool: one DoF, the compliant head's prismatic joint (head -> tool, along the tool's z axis,
+    # ±8 mm, 8 N s/m) with its PrismaticSpring (GuidedSceneParams.head_stiffness, nominal 0)
+    assert plant.num_positions(scene.tool) == plant.num_velocities(scene.tool) == 1
+    assert plant.num_actuators(scene.tool) == 0
+    spring_joint = plant.GetJointByName(S.HEAD_SPRING, scene.tool)
+    assert spring_joint.type_name() == "prismatic" and spring_joint.num_velocities() == 1
+    assert (spring_joint.parent_body().name(), spring_joint.child_body().name()) == (S.HEAD_BODY, S.TOOL_BODY)
+    np.testing.assert_array_equal(spring_joint.translation_axis(), [0.0, 0.0, 1.0])
+    assert spring_joint.frame_on_child().GetFixedPoseInBodyFrame().IsExactlyIdentity()   # axis = tool z
+    assert spring_joint.position_lower_limits()[0] == -0.008 and spring_joint.position_upper_limits()[0] == 0.008
+    assert spring_joint.default_damping() == 8.0
+    springs = [f for f in (plant.get_force_element(ForceElementIndex(i)) for i in range(plant.num_force_elements()))
+               if isinstance(f, PrismaticSpring)]
+    assert len(springs) == 1 and springs[0].joint().index() == spring_joint.index()
+    assert springs[0].stiffness() == S.GuidedSceneParams().head_stiffness == 3300.0
+    assert springs[0].nominal_position() == 0.0
     # support: six 1-DoF PD-actuated joints, instance positions in SUPPORT_JOINTS order
     joints = S.support_joints(plant, scene.support)
     start = joints[0].position_start()
@@ -64,13 +84,15 @@ def test_scene_builds_with_instances_joints_and_filters():
     assert plant.num_actuators(scene.support) == 6
     assert all(plant.get_joint_actuator(a).has_controller() for a in plant.GetJointActuatorIndices(scene.support))
     # collision candidates: the tool with the plate/table/floor only; nothing of the robot or the plate
-    # with the table, nothing of the robot with the tool
+    # with the table, nothing of the robot with the tool, nothing within the tool assembly (the
+    # tool slides into the treatment sensor's volume as the head spring compresses: 3 mm at 10 N)
     inspector = scene_graph.model_inspector()
     pairs = {tuple(sorted((inspector.GetName(a), inspector.GetName(b)))) for a, b in inspector.GetCollisionCandidates()}
     assert ("guided_plate::plate_collision", "guided_tool::tool_collision") in pairs
     for a, b in pairs:
         models = {a.split("::")[0], b.split("::")[0]}
         assert models != {"guided_plate", "guided_table"}, (a, b)
+        assert (a.split("::")[0], b.split("::")[0]) != ("guided_tool", "guided_tool"), (a, b)
         if "sawyer" in models:
             assert models == {"sawyer"}, (a, b)
 
@@ -125,21 +147,49 @@ def test_tool_frames_welds_and_masses():
         np.testing.assert_allclose(X.GetAsMatrix4(), RigidTransform([0, 0, z]).GetAsMatrix4(), atol=1e-15, err_msg=name)
     assert plant.GetFrameByName(S.GRIP_FRAME, tool).body().name() == S.HANDLE_BODY
     assert plant.GetFrameByName(S.GUIDE_FT_FRAME, tool).body().name() == S.HANDLE_BODY
-    assert plant.GetFrameByName(S.TREATMENT_FT_FRAME, tool).body().name() == S.TOOL_BODY
+    assert plant.GetFrameByName(S.TREATMENT_FT_FRAME, tool).body().name() == S.HEAD_BODY
     for weld, parent, child, frame in ((S.GUIDE_SENSOR_WELD, "guide_sensor", "handle", S.GUIDE_FT_FRAME),
-                                       (S.TREATMENT_SENSOR_WELD, "treatment_sensor", "tool", S.TREATMENT_FT_FRAME)):
+                                       (S.TREATMENT_SENSOR_WELD, "treatment_sensor", S.HEAD_BODY, S.TREATMENT_FT_FRAME)):
         joint = plant.GetJointByName(weld, tool)
         assert joint.type_name() == "weld"
         assert (joint.parent_body().name(), joint.child_body().name()) == (parent, child)
         # the reaction is reported at the child's joint frame = the sensor's measuring face
         X = joint.frame_on_child().CalcPose(context, plant.GetFrameByName(frame, tool))
         np.testing.assert_allclose(X.GetAsMatrix4(), np.eye(4), atol=1e-15)
-    masses = {name: plant.GetBodyByName(name, tool).default_mass() for name in S.TOOL_BODIES}
+    # the controller's model: the head's prismatic joint welded (the tool rigid on the head)
+    assert plant.GetJointByName(S.HEAD_SPRING, tool).type_name() == "weld"
+    assert {plant.get_body(b).name() for b in plant.GetBodyIndices(tool)} == set(S.TOOL_BODIES) | {S.HEAD_BODY}
+    masses = {name: plant.GetBodyByName(name, tool).default_mass() for name in (*S.TOOL_BODIES, S.HEAD_BODY)}
     assert masses == pytest.approx({"guide_sensor": 0.0634, "handle": 0.039744, "treatment_sensor": 0.0634,
-                                    "tool": 0.017426})
+                                    "head": 0.002, "tool": 0.017426})
     # handle = 148x30x6 + 30x36x6 mm at 1.2 g/cm³; tool = Ø43 x 10 mm at 1.2 g/cm³
     assert masses["handle"] == pytest.approx(1200 * (0.148 * 0.030 + 0.030 * 0.036) * 0.006)
     assert masses["tool"] == pytest.approx(1200 * math.pi * 0.0215 ** 2 * 0.010, rel=1e-4)
+
+
+def test_control_plant_welds_the_head_and_matches_the_simulation_tcp_at_q0():
+    """build_control_plant: the head_spring joint welded (7 velocities, the arm's); its tcp at q0
+    is the simulation plant's with head_spring at 0 (1e-12); head_spring moves the simulation's
+    tcp along the tool's z axis."""
+    cp, tcp = S.build_control_plant()
+    assert cp.num_positions() == cp.num_velocities() == 7
+    assert cp.num_velocities(cp.GetModelInstanceByName(S.TOOL_NAME)) == 0
+    cc = cp.CreateDefaultContext()
+    cp.SetPositions(cc, np.array(S.Q0))
+    X_W_tcp_control = tcp.CalcPoseInWorld(cc)
+
+    builder, plant, scene_graph, scene = _scene()
+    assert plant.num_velocities() == 7 + 1 + 6       # arm, head_spring, plate support
+    pc = plant.CreateDefaultContext()
+    plant.SetPositions(pc, scene.robot, np.array(S.Q0))
+    spring = plant.GetJointByName(S.HEAD_SPRING, scene.tool)
+    spring.set_translation(pc, 0.0)
+    X_W_tcp = _X(plant, pc, S.TCP_FRAME, scene.tool)
+    assert X_W_tcp_control.IsNearlyEqualTo(X_W_tcp, 1e-12)
+    # compressed by 3 mm: the tcp (and the tool) 3 mm back along its z, same orientation
+    spring.set_translation(pc, -0.003)
+    X_W_tcp_pressed = _X(plant, pc, S.TCP_FRAME, scene.tool)
+    assert X_W_tcp_pressed.IsNearlyEqualTo(X_W_tcp_control @ RigidTransform([0.0, 0.0, -0.003]), 1e-12)
 
 
 def test_tool_above_plate_pointing_down_at_q0():
@@ -170,10 +220,15 @@ def test_tool_above_plate_pointing_down_at_q0():
     assert contact.num_hydroelastic_contacts() == contact.num_point_pair_contacts() == 0
 
 
-def test_pressing_10N_penetrates_less_than_2mm_and_both_sensors_carry_it():
+def test_pressing_10N_compresses_face_and_head_spring_and_both_sensors_carry_it():
     """Robot locked at q0; the plate pushed up against the tool with 10 N (support z: damper only
     plus feed-forward = lifted weight + 10 N; pitch and roll free so the plate seats flat; x, y,
-    yaw locked)."""
+    yaw locked). After 0.3 s: the face penetrates 0.354 mm (10 N / K_face,z = 0.344 mm,
+    K_face,z = 2.9e4 N/m), the head spring is compressed by 2.97 mm (10 N less the tool's weight,
+    9.83 N, over 3300 N/m; 10 N / 3300 N/m = 3.03 mm), and the tcp of the rigid-head model has
+    approached the plate by their sum, 3.33 mm (10 N / K_t,s,z = 3.37 mm, K_t,s,z = 2963 N/m).
+    The treatment sensor carries the contact and the weight of head + tool, the guide sensor
+    also that of the handle and the treatment sensor."""
     kp = [1500.0, 1500.0, 0.0, 20.0, 0.0, 0.0]
     kd = [40.0, 40.0, 40.0, 0.1, 0.01, 0.01]
     builder, plant, scene_graph, scene = _scene(support_gains=(kp, kd))
@@ -189,32 +244,55 @@ def test_pressing_10N_penetrates_less_than_2mm_and_both_sensors_carry_it():
         plant.GetJointByName(name, scene.support).Lock(pc)
     simulator.AdvanceTo(0.3)
 
+    # one contact: the tool face on the plate (none of the tool with the treatment sensor it slides towards)
+    contact = plant.get_contact_results_output_port().Eval(pc)
+    inspector = scene_graph.model_inspector()
+    surfaces = [contact.hydroelastic_contact_info(i).contact_surface() for i in range(contact.num_hydroelastic_contacts())]
+    assert contact.num_point_pair_contacts() == 0
+    assert [{inspector.GetName(c.id_M()), inspector.GetName(c.id_N())} for c in surfaces] == [
+        {"guided_tool::tool_collision", "guided_plate::plate_collision"}]
+    info = contact.hydroelastic_contact_info(0)
+    on_tool = inspector.GetName(surfaces[0].id_M()) == "guided_tool::tool_collision"
     X_WO = _X(plant, pc, S.PLATE_FRAME, scene.plate)
     X_WT = _X(plant, pc, S.TCP_FRAME, scene.tool)
-    penetration = float((X_WO.translation() - X_WT.translation()) @ X_WO.rotation().col(2))
-    assert 0.0 < penetration < 0.002
-    assert penetration == pytest.approx(0.000357, abs=0.00005)    # the docstring's number
-    contact = plant.get_contact_results_output_port().Eval(pc)
-    assert contact.num_point_pair_contacts() == 0 and contact.num_hydroelastic_contacts() == 1
-    info = contact.hydroelastic_contact_info(0)
-    inspector = scene_graph.model_inspector()
-    surface = info.contact_surface()
-    on_tool = inspector.GetName(surface.id_M()) == "guided_tool::tool_collision"
-    assert {inspector.GetName(surface.id_M()), inspector.GetName(surface.id_N())} == {
-        "guided_tool::tool_collision", "guided_plate::plate_collision"}
+    z_O = X_WO.rotation().col(2)
+    k_head = S.GuidedSceneParams().head_stiffness
+    k_face = S.face_stiffness(1.0e5)[0]
+    k_series = S.contact_stiffness(1.0e5, k_head)[0]
+    assert k_face == pytest.approx(2.9e4, rel=0.01) and k_series == pytest.approx(2963.0, abs=1.0)
+    # the face: tcp (on the tool) below the plate's top face
+    penetration = float((X_WO.translation() - X_WT.translation()) @ z_O)
+    assert penetration == pytest.approx(10.0 / k_face, rel=0.15)
+    assert penetration == pytest.approx(0.000354, abs=0.00002)      # the docstring's number
+    # the head spring: the tool pushed back into the head (q < 0), well inside its ±8 mm travel
+    compression = -plant.GetJointByName(S.HEAD_SPRING, scene.tool).get_translation(pc)
+    assert 0.0 < compression < 0.008
+    assert compression == pytest.approx(10.0 / k_head, rel=0.10)
+    assert compression == pytest.approx(0.00297, abs=0.00003)       # the docstring's number
+    # in series: the rigid-head tcp (the controller's model at q0) has approached the plate by both
+    cp, tcp_control = S.build_control_plant()
+    cc = cp.CreateDefaultContext()
+    cp.SetPositions(cc, np.array(S.Q0))
+    approach = float((X_WO.translation() - tcp_control.CalcPoseInWorld(cc).translation()) @ z_O)
+    assert approach == pytest.approx(10.0 / k_series, rel=0.10)
+    assert approach == pytest.approx(penetration + compression, abs=2e-6)
     F_tool_W = np.asarray(info.F_Ac_W().translational()) * (1.0 if on_tool else -1.0)   # force on the tool
     assert float(F_tool_W @ X_WO.rotation().col(2)) == pytest.approx(10.0, abs=0.05)
-    # sensor welds (reaction on the child at the measuring face, tool-frame axes): static balance
-    # of the contact and the weight hanging below each sensor
+    # sensor welds (reaction on the child, head resp. handle, at the measuring face, in its axes =
+    # the tool's): static balance of the contact and the weight hanging below each sensor
     R_TW = X_WT.rotation().inverse()
     F_T = R_TW @ F_tool_W
     assert F_T[2] == pytest.approx(-10.0, abs=0.1)              # 001's F_t,z = F_z,ref = -10 N
     g_T = R_TW @ np.array([0.0, 0.0, -G])
-    reactions = plant.get_reaction_forces_output_port().Eval(pc)
     tool = scene.tool
-    m_tool = plant.GetBodyByName("tool", tool).default_mass()
-    m_below_guide = m_tool + sum(plant.GetBodyByName(n, tool).default_mass() for n in ("handle", "treatment_sensor"))
-    for weld, mass in ((S.TREATMENT_SENSOR_WELD, m_tool), (S.GUIDE_SENSOR_WELD, m_below_guide)):
+    m_tool = plant.GetBodyByName(S.TOOL_BODY, tool).default_mass()
+    # the spring holds the tool against the contact less the tool's weight (static, damper idle)
+    assert k_head * compression == pytest.approx(-F_T[2] - m_tool * g_T[2], rel=0.01)
+    reactions = plant.get_reaction_forces_output_port().Eval(pc)
+    m_below_treatment = m_tool + plant.GetBodyByName(S.HEAD_BODY, tool).default_mass()
+    m_below_guide = m_below_treatment + sum(plant.GetBodyByName(n, tool).default_mass()
+                                            for n in ("handle", "treatment_sensor"))
+    for weld, mass in ((S.TREATMENT_SENSOR_WELD, m_below_treatment), (S.GUIDE_SENSOR_WELD, m_below_guide)):
         joint = plant.GetJointByName(weld, tool)
         F_reaction = np.asarray(reactions[int(joint.index())].translational())
         np.testing.assert_allclose(F_reaction, -(F_T + mass * g_T), atol=0.05, err_msg=weld)

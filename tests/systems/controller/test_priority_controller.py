@@ -85,7 +85,8 @@ def _two_arm_diagram(joint_command: str = "position", T_kr6: float = 1.0 / 75.0,
         n = cp.num_velocities()
         levels = [("level1_pose", PoseHoldLevel(n, K_p, K_d)), ("level2_damping", JointDampingLevel(n, 5.0))]
         ctrl = add_priority_controller(builder, name, T_s, plant, inst, cp, cp.GetFrameByName(frame), R_WN,
-                                       levels, q0, kp, kd, joint_command=joint_command, qdd_max=50.0)
+                                       levels, q0, kp if joint_command == "position" else None, kd,
+                                       joint_command=joint_command, qdd_max=50.0)
         p_ref = builder.AddNamedSystem(f"{name}.p_ref", ConstantVectorSource(_tool_pose(cp, frame, q0, R_WN)))
         builder.Connect(p_ref.get_output_port(), ctrl.level(1).GetInputPort("p_ref"))
         stop = builder.AddNamedSystem(f"{name}.no_stop", ConstantVectorSource(np.zeros(1)))
@@ -117,7 +118,8 @@ def test_two_priority_controllers_at_two_rates_in_one_diagram(joint_command):
     assert len(names) == len(set(names))
     gains = [plant.get_joint_actuator(i).get_controller_gains() for inst in (kr6, iiwa)
              for i in plant.GetJointActuatorIndices(inst)]
-    # 001 Table line 24: velocity commands, the joint servo has no position gain
+    # 001 Table line 24: velocity commands; without an integral gain (kp None) the servo has no
+    # position gain (a pure velocity loop)
     assert all((g.p == 0.0) == (joint_command == "velocity") and g.d > 0 for g in gains)
     assert {"kr6.kinematics", "iiwa.kinematics", "kr6.task_priority_solver", "iiwa.command_integrator"} <= set(names)
     ctx = diagram.CreateDefaultContext()

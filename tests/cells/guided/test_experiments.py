@@ -1,0 +1,66 @@
+"""The guided cell's experiments (001_920554ab7f6b80e6.txt §7.3, §7.4), shortened, through the
+runner (summary.json, figures), asserting their checks.
+
+guided-treatment: the claims that hold are asserted to pass; the ones the simulation does not
+reproduce with 001's sign switching (README, "Guided cell: where it differs from 001": the Eq 24
+force band at the unlock, the 2° orthogonality, the stop below 1 mm/s, the direction of motion)
+are asserted to be evaluated (a finite value against their fixed limit), so that they stay in
+summary.json and a fix shows up.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from hrc_drake.cells.guided.chattering import GuidedChattering, variant_config
+from hrc_drake.cells.guided.experiments import GuidedTreatment
+from hrc_drake.experiments.runner import run_experiment
+
+#: a shorter guided-treatment: faster strokes of the same kind, a quicker lift
+SHORT_TREATMENT = ["operator.t_attach=1.0", "operator.speed_scale=2.0", "operator.regrab_delay=1.0",
+                   "operator.table_strokes=[[0.04, 0.0], [0.04, 0.015], [0.0, 0.0]]",
+                   "operator.held_strokes=[[0.03, 0.0], [0.0, 0.0]]", "plate.lift_duration=2.0",
+                   "plate.lift_time=7.0"]
+TREATMENT_PASSING = ("contact_kept", "force_rms", "level2_active_only_if_phi2_positive",
+                     "level2_inactive_without_operator", "coverage_table", "coverage_held",
+                     "level4_smallest", "signals_finite")
+
+
+def test_default_duration_is_the_timeline_of_the_defaults():
+    exp = GuidedTreatment()
+    assert exp.duration_for(exp.default_config()) == pytest.approx(exp.default_duration, abs=0.05)
+
+
+def test_guided_treatment_shortened(tmp_path):
+    out = run_experiment("guided-treatment", tmp_path / "gt", overrides=SHORT_TREATMENT, replay=False)
+    summary = json.loads((tmp_path / "gt" / "summary.json").read_text())
+    checks = {c["name"]: c for c in summary["checks"]}
+    for name in TREATMENT_PASSING:
+        assert checks[name]["passed"], checks[name]
+    assert all(np.isfinite(c["value"]) for c in summary["checks"]), summary["checks"]
+    assert {"held_chattering_smaller", "stop_after_release1", "stop_after_release2"} <= set(checks)
+    figs = sorted(p.name for p in (tmp_path / "gt" / "figures").glob("*.png"))
+    assert figs == ["constraints.png", "level_contributions.png", "tool_path_3d.png", "tool_path_plate.png"]
+    assert out.summary["metrics"]["first_contact_s"] < 0.5
+
+
+def test_chattering_variants_set_only_the_switching():
+    exp = GuidedChattering()
+    cfg = exp.default_config()
+    assert cfg.path.enabled and cfg.level1.F_xy_max == 15.0 and cfg.path.bump_height > 0
+    st = variant_config(cfg, "super_twisting")
+    assert st.level1.switching.name == "super_twisting" and st.level1.switching.k1 > 0
+    assert st.level1.phi_scale == cfg.level1.phi_scale and st.path == cfg.path
+    assert variant_config(cfg, "sign").level1.switching.name == "sign"
+
+
+def test_guided_chattering_sign_against_super_twisting(tmp_path, monkeypatch):
+    """Sign and super-twisting (the paper's best) over the bump: the path starts earlier and the
+    run ends past the bump (the lap of the full run is 6 s at the same speed)."""
+    monkeypatch.setattr(GuidedChattering, "variants", ("sign", "super_twisting"))
+    out = run_experiment("guided-chattering", tmp_path / "ch", duration=5.6,
+                         overrides=["path.t_start=1.4", "path.ramp=0.5"], replay=False)
+    failed = [c.name for c in out.checks if not c.passed]
+    assert failed == [], failed
+    assert (tmp_path / "ch" / "figures" / "paths_and_spectra.png").stat().st_size > 10_000
