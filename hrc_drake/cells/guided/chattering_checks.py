@@ -21,6 +21,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from hrc_drake.cells.guided.checks import max_or_nan as _max
 from hrc_drake.cells.guided.scene import face_stiffness
 from hrc_drake.experiments.base import Check
 from hrc_drake.experiments.figure_style import label_time_axes, new_figure, save_figure
@@ -79,7 +80,7 @@ def variant_metrics(signals: dict[str, np.ndarray], cfg: Any, variants: Sequence
     m: dict[str, float] = {}
     for v in variants:
         g = _group(signals, v)
-        if not g:
+        if not g or not _lap(g, cfg).any():
             continue
         lap = _lap(g, cfg)
         F = g["F_treat"]
@@ -109,13 +110,13 @@ def chattering_checks(signals: dict[str, np.ndarray], cfg: Any, variants: Sequen
         Fxy = np.hypot(F[after, 0], F[after, 1])
         before_path = sl & (t < cfg.path.t_start)
         z0 = float(np.median(g["tool_p_W"][before_path, 2])) if before_path.any() else float("nan")
-        rise = float(np.max(g["tool_p_W"][t >= cfg.path.t_start, 2]) - z0)
+        rise = _max(g["tool_p_W"][t >= cfg.path.t_start, 2]) - z0
         checks += [
-            Check(f"contact_kept_{v}", float(np.max(F[after, 2])), "< 0 N", bool(np.max(F[after, 2]) < 0),
+            Check(f"contact_kept_{v}", _max(F[after, 2]), "< 0 N", bool(_max(F[after, 2]) < 0),
                   f"{v}: F_t,z < 0 at every tick after the first contact"),
-            Check(f"force_within_band_{v}", float(np.max(err)), f"<= {band_z:.2f} N", bool(np.max(err) <= band_z),
+            Check(f"force_within_band_{v}", _max(err), f"<= {band_z:.2f} N", bool(_max(err) <= band_z),
                   f"{v}: max |F_t,z - F_z,ref| from {SETTLE} s after contact; 001 Eq 24 band T_s u1+ W1bar_z K_t,s,z"),
-            Check(f"lateral_force_limited_{v}", float(np.max(Fxy)), f"<= {F_lim:.2f} N", bool(np.max(Fxy) <= F_lim),
+            Check(f"lateral_force_limited_{v}", _max(Fxy), f"<= {F_lim:.2f} N", bool(_max(Fxy) <= F_lim),
                   f"{v}: max sqrt(F_t,x^2 + F_t,y^2); F_xy,max = {cfg.level1.F_xy_max} N (001 §7.4) + the row's "
                   f"band T_s u1+ W1bar_xy K_face,z"),
             Check(f"bump_crossed_{v}", 1e3 * rise, f">= {1e3 * cfg.path.bump_height / 4:.2f} mm",
@@ -126,6 +127,9 @@ def chattering_checks(signals: dict[str, np.ndarray], cfg: Any, variants: Sequen
     if "sign" in variants and "super_twisting" in variants:
         gs, gt = _group(signals, "sign"), _group(signals, "super_twisting")
         ls, lt = _lap(gs, cfg), _lap(gt, cfg)
+        if ls.sum() < 4 or lt.sum() < 4:
+            return checks + [Check("super_twisting_lower_hf_power_alpha", float("nan"), f">= {HF_RATIO}", False,
+                                   "not evaluable: the run ends before the lap (path.t_start + path.ramp)")]
         p_s, p_t = hf_power(gs["phi1"][ls, 1], cfg.T_s), hf_power(gt["phi1"][lt, 1], cfg.T_s)
         ratio = p_s / p_t if p_t > 0 else float("inf")
         j_s, j_t = rms_jerk(gs["tool_p_W"][ls, :2], cfg.T_s), rms_jerk(gt["tool_p_W"][lt, :2], cfg.T_s)
@@ -153,6 +157,8 @@ def chattering_figure(signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path,
         if not g:
             continue
         lap = _lap(g, cfg)
+        if not lap.any():
+            continue
         if not ref_drawn:
             a.plot(1e3 * g["p_ref_xy"][:, 0], 1e3 * g["p_ref_xy"][:, 1], "k--", lw=0.8, label="reference")
             ref_drawn = True
