@@ -64,3 +64,23 @@ def test_guided_chattering_sign_against_super_twisting(tmp_path, monkeypatch):
     failed = [c.name for c in out.checks if not c.passed]
     assert failed == [], failed
     assert (tmp_path / "ch" / "figures" / "paths_and_spectra.png").stat().st_size > 10_000
+
+
+def test_chattering_checks_of_a_run_shorter_than_the_lap_fail_without_raising():
+    """A run that ends before the path's lap (e.g. --duration 1) gives failed, not-evaluable
+    checks, not an exception (the runner must still write its outputs)."""
+    from hrc_drake.cells.guided.chattering_checks import chattering_checks, variant_metrics
+
+    cfg = GuidedChattering().default_config()
+    t = np.arange(0.0, 1.0, cfg.T_s)
+    n = len(t)
+    F = np.zeros((n, 6))
+    F[:, 2] = -10.0
+    s = {}
+    for v in ("sign", "super_twisting"):
+        s.update({f"robot_{v}/time": t, f"robot_{v}/F_treat": F, f"robot_{v}/phi1": np.zeros((n, 3)),
+                  f"robot_{v}/tool_p_W": np.zeros((n, 3)), f"robot_{v}/p_ref_xy": np.zeros((n, 2))})
+    checks = {c.name: c for c in chattering_checks(s, cfg, ("sign", "super_twisting"))}
+    assert not checks["super_twisting_lower_hf_power_alpha"].passed
+    assert not checks["bump_crossed_sign"].passed and checks["contact_kept_sign"].passed
+    assert variant_metrics(s, cfg, ("sign", "super_twisting")) == {}
