@@ -45,6 +45,22 @@ def test_guided_treatment_shortened(tmp_path):
     assert out.summary["metrics"]["first_contact_s"] < 0.5
 
 
+#: 001 §7.4's super-twisting in Levels 1 and 3 (Level 1 in Eq 24 band units; README)
+SUPER_TWISTING_L1_L3 = ["level1.phi_scale=[2.667,0.0483,0.0483]", "level1.switching.name=super_twisting",
+                        "level1.switching.k1=0.671", "level1.switching.k2=11",
+                        "level3.switching.name=super_twisting", "level3.switching.k1=1", "level3.switching.k2=1"]
+#: the claims that do not hold with it either (README: the strokes' decelerations, a reversal
+#: after the first release)
+ST_NOT_HOLDING = {"guided_along_force", "no_reversal_after_release1"}
+
+
+def test_guided_treatment_shortened_with_super_twisting_in_levels_1_and_3(tmp_path):
+    out = run_experiment("guided-treatment", tmp_path / "st", overrides=SHORT_TREATMENT + SUPER_TWISTING_L1_L3,
+                         replay=False, figures=False)
+    failed = {c.name for c in out.checks if not c.passed}
+    assert failed == ST_NOT_HOLDING, failed
+
+
 def test_chattering_variants_set_only_the_switching():
     exp = GuidedChattering()
     cfg = exp.default_config()
