@@ -29,15 +29,13 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import Context
 
+from hrc_drake.control.lateral_force import lateral_force_constraint
 from hrc_drake.control.smc import one_side_smc
 from hrc_drake.control.switching import Switching, held, make_switching
 from hrc_drake.levels import force_derivative
 from hrc_drake.levels.base import LevelResult, PriorityLevel
 from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, kinematics_usable
 from hrc_drake.systems.controller.types import Kinematics, TaskEquation
-
-#: below this lateral force (N) the direction F̄_g is undefined and the row is inactive
-_F_MIN = 1e-9
 
 
 class GuidanceLevel(PriorityLevel):
@@ -74,14 +72,7 @@ class GuidanceLevel(PriorityLevel):
                                     sigma2=nan, phi2=nan, active2=np.zeros(1))
         x = self.state(context)
         Fd, x_force = force_derivative.force_rate(F, x[:force_derivative.STATE_SIZE], self.T_s)
-        F_l = float(np.hypot(F[0], F[1]))
-        sigma = F_l - self._F_l0
-        if F_l > _F_MIN:
-            u = F[:2] / F_l
-            phi = sigma + self._K2 * float(Fd[0] * u[0] + Fd[1] * u[1])
-            Lg = self._K2 * (u[0] * kin.J_n[0] + u[1] * kin.J_n[1])
-        else:
-            phi, Lg = sigma, np.zeros(self.n)
+        sigma, phi, Lg = lateral_force_constraint(F[:2], Fd[:2], kin.J_n[0], kin.J_n[1], self._F_l0, self._K2)
         s, sw_next = self._sw.step(np.array([phi]), x[force_derivative.STATE_SIZE:], self.T_s)
         A, b = one_side_smc(np.array([phi]), Lg, self._W2, self._u2, held(s))
         active = np.array([1.0 if np.any(A != 0.0) else 0.0])

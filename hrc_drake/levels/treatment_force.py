@@ -28,7 +28,8 @@ fulfilled using the proposed one-side SMC. Details omitted for brevity"): with F
     σ_1,xy = √(F_t,x² + F_t,y²) − F_xy,max ≤ 0,   φ_1,xy = σ_1,xy + K_1,z (F̄_t,x Ḟ_t,x + F̄_t,y Ḟ_t,y)
     v2m(pos(φ_1,xy)) K_1,z (F̄_t,x J_n,x + F̄_t,y J_n,y) q̈_c = −W̄_1,xy pos(φ_1,xy) u_1⁺
 
-built like Level 2's row (Eq 38, F̄ = F/|F|; 001 omits the details, this is the reading here): the
+built like Level 2's row (Eq 38, F̄ = F/|F|, hrc_drake/control/lateral_force.py; 001 omits the
+details, this is the reading here): the
 tool yields along its lateral force when it exceeds F_xy,max (e.g. against an obstacle). The row
 is appended as a fourth row (0 = 0 while inactive); W̄_1,xy is not in 001. Its switching is the
 one-side form of the level's (sign → pos).
@@ -43,6 +44,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 from pydrake.systems.framework import Context
 
+from hrc_drake.control.lateral_force import lateral_force_constraint
 from hrc_drake.control.smc import equality_smc, modified_constraint, one_side_smc
 from hrc_drake.control.switching import Switching, held, make_switching
 from hrc_drake.levels import force_derivative
@@ -125,15 +127,8 @@ class TreatmentForceLevel(PriorityLevel):
 
     def _lateral_row(self, kin: Kinematics, F: np.ndarray, Fd: np.ndarray, x_sw: np.ndarray):
         """The one-side lateral-force row (module docstring): (A (1, n), b (1,), σ, φ, memory)."""
-        F_l = float(np.hypot(F[0], F[1]))
-        sigma = F_l - self._F_xy
-        K = float(self._K1[0])
-        if F_l > 1e-9:
-            u = F[:2] / F_l
-            phi = sigma + K * float(Fd[0] * u[0] + Fd[1] * u[1])
-            Lg = K * (u[0] * kin.J_n[0] + u[1] * kin.J_n[1])
-        else:
-            phi, Lg = sigma, np.zeros(self.n)
+        sigma, phi, Lg = lateral_force_constraint(F[:2], Fd[:2], kin.J_n[0], kin.J_n[1], self._F_xy,
+                                                  float(self._K1[0]))
         s, x_next = self._sw_xy.step(np.array([phi]), x_sw, self.T_s)
         A, b = one_side_smc(np.array([phi]), Lg, self._W_xy, self._u1, held(s))
         return A, b, sigma, phi, x_next

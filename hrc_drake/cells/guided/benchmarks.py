@@ -77,6 +77,7 @@ def control_math_tick(cfg, kin, inp: GuidedTickInputs) -> tuple[np.ndarray, np.n
 
     The paper's switching (sign / pos, GuidedCellConfig's default); the levels' hold paths and
     the integrator's safety bounds (|q̈| bound, joint limits) are not part of the Table."""
+    from hrc_drake.control.lateral_force import lateral_force_constraint
     from hrc_drake.control.smc import (equality_smc, home_configuration_rhs, modified_constraint,
                                        one_side_smc, speed_reduction_rhs)
     from hrc_drake.control.task_priority import solve_task_priority
@@ -97,11 +98,8 @@ def control_math_tick(cfg, kin, inp: GuidedTickInputs) -> tuple[np.ndarray, np.n
     A1 = K1[:, None] * kin.J_n[rows]
     b1 = equality_smc(phi1, l1.W1_bar, l1.u1_plus)
     # lines 7, 10-11: Level 2, guidance (Eqs 35-38)
-    F_l = float(np.hypot(F_g[0], F_g[1]))
-    u = F_g[:2] / F_l
-    phi2 = (F_l - l2.F_l0) + l2.K_2 * float(Fd_g[0] * u[0] + Fd_g[1] * u[1])
-    A2, b2 = one_side_smc(np.array([phi2]), l2.K_2 * (u[0] * kin.J_n[0] + u[1] * kin.J_n[1]),
-                          l2.W2_bar, l2.u2_plus)
+    _, phi2, Lg2 = lateral_force_constraint(F_g[:2], Fd_g[:2], kin.J_n[0], kin.J_n[1], l2.F_l0, l2.K_2)
+    A2, b2 = one_side_smc(np.array([phi2]), Lg2, l2.W2_bar, l2.u2_plus)
     # lines 12-13: Level 3, speed reduction (Eq 40)
     b3 = speed_reduction_rhs(kin.pd, l3.K_3v, l3.u3_plus)
     # lines 14-15: Level 4, home configuration (Eq 41)

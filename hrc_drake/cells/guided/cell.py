@@ -93,16 +93,11 @@ def _sensor(builder, plant, tool, weld: str, body: str, s: ForceTorqueSensorConf
     return ft, flip.get_output_port(), stale
 
 
-def _tcp_at_q0(cfg: GuidedCellConfig) -> np.ndarray:
-    cp, tcp_out = build_control_plant()
-    ctx = cp.CreateDefaultContext()
-    cp.SetPositions(ctx, np.asarray(cfg.robot.q0, float))
-    return tcp_out.CalcPoseInWorld(ctx).translation()
-
-
-def _circle_center(cfg: GuidedCellConfig) -> np.ndarray:
+def _circle_center(cfg: GuidedCellConfig, control_plant: MultibodyPlant, tcp_out) -> np.ndarray:
     """The §7.4 circle's centre (world x y): the tool at q0 is its start point (angle 0)."""
-    return _tcp_at_q0(cfg)[:2] - np.array([cfg.path.radius, 0.0])
+    ctx = control_plant.CreateDefaultContext()
+    control_plant.SetPositions(ctx, np.asarray(cfg.robot.q0, float))
+    return tcp_out.CalcPoseInWorld(ctx).translation()[:2] - np.array([cfg.path.radius, 0.0])
 
 
 def _bump_position_O(cfg: GuidedCellConfig, center: np.ndarray) -> np.ndarray:
@@ -131,14 +126,14 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
     plant.set_name("plant")
     scene = add_guided_scene(plant, scene_graph, GuidedSceneParams(
         tool_modulus=cfg.contact.face_modulus, head_stiffness=cfg.contact.head_stiffness))
-    circle_center = _circle_center(cfg)
+    control_plant, tcp_out = build_control_plant()
+    circle_center = _circle_center(cfg, control_plant, tcp_out)
     if cfg.path.enabled and cfg.path.bump_height > 0:
         add_bump(plant, scene_graph, scene, _bump_position_O(cfg, circle_center),
                  cfg.path.bump_height, cfg.path.bump_radius)
     plant.Finalize()
     # the held phase's gains (model values in pydrake 1.51; unused while the joints are locked)
     set_support_gains(plant, scene.support, cfg.plate.held_kp, cfg.plate.held_kd)
-    control_plant, tcp_out = build_control_plant()
     q0 = np.asarray(cfg.robot.q0, float)
 
     # --- the sensors (§7.1: Nano25 guide sensor above the handle, treatment sensor above the tool)

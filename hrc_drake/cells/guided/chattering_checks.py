@@ -21,7 +21,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from hrc_drake.cells.guided.checks import max_or_nan as _max
+from hrc_drake.cells.guided.checks import max_or_nan
 from hrc_drake.cells.guided.scene import face_stiffness
 from hrc_drake.experiments.base import Check
 from hrc_drake.experiments.figure_style import label_time_axes, new_figure, save_figure
@@ -110,13 +110,13 @@ def chattering_checks(signals: dict[str, np.ndarray], cfg: Any, variants: Sequen
         Fxy = np.hypot(F[after, 0], F[after, 1])
         before_path = sl & (t < cfg.path.t_start)
         z0 = float(np.median(g["tool_p_W"][before_path, 2])) if before_path.any() else float("nan")
-        rise = _max(g["tool_p_W"][t >= cfg.path.t_start, 2]) - z0
+        rise = max_or_nan(g["tool_p_W"][t >= cfg.path.t_start, 2]) - z0
         checks += [
-            Check(f"contact_kept_{v}", _max(F[after, 2]), "< 0 N", bool(_max(F[after, 2]) < 0),
+            Check(f"contact_kept_{v}", max_or_nan(F[after, 2]), "< 0 N", bool(max_or_nan(F[after, 2]) < 0),
                   f"{v}: F_t,z < 0 at every tick after the first contact"),
-            Check(f"force_within_band_{v}", _max(err), f"<= {band_z:.2f} N", bool(_max(err) <= band_z),
+            Check(f"force_within_band_{v}", max_or_nan(err), f"<= {band_z:.2f} N", bool(max_or_nan(err) <= band_z),
                   f"{v}: max |F_t,z - F_z,ref| from {SETTLE} s after contact; 001 Eq 24 band T_s u1+ W1bar_z K_t,s,z"),
-            Check(f"lateral_force_limited_{v}", _max(Fxy), f"<= {F_lim:.2f} N", bool(_max(Fxy) <= F_lim),
+            Check(f"lateral_force_limited_{v}", max_or_nan(Fxy), f"<= {F_lim:.2f} N", bool(max_or_nan(Fxy) <= F_lim),
                   f"{v}: max sqrt(F_t,x^2 + F_t,y^2); F_xy,max = {cfg.level1.F_xy_max} N (001 §7.4) + the row's "
                   f"band T_s u1+ W1bar_xy K_face,z"),
             Check(f"bump_crossed_{v}", 1e3 * rise, f">= {1e3 * cfg.path.bump_height / 4:.2f} mm",

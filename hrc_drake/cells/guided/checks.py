@@ -108,8 +108,6 @@ def max_or_nan(x: np.ndarray) -> float:
     return float(np.max(x)) if np.size(x) else float("nan")
 
 
-_max = max_or_nan
-
 
 def _rms(x: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.square(x)))) if x.size else float("nan")
@@ -130,11 +128,11 @@ def contact_checks(signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
     err = F[sliding, 2] - cfg.level1.F_z_ref
     ang = axis_angle_deg(signals)[sliding]
     return [
-        _check("contact_kept", _max(F[after, 2]), "< 0 N",
-               _max(F[after, 2]) < 0.0, f"F_t,z < 0 (pushing) at every tick after the first contact "
+        _check("contact_kept", max_or_nan(F[after, 2]), "< 0 N",
+               max_or_nan(F[after, 2]) < 0.0, f"F_t,z < 0 (pushing) at every tick after the first contact "
                f"(t = {t_c:.2f} s) until the run ends"),
-        _check("force_within_band", _max(np.abs(err)), f"<= {band:.2f} N",
-               _max(np.abs(err)) <= band,
+        _check("force_within_band", max_or_nan(np.abs(err)), f"<= {band:.2f} N",
+               max_or_nan(np.abs(err)) <= band,
                f"max |F_t,z - F_z,ref| from {SETTLE} s after contact; the band of 001 Eq 24, "
                f"T_s u1+ W1bar_z K_t,s,z = {cfg.T_s}*{cfg.level1.u1_plus}*{cfg.level1.W1_bar[0]}*"
                f"{cfg.contact.stiffness()[0]:.0f} N/m (the stiffness on the table; held: {held_stiffness(cfg):.0f} N/m)"),
@@ -144,8 +142,8 @@ def contact_checks(signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
                _rms(F[sliding, 3]) <= TORQUE_RMS_NM, "RMS of F_t,alpha (torque about the tool x axis)"),
         _check("torque_beta_rms", _rms(F[sliding, 4]), f"<= {TORQUE_RMS_NM} N m",
                _rms(F[sliding, 4]) <= TORQUE_RMS_NM, "RMS of F_t,beta (torque about the tool y axis)"),
-        _check("tool_normal_to_plate", _max(ang), f"<= {ORTHOGONALITY_DEG} deg",
-               _max(ang) <= ORTHOGONALITY_DEG, "max angle between the tool axis and the plate normal "
+        _check("tool_normal_to_plate", max_or_nan(ang), f"<= {ORTHOGONALITY_DEG} deg",
+               max_or_nan(ang) <= ORTHOGONALITY_DEG, "max angle between the tool axis and the plate normal "
                "(the plate's true pose), in sliding mode"),
     ]
 
@@ -238,7 +236,7 @@ def stop_checks(signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
             continue
         k_r = int(np.searchsorted(t, r))
         at = (t >= r + STOP_TIME) & (t < r + STOP_TIME + SPEED_WINDOW)
-        s_end = _max(speed[at])
+        s_end = max_or_nan(speed[at])
         v0 = v[k_r]
         d = v0 / np.linalg.norm(v0) if np.linalg.norm(v0) > 1e-6 else np.zeros(3)
         after = (t >= r) & (t < r + STOP_TIME + SPEED_WINDOW)
