@@ -17,6 +17,7 @@ CELL_MODULES: dict[str, str] = {
     "dc_motor": "hrc_drake.cells.dc_motor.entry",
     "sanding_cell": "hrc_drake.cells.sanding.entry",
     "guided_cell": "hrc_drake.cells.guided.entry",
+    "bimanual_cell": "hrc_drake.cells.bimanual.entry",
 }
 
 

@@ -34,8 +34,27 @@ tool yields along its lateral force when it exceeds F_xy,max (e.g. against an ob
 is appended as a fourth row (0 = 0 while inactive); W̄_1,xy is not in 001. Its switching is the
 one-side form of the level's (sign → pos).
 
-Hold (hrc_drake/levels/hold.py) while F_t is non-finite or the kinematics are invalid; the
-differences and the switching memory restart afterwards.
+Hold (hrc_drake/levels/hold.py) while F_t is non-finite (on_sensor_loss="hold", the default) or
+the kinematics are invalid; the differences and the switching memory restart afterwards.
+
+Sensor loss, retreat option (project rule, not in 001 or 003): with on_sensor_loss="retreat",
+while F_t is non-finite (sensor lost, or a stale reading the cell's guard turns into NaN) and the
+kinematics are usable, the level holds its priority with the 6-row equation
+
+    J_n q̈_c = −K_hold (J_n q̇ − v_target),   v_target = [0, 0, −sign(F_z,ref) v_r, 0, 0, 0]
+
+(tool frame, linear rows first; v_r = retreat_speed, m/s; K_hold the hold gain): the tool twist
+converges, time constant 1/K_hold, to a pure translation of speed v_r along the tool z axis
+away from the surface, with no rotation. In both conventions F_z,ref is the pressing wrench, and
+pressing further moves the tool along sign(F_z,ref) z, so "away" is −sign(F_z,ref) along z: +z in
+the 001 convention above (F_z,ref < 0 a push, z from the surface to the tool) and −z in the
+bimanual cell's (003 §4.6.2, F_z,ref = +20 N a push, the tool z pointing into the board).
+F_z,ref = 0 has no away direction and is rejected with "retreat". Meant for a workpiece that
+keeps moving (003's board, held by the other robot): stopping with the brush pressed on it could
+crush it or lose contact uncontrolled, so the brush is lifted off instead. The equation is
+flagged on "hold" = 1 and the differences and the switching memory restart afterwards, as after
+a hold; invalid or non-finite kinematics still give the joint-space hold. on_sensor_loss="hold"
+(default) is the hold above, unchanged.
 """
 
 from __future__ import annotations
@@ -54,6 +73,8 @@ from hrc_drake.systems.controller.types import Kinematics, TaskEquation
 
 #: rows v_z, ω_x, ω_y of the tool twist (H_1 of Eq 32)
 H1_ROWS = (2, 3, 4)
+#: what the level outputs while F_t is non-finite (module docstring)
+SENSOR_LOSS_MODES = ("hold", "retreat")
 
 
 class TreatmentForceLevel(PriorityLevel):
@@ -69,14 +90,32 @@ class TreatmentForceLevel(PriorityLevel):
     u1_plus; switching: the switching of b_1 (001 §7.4; default sign), applied to φ_1,i /
     phi_scale_i (N, N m, N m: gives the rows of different units one width / one set of
     super-twisting gains; sign is unaffected); F_xy_max (N; None or <= 0: no lateral row),
-    W1_xy_bar: its weight.
+    W1_xy_bar: its weight; on_sensor_loss: "hold" (default, the holding equation while F_t is
+    non-finite) or "retreat" (the retreat equation of the module docstring, a project rule);
+    retreat_speed (m/s, > 0): v_r of the retreat.
     """
 
     def __init__(self, n: int, T_s: float, F_z_ref: float, K_1: ArrayLike, W1_bar: ArrayLike,
                  u1_plus: float, hold_gain: float = DEFAULT_HOLD_GAIN,
                  switching: Switching | None = None, F_xy_max: float | None = None,
                  W1_xy_bar: float = 1.0, switching_xy: Switching | None = None,
-                 phi_scale: ArrayLike = 1.0) -> None:
+                 phi_scale: ArrayLike = 1.0, on_sensor_loss: str = "hold",
+                 retreat_speed: float = 0.02) -> None:
+        if on_sensor_loss not in SENSOR_LOSS_MODES:
+            raise ValueError(f"on_sensor_loss must be one of {SENSOR_LOSS_MODES}, got {on_sensor_loss!r}")
+        try:
+            v_r = float(retreat_speed)
+        except (TypeError, ValueError):
+            raise ValueError(f"retreat_speed must be a finite number > 0, got {retreat_speed!r}") from None
+        if not (np.isfinite(v_r) and v_r > 0.0):
+            raise ValueError(f"retreat_speed must be a finite number > 0, got {retreat_speed!r}")
+        if on_sensor_loss == "retreat" and not (np.isfinite(float(F_z_ref)) and float(F_z_ref) != 0.0):
+            raise ValueError(f"on_sensor_loss='retreat' needs a finite F_z_ref != 0 (its sign gives the "
+                             f"away direction), got {F_z_ref!r}")
+        self._on_loss = on_sensor_loss
+        self._v_target = np.zeros(6)
+        if on_sensor_loss == "retreat":
+            self._v_target[2] = -np.sign(float(F_z_ref)) * v_r
         self._sw = switching or make_switching()
         self._sw0 = self._sw.initial_state(3)
         self._scale = np.broadcast_to(np.asarray(phi_scale, float), (3,)).copy()
@@ -102,6 +141,10 @@ class TreatmentForceLevel(PriorityLevel):
         F = np.asarray(self._F.Eval(context), dtype=float)
         nan3, nan1 = np.full(3, np.nan), np.full(1, np.nan)
         restart = np.concatenate([force_derivative.initial_state(), self._sw0, self._sw_xy0])
+        if self._on_loss == "retreat" and not all_finite(F) and kinematics_usable(kin):
+            return LevelResult(self._retreat_equation(kin), 1.0,
+                               dict(sigma1=nan3, phi1=nan3, sigma1_xy=nan1, phi1_xy=nan1,
+                                    active1_xy=np.zeros(1)), restart)
         if not (all_finite(F) and kinematics_usable(kin)):
             return self.hold_result(kin, restart, sigma1=nan3, phi1=nan3, sigma1_xy=nan1, phi1_xy=nan1,
                                     active1_xy=np.zeros(1))
@@ -124,6 +167,12 @@ class TreatmentForceLevel(PriorityLevel):
                        active1_xy=np.array([1.0 if np.any(A_xy != 0.0) else 0.0]))
             x_next = np.concatenate([x_next, sw_xy_next])
         return LevelResult(TaskEquation(A, b, self.task_name), 0.0, out, x_next)
+
+    def _retreat_equation(self, kin: Kinematics) -> TaskEquation:
+        """J_n q̈_c = −K_hold (J_n q̇ − v_target) (module docstring, sensor loss), flagged "hold"."""
+        A = np.array(kin.J_n, dtype=float, copy=True)
+        b = -self.hold_gain * (A @ np.asarray(kin.qd, dtype=float) - self._v_target)
+        return TaskEquation(A=A, b=b, name=self.task_name, diagnostics={"hold": 1.0})
 
     def _lateral_row(self, kin: Kinematics, F: np.ndarray, Fd: np.ndarray, x_sw: np.ndarray):
         """The one-side lateral-force row (module docstring): (A (1, n), b (1,), σ, φ, memory)."""

@@ -40,6 +40,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, ConstantVectorSource, Gain
 
 from hrc_drake.cells.common.runtime import Cell
+from hrc_drake.cells.common.visualization import add_scene_visualizer
+from hrc_drake.cells.common.wrench_sensor import add_guarded_wrench_sensor
 from hrc_drake.cells.guided.config import GuidedCellConfig
 from hrc_drake.cells.guided.scene import (GRIP_FRAME, GUIDE_SENSOR_WELD, HANDLE_BODY, ON_TABLE, PLATE_BODY, TCP_FRAME,
                                           HEAD_BODY, PLATE_FRAME, TREATMENT_SENSOR_WELD, GuidedSceneParams, add_bump,
@@ -57,9 +59,6 @@ from hrc_drake.systems.operator.hand_model import OperatorScript, add_hand
 from hrc_drake.systems.references.workpiece_stand import (RelocationMove, RelocationScript,
                                                           WorkpieceStandTrajectory)
 from hrc_drake.systems.signals.pose_vector import WorkpiecePoseFromPlant
-from hrc_drake.systems.sensors.force_torque_sensor import ForceTorqueSensorConfig, add_force_torque_sensor
-from hrc_drake.systems.sensors.sensor_fault import SensorFaultConfig, add_sensor_fault
-from hrc_drake.systems.sensors.stale_reading_guard import add_stale_guard
 
 NUM_JOINTS = 7
 #: the control frame: tcp turned by π about its x axis (z from the surface to the tool)
@@ -74,23 +73,6 @@ def build_control_plant() -> tuple[MultibodyPlant, object]:
     cp.AddFrame(FixedOffsetFrame(CONTROL_FRAME, cp.GetFrameByName(TCP_FRAME, tool), X_TCP_OUT))
     cp.Finalize()
     return cp, cp.GetFrameByName(CONTROL_FRAME)
-
-
-def _sensor(builder, plant, tool, weld: str, body: str, s: ForceTorqueSensorConfig, name: str, seed: int,
-            fault: SensorFaultConfig, T_s: float, stale_repeats: int):
-    """A ForceTorqueSensor on `weld` reporting about the tool point in "tcp_out" axes; the
-    scripted fault (if any) and the stale-reading guard at T_s on its reading; the −1 gain that
-    turns it into the wrench the robot side exerts. Returns (sensor, wrench port, stale port)."""
-    B = plant.GetBodyByName(body, tool)
-    X_B_tcp = plant.GetFrameByName(TCP_FRAME, tool).CalcPose(plant.CreateDefaultContext(), B.body_frame())
-    X_B_out = X_B_tcp.multiply(X_TCP_OUT)
-    ft = add_force_torque_sensor(builder, plant, name, plant.GetJointByName(weld, tool), B,
-                                 X_B_out.translation(), s, seed, R_tool_body_to_tool=X_B_out.rotation())
-    reading = add_sensor_fault(builder, f"{name}_fault", ft.GetOutputPort("wrench"), fault, T_s)
-    guarded, stale = add_stale_guard(builder, f"{name}_stale_guard", reading, T_s, stale_repeats)
-    flip = builder.AddNamedSystem(f"{name}_exerted", Gain(-1.0, 6))
-    builder.Connect(guarded, flip.get_input_port())
-    return ft, flip.get_output_port(), stale
 
 
 def _circle_center(cfg: GuidedCellConfig, control_plant: MultibodyPlant, tcp_out) -> np.ndarray:
@@ -138,12 +120,12 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
 
     # --- the sensors (§7.1: Nano25 guide sensor above the handle, treatment sensor above the tool)
     faults = cfg.faults
-    treat, F_t, treat_stale = _sensor(builder, plant, scene.tool, TREATMENT_SENSOR_WELD, HEAD_BODY,
-                                      cfg.treatment_sensor, "treatment_sensor", seed,
-                                      faults.treatment_sensor, T_s, faults.stale_repeats)
-    guide, F_g, guide_stale = _sensor(builder, plant, scene.tool, GUIDE_SENSOR_WELD, HANDLE_BODY,
-                                      cfg.guide_sensor, "guide_sensor", seed + 1,
-                                      faults.guide_sensor, T_s, faults.stale_repeats)
+    treat, F_t, treat_stale = add_guarded_wrench_sensor(
+        builder, plant, scene.tool, TREATMENT_SENSOR_WELD, HEAD_BODY, TCP_FRAME, X_TCP_OUT, cfg.treatment_sensor,
+        "treatment_sensor", seed, faults.treatment_sensor, T_s, faults.stale_repeats)
+    guide, F_g, guide_stale = add_guarded_wrench_sensor(
+        builder, plant, scene.tool, GUIDE_SENSOR_WELD, HANDLE_BODY, TCP_FRAME, X_TCP_OUT, cfg.guide_sensor,
+        "guide_sensor", seed + 1, faults.guide_sensor, T_s, faults.stale_repeats)
 
     # --- the priority controller: Levels 1-4 (§4.4-4.7), solver, q̇_c to the joint velocity loop
     l1, l2, l3, l4 = cfg.level1, cfg.level2, cfg.level3, cfg.level4
@@ -226,6 +208,8 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
     op.add("F_hand_W", hand.GetOutputPort("F_hand_W"))
     op.add("attached", hand.GetOutputPort("attached"))
 
+    if meshcat is not None:
+        add_scene_visualizer(builder, scene_graph, meshcat)
     diagram = builder.Build()
     diagram.set_name("guided_cell")
 
