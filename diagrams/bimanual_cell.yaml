@@ -83,3 +83,4 @@ faults:
   treatment_sensor: {kind: none, t_start: 0.0, t_end: -1.0}
   stale_repeats: 1
 sv_threshold: 1.0e-06
+script_time_scale: 1.0       # both teleoperation scripts on the clock t / script_time_scale (shortened runs)

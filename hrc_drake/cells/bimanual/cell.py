@@ -42,7 +42,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from hrc_drake.cells.bimanual.config import BimanualCellConfig
-from hrc_drake.cells.bimanual.scene import (BOARD_BODY, BOARD_SIZE, HEAD_BODY, SENSOR_WELD, TCP_FRAME,
+from hrc_drake.cells.bimanual.scene import (BOARD_BODY, BRUSH_BODY, BOARD_SIZE, HEAD_BODY, SENSOR_WELD, TCP_FRAME,
                                             X_W_board_start, X_board_B, add_bimanual_scene,
                                             build_str_control_plant, build_wr_control_plant, solve_pose)
 from hrc_drake.cells.common.runtime import Cell
@@ -117,7 +117,7 @@ def build_bimanual_cell(cfg: BimanualCellConfig, meshcat: Meshcat | None = None,
                                  wr_levels, q_w0, w.arm.kp, w.arm.kd, sv_threshold=cfg.sv_threshold,
                                  one_side_rows=(1, 3), qdd_max=w.arm.qdd_max, hold_decel=w.arm.hold_decel)
     p_w0 = np.concatenate([X_W0.translation(), np.zeros(3)])
-    wr_ref = builder.AddNamedSystem("wr.teleop_reference", TeleopReference(p_w0, w.teleop))
+    wr_ref = builder.AddNamedSystem("wr.teleop_reference", TeleopReference(p_w0, w.teleop, cfg.script_time_scale))
     builder.Connect(wr_ref.get_output_port(), wr.level(3).GetInputPort("p_ref"))
 
     # --- STR (003 §4.6, Table 2)
@@ -141,9 +141,10 @@ def build_bimanual_cell(cfg: BimanualCellConfig, meshcat: Meshcat | None = None,
         builder.Connect(board_frame.GetOutputPort("X_WB"), level.GetInputPort("X_WB"))
     sensor, F, F_stale = add_guarded_wrench_sensor(
         builder, plant, scene.tool, SENSOR_WELD, HEAD_BODY, TCP_FRAME, RigidTransform(), s.sensor,
-        "str.treatment_sensor", seed, cfg.faults.treatment_sensor, s.T_s, cfg.faults.stale_repeats)
+        "str.treatment_sensor", seed, cfg.faults.treatment_sensor, s.T_s, cfg.faults.stale_repeats,
+        carried=(BRUSH_BODY,))
     builder.Connect(F, force.GetInputPort("F_t"))
-    str_ref = builder.AddNamedSystem("str.teleop_reference", TeleopReference(np.zeros(2), s.teleop))
+    str_ref = builder.AddNamedSystem("str.teleop_reference", TeleopReference(np.zeros(2), s.teleop, cfg.script_time_scale))
     builder.Connect(str_ref.get_output_port(), teleop.GetInputPort("p_ref"))
 
     # --- logging (shared/spec/outputs.md)

@@ -190,6 +190,9 @@ class BimanualCellConfig:
     scene: BimanualSceneConfig = field(default_factory=BimanualSceneConfig)
     faults: BimanualFaultsConfig = field(default_factory=BimanualFaultsConfig)
     sv_threshold: float = 1e-6  # not in 003 ("a tolerance", §5)
+    #: both teleoperation scripts run on the clock t / script_time_scale (0.5: twice as fast,
+    #: the experiment half as long; shortened runs)
+    script_time_scale: float = 1.0
 
     def validate(self) -> None:
         """Raises ConfigError("dotted.key: message") for the first invalid value."""
@@ -265,3 +268,4 @@ class BimanualCellConfig:
         if isinstance(r, bool) or not isinstance(r, int) or r < 1:
             raise ConfigError(f"faults.stale_repeats: must be an integer >= 1 (got {r!r})")
         require_positive("sv_threshold", self.sv_threshold)
+        require_positive("script_time_scale", self.script_time_scale)

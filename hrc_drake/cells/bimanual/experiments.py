@@ -58,6 +58,10 @@ class BimanualExperiment(Experiment):
     has_scene = True
     FIGURES = (levels_figure,)
 
+    def duration_for(self, cfg: BimanualCellConfig) -> float:
+        """default_duration on the scripts' clock (script_time_scale; shortened runs)."""
+        return self.default_duration * cfg.script_time_scale
+
     def build(self, ctx: RunContext) -> Cell:
         return build_bimanual_cell(ctx.config, meshcat=meshcat_if_needed(ctx.replay, ctx.live_meshcat), seed=ctx.seed)
 

@@ -14,6 +14,8 @@ The levels read the wrench the robot side exerts on what it touches (−1 × the
 
 from __future__ import annotations
 
+from typing import Sequence
+
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
@@ -29,17 +31,19 @@ from hrc_drake.systems.sensors.stale_reading_guard import add_stale_guard
 def add_guarded_wrench_sensor(builder: DiagramBuilder, plant: MultibodyPlant, instance: ModelInstanceIndex,
                               weld: str, body: str, tcp_frame: str, X_tcp_control: RigidTransform,
                               cfg: ForceTorqueSensorConfig, name: str, seed: int, fault: SensorFaultConfig,
-                              T_s: float, stale_repeats: int
+                              T_s: float, stale_repeats: int, carried: Sequence[str] = ()
                               ) -> tuple[ForceTorqueSensor, OutputPort, OutputPort]:
     """The chain of the module docstring on the weld `weld` of `instance` (child body `body`),
-    reporting about the frame `tcp_frame` turned by X_tcp_control (the control frame's axes).
+    reporting about the frame `tcp_frame` turned by X_tcp_control (the control frame's axes);
+    `carried`: bodies of `instance` hanging on `body` through soft joints, compensated with it.
 
     Returns (sensor, exerted wrench port, stale flag port)."""
     B = plant.GetBodyByName(body, instance)
     X_B_tcp = plant.GetFrameByName(tcp_frame, instance).CalcPose(plant.CreateDefaultContext(), B.body_frame())
     X_B_out = X_B_tcp.multiply(X_tcp_control)
     ft = add_force_torque_sensor(builder, plant, name, plant.GetJointByName(weld, instance), B,
-                                 X_B_out.translation(), cfg, seed, R_tool_body_to_tool=X_B_out.rotation())
+                                 X_B_out.translation(), cfg, seed, R_tool_body_to_tool=X_B_out.rotation(),
+                                 carried_bodies=[plant.GetBodyByName(c, instance) for c in carried])
     reading = add_sensor_fault(builder, f"{name}_fault", ft.GetOutputPort("wrench"), fault, T_s)
     guarded, stale = add_stale_guard(builder, f"{name}_stale_guard", reading, T_s, stale_repeats)
     flip = builder.AddNamedSystem(f"{name}_exerted", Gain(-1.0, 6))

@@ -64,10 +64,15 @@ class TeleopScriptConfig:
 
 
 class TeleopReference(LeafSystem):
-    """Output "p_ref" (m): p_0 + the script at the context time (module docstring)."""
+    """Output "p_ref" (m): p_0 + the script at the context time t, on the clock t / time_scale
+    (0.5: the script twice as fast: every time, period and fault window halved, amplitudes
+    kept; for shortened runs)."""
 
-    def __init__(self, p0: np.ndarray, script: TeleopScriptConfig) -> None:
+    def __init__(self, p0: np.ndarray, script: TeleopScriptConfig, time_scale: float = 1.0) -> None:
         super().__init__()
+        if not (math.isfinite(time_scale) and time_scale > 0):
+            raise ValueError(f"time_scale must be > 0 (got {time_scale})")
+        self._scale = float(time_scale)
         self._p0 = np.asarray(p0, float).reshape(-1)
         m = self._p0.size
         script.validate("script", m)
@@ -81,6 +86,7 @@ class TeleopReference(LeafSystem):
     def value(self, t: float) -> np.ndarray:
         """The reference at time t (s)."""
         s = self._script
+        t = t / self._scale
         if s.nan_from >= 0 and s.nan_from <= t < (s.nan_to if s.nan_to >= 0 else math.inf):
             return np.full_like(self._p0, np.nan)
         d = np.zeros_like(self._p0)

@@ -54,7 +54,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.math import SpatialAcceleration, SpatialForce, SpatialVelocity
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import Joint, RigidBody
+from pydrake.multibody.tree import Joint, RigidBody, RotationalInertia, SpatialInertia
 from pydrake.systems.framework import BasicVector, Context, DiagramBuilder, DiscreteValues, LeafSystem
 
 FAULT_KINDS = ("nan", "freeze")
@@ -118,6 +118,7 @@ class ForceTorqueSensor(LeafSystem):
         faults: Sequence[tuple[float, float, str]] = (),
         R_tool_body_to_tool: RotationMatrix | np.ndarray | None = None,
         compensate_weight: bool = True,
+        carried_bodies: Sequence[RigidBody] = (),
     ) -> None:
         """
         Args:
@@ -138,6 +139,9 @@ class ForceTorqueSensor(LeafSystem):
             compensate_weight: subtract the tool body's weight (000 footnote 4); False = the raw
                 reaction, weight included (001 §7.3 reports the guide sensor reading the weight
                 of what hangs below it).
+            carried_bodies: bodies the tool body carries through soft joints (e.g. a brush on its
+                bristle spring): their mass and inertia, at the default context's relative
+                pose, are added to the tool body's for the weight and inertia compensation.
         """
         super().__init__()
         if not plant.is_finalized():
@@ -168,6 +172,10 @@ class ForceTorqueSensor(LeafSystem):
         self._sR_TJc = self._sign * (R_TB @ X_BJc.rotation().matrix())
         self._S_PJc = _skew(R_TB @ (X_BJc.translation() - p_BP))
         M = B.default_spatial_inertia()  # about Bo, in B
+        if carried_bodies:
+            M = _composite_inertia(M, [C.default_spatial_inertia().ReExpress(
+                C.body_frame().CalcPose(ctx, B.body_frame()).rotation()).Shift(
+                -C.body_frame().CalcPose(ctx, B.body_frame()).translation()) for C in carried_bodies])
         self._mass = float(M.get_mass())
         p_BBcm = M.get_com()
         self._p_BBcm = p_BBcm.copy()
@@ -351,16 +359,29 @@ def _vec6(v: ArrayLike, name: str) -> np.ndarray:
     return a
 
 
+def _composite_inertia(M: SpatialInertia, others: Sequence[SpatialInertia]) -> SpatialInertia:
+    """The spatial inertia of several bodies, all about the same point Bo and in the same frame B."""
+    mass = M.get_mass() + sum(o.get_mass() for o in others)
+    com = (M.get_mass() * M.get_com() + sum(o.get_mass() * o.get_com() for o in others)) / mass
+    I_Bo = M.CalcRotationalInertia().CopyToFullMatrix3() + sum(
+        o.CalcRotationalInertia().CopyToFullMatrix3() for o in others)
+    I_cm = I_Bo - mass * (float(com @ com) * np.eye(3) - np.outer(com, com))
+    return SpatialInertia.MakeFromCentralInertia(mass, com, RotationalInertia(
+        I_cm[0, 0], I_cm[1, 1], I_cm[2, 2], I_cm[0, 1], I_cm[0, 2], I_cm[1, 2]))
+
+
 def add_force_torque_sensor(builder: DiagramBuilder, plant: MultibodyPlant, name: str, weld_joint: Joint,
                             tool_body: RigidBody, tool_point_in_tool_body: ArrayLike,
                             cfg: ForceTorqueSensorConfig, seed: int = 0,
                             faults: Sequence[tuple[float, float, str]] = (),
-                            R_tool_body_to_tool: RotationMatrix | np.ndarray | None = None) -> ForceTorqueSensor:
+                            R_tool_body_to_tool: RotationMatrix | np.ndarray | None = None,
+                            carried_bodies: Sequence[RigidBody] = ()) -> ForceTorqueSensor:
     """A ForceTorqueSensor with the numbers of `cfg`, added to `builder` as `name` and connected to
     `plant` (inertia compensation as cfg.compensate_inertia)."""
     sensor = builder.AddNamedSystem(name, ForceTorqueSensor(
         plant, weld_joint, tool_body, tool_point_in_tool_body, period=cfg.sensor_period,
         cutoff_hz=cfg.cutoff_hz, noise_std=cfg.noise_std, bias=cfg.bias, seed=seed, faults=faults,
-        R_tool_body_to_tool=R_tool_body_to_tool, compensate_weight=cfg.compensate_weight))
+        R_tool_body_to_tool=R_tool_body_to_tool, compensate_weight=cfg.compensate_weight,
+        carried_bodies=carried_bodies))
     sensor.connect_to_plant(builder, plant, compensate_inertia=cfg.compensate_inertia)
     return sensor

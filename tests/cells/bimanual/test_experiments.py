@@ -1,0 +1,36 @@
+"""The bimanual experiments (003_add137451ab957de.txt §6.3), shortened (the teleoperation scripts
+three to four times faster, at most 0.25 m/s and 0.4 rad/s), through the runner, asserting their
+checks. Exp 7 (bimanual-teleop) carries the checks of Exps 1, 2, 3 and 6 (boundaries, angles,
+force, torques, perpendicularity); Exps 4 and 5 have their own. The full-length runs are
+`hrc-drake run NAME` (README)."""
+
+import json
+
+import pytest
+
+from hrc_drake.cells.bimanual.experiments import experiments
+from hrc_drake.experiments.runner import run_experiment
+
+#: Exp 4's claim that the moving boundary keeps the brush farther inside than a static approach:
+#: not reproduced here (README, "Bimanual cell: where it differs from 003"); asserted evaluated.
+NOT_HOLDING = {"bimanual-moving-boundary": {"str_tool_kept_inside"}}
+
+
+def test_seven_experiments_in_paper_order():
+    assert [e.name for e in experiments()] == [
+        "bimanual-wr-boundary", "bimanual-wr-orientation", "bimanual-str-boundary", "bimanual-moving-boundary",
+        "bimanual-push", "bimanual-tilt", "bimanual-teleop"]
+    for e in experiments():
+        e.default_config().validate()
+
+
+@pytest.mark.parametrize("name, scale", [("bimanual-teleop", 1 / 3), ("bimanual-moving-boundary", 0.25),
+                                         ("bimanual-push", 1 / 3)])
+def test_shortened(tmp_path, name, scale):
+    out = run_experiment(name, tmp_path / name, overrides=[f"script_time_scale={scale}"], replay=False)
+    summary = json.loads((tmp_path / name / "summary.json").read_text())
+    failed = {c["name"] for c in summary["checks"] if not c["passed"]}
+    assert failed == NOT_HOLDING.get(name, set()), summary["checks"]
+    assert len(summary["checks"]) >= 6
+    assert list((tmp_path / name / "figures").glob("*.png"))
+    assert out.summary["metrics"]["first_contact_s"] < 1.5
