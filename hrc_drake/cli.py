@@ -4,6 +4,7 @@
     hrc-drake show-config NAME
     hrc-drake run NAME [--out DIR] [--duration S] [--set dotted.key=value ...] [--seed N]
                        [--no-figures] [--no-replay] [--meshcat] [--realtime-rate R]
+                       [--teleop gamepad|keys]
     hrc-drake compare-activation NAME [--out DIR] [--duration S] [--set dotted.key=value ...]
     hrc-drake bench [--quick] [--out FILE]
 
@@ -59,6 +60,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="serve a live Meshcat (prints its URL) and simulate in real time (cells with a scene)")
     r.add_argument("--realtime-rate", type=float, default=None,
                    help="target simulated s per wall s (default: 1 with --meshcat, else as fast as possible)")
+    r.add_argument("--teleop", choices=("gamepad", "keys"), default=None,
+                   help="with --meshcat: teleoperate from the browser (bimanual experiments; the mapping is printed)")
     ca = sub.add_parser("compare-activation",
                         help="run a sanding experiment with level1.activation = predictive and = paper")
     ca.add_argument("name")
@@ -96,7 +99,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     out = args.out if args.out is not None else Path("runs") / args.name
     outcome = run_experiment(args.name, out, duration=args.duration, overrides=args.overrides,
                              seed=args.seed, figures=not args.no_figures, replay=not args.no_replay,
-                             live_meshcat=args.meshcat,
+                             live_meshcat=args.meshcat, teleop=args.teleop,
                              realtime_rate=(args.realtime_rate if args.realtime_rate is not None
                                             else (1.0 if args.meshcat else 0.0)))
     s = outcome.summary

@@ -51,6 +51,9 @@ class RunContext:
     # `realtime_rate` so a person can watch; cells without a scene ignore it.
     live_meshcat: bool = False
     realtime_rate: float = 0.0
+    # `hrc-drake run --meshcat --teleop MODE`: the operator's references come live from the page
+    # (experiments listing MODE in Experiment.teleop_modes)
+    teleop: str | None = None
 
 
 @dataclass
@@ -80,6 +83,8 @@ class Experiment:
     config_type: type = object
     default_duration: float = 1.0
     has_scene: bool = False
+    #: live teleoperation modes the experiment takes (`--teleop`)
+    teleop_modes: tuple[str, ...] = ()
     #: the checks: functions (signals, cfg, **check_kwargs()) -> list[Check]
     CHECKS: tuple[CheckFunction, ...] = ()
     #: the figures: functions (signals, cfg, fig_dir, **figure_kwargs()) -> list[Path]

@@ -82,9 +82,18 @@ def _non_finite_report(signals: dict[str, np.ndarray]) -> list[str]:
 def run_experiment(name: str, out_dir: Path, duration: float | None = None,
                    overrides: Sequence[str] = (), seed: int = 0, figures: bool = True,
                    replay: bool = True, stream: TextIO = sys.stderr, live_meshcat: bool = False,
-                   realtime_rate: float = 0.0) -> RunOutcome:
-    """Runs experiment `name`; raises UsageError / ConfigError before simulating on bad input."""
+                   realtime_rate: float = 0.0, teleop: str | None = None) -> RunOutcome:
+    """Runs experiment `name`; raises UsageError / ConfigError before simulating on bad input.
+    teleop: live teleoperation from the browser ("gamepad" | "keys"; needs live_meshcat and an
+    experiment that takes it, Experiment.teleop_modes)."""
     exp = get_experiment(name)
+    if teleop is not None:
+        if teleop not in exp.teleop_modes:
+            raise UsageError(f"--teleop: {name} takes " + (f"one of {', '.join(exp.teleop_modes)}"
+                                                           if exp.teleop_modes else "no live teleoperation")
+                             + f" (got {teleop!r})")
+        if not live_meshcat:
+            raise UsageError("--teleop: needs --meshcat (the page the operator drives the robots from)")
     cfg = resolve_config(exp, overrides)
     if duration is None:
         duration = exp.duration_for(cfg)
@@ -97,7 +106,7 @@ def run_experiment(name: str, out_dir: Path, duration: float | None = None,
     ctx = RunContext(config=cfg, duration=float(duration), seed=int(seed), out_dir=out_dir,
                      replay=replay and exp.has_scene,
                      progress=_progress_printer(name, float(duration), stream),
-                     live_meshcat=live_meshcat and exp.has_scene, realtime_rate=realtime_rate)
+                     live_meshcat=live_meshcat and exp.has_scene, realtime_rate=realtime_rate, teleop=teleop)
     wall0 = time.perf_counter()
     result = exp.run(ctx)
     wall = time.perf_counter() - wall0

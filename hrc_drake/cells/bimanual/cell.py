@@ -39,9 +39,10 @@ from pydrake.geometry import Meshcat
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
+from pydrake.systems.primitives import ConstantVectorSource, MatrixGain
 
 from hrc_drake.cells.bimanual.config import BimanualCellConfig
+from hrc_drake.cells.bimanual.overlays import BimanualOverlays
 from hrc_drake.cells.bimanual.scene import (BOARD_BODY, BRUSH_BODY, BOARD_SIZE, HEAD_BODY, SENSOR_WELD, TCP_FRAME,
                                             X_W_board_start, X_board_B, add_bimanual_scene,
                                             build_str_control_plant, build_wr_control_plant, solve_pose)
@@ -59,6 +60,7 @@ from hrc_drake.levels.treatment_force import TreatmentForceLevel
 from hrc_drake.levels.workspace_boundary import WorkspaceBoundaryLevel
 from hrc_drake.outputs import SignalRecorder
 from hrc_drake.systems.controller.priority_controller import add_priority_controller
+from hrc_drake.systems.operator.meshcat_teleop import MeshcatTeleop
 from hrc_drake.systems.operator.teleop_reference import TeleopReference
 from hrc_drake.systems.signals.frame_from_kinematics import FrameFromKinematics
 from hrc_drake.systems.signals.pose_vector import WorkpiecePoseFromPlant
@@ -81,9 +83,14 @@ def start_configurations(cfg: BimanualCellConfig) -> tuple[np.ndarray, np.ndarra
     return q_w0, q_s0
 
 
-def build_bimanual_cell(cfg: BimanualCellConfig, meshcat: Meshcat | None = None, seed: int = 0) -> Cell:
-    """Builds the bimanual diagram (module docstring); cfg validated here."""
+def build_bimanual_cell(cfg: BimanualCellConfig, meshcat: Meshcat | None = None, seed: int = 0,
+                        teleop: str | None = None) -> Cell:
+    """Builds the bimanual diagram (module docstring); cfg validated here. teleop ("gamepad" |
+    "keys", with a meshcat): the operator's references come live from the browser
+    (hrc_drake/systems/operator/meshcat_teleop.py) instead of the scripts."""
     cfg.validate()
+    if teleop is not None and meshcat is None:
+        raise ValueError("live teleoperation needs a Meshcat")
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
         time_step=cfg.plant_dt, discrete_contact_approximation="sap",
@@ -117,8 +124,15 @@ def build_bimanual_cell(cfg: BimanualCellConfig, meshcat: Meshcat | None = None,
                                  wr_levels, q_w0, w.arm.kp, w.arm.kd, sv_threshold=cfg.sv_threshold,
                                  one_side_rows=(1, 3), qdd_max=w.arm.qdd_max, hold_decel=w.arm.hold_decel)
     p_w0 = np.concatenate([X_W0.translation(), np.zeros(3)])
-    wr_ref = builder.AddNamedSystem("wr.teleop_reference", TeleopReference(p_w0, w.teleop, cfg.script_time_scale))
-    builder.Connect(wr_ref.get_output_port(), wr.level(3).GetInputPort("p_ref"))
+    if teleop is None:
+        wr_ref = builder.AddNamedSystem("wr.teleop_reference", TeleopReference(p_w0, w.teleop, cfg.script_time_scale))
+        str_ref = builder.AddNamedSystem("str.teleop_reference", TeleopReference(np.zeros(2), cfg.str.teleop,
+                                                                                 cfg.script_time_scale))
+        wr_ref_port, str_ref_port = wr_ref.get_output_port(), str_ref.get_output_port()
+    else:
+        live = builder.AddNamedSystem("meshcat_teleop", MeshcatTeleop(meshcat, teleop, p_w0))
+        wr_ref_port, str_ref_port = live.GetOutputPort("wr_p_ref"), live.GetOutputPort("str_p_ref")
+    builder.Connect(wr_ref_port, wr.level(3).GetInputPort("p_ref"))
 
     # --- STR (003 §4.6, Table 2)
     s = cfg.str
@@ -129,28 +143,27 @@ def build_bimanual_cell(cfg: BimanualCellConfig, meshcat: Meshcat | None = None,
                                 switching=make_switching(sl2.switching), on_sensor_loss="retreat")
     boundary = SurfaceBoundaryLevel(STR_N, s.T_s, sl1.W, sl1.H, sl1.m, sl1.K_s1, sl1.u_s1_plus,
                                     activation=sl1.activation)
-    teleop = SurfaceTeleoperationLevel(STR_N, s.T_s, sl3.K_s3v, sl3.K_s3p, sl3.u_s3_plus,
+    teleop_level = SurfaceTeleoperationLevel(STR_N, s.T_s, sl3.K_s3v, sl3.K_s3p, sl3.u_s3_plus,
                                        max_ref_speed=sl3.max_ref_speed)
     str_levels = [("level1_surface_boundary", boundary), ("level2_treatment_force", force),
-                  ("level3_teleoperation", teleop)]
+                  ("level3_teleoperation", teleop_level)]
     R_WN_s = RotationMatrix(np.asarray(_rpy(s.arm.R_WN_rpy)))
     st = add_priority_controller(builder, "str", s.T_s, plant, scene.str_robot, str_cp, tcp, R_WN_s, str_levels,
                                  q_s0, s.arm.kp, s.arm.kd, sv_threshold=cfg.sv_threshold, one_side_rows=(1,),
                                  qdd_max=s.arm.qdd_max, hold_decel=s.arm.hold_decel)
-    for level in (boundary, teleop):
+    for level in (boundary, teleop_level):
         builder.Connect(board_frame.GetOutputPort("X_WB"), level.GetInputPort("X_WB"))
     sensor, F, F_stale = add_guarded_wrench_sensor(
         builder, plant, scene.tool, SENSOR_WELD, HEAD_BODY, TCP_FRAME, RigidTransform(), s.sensor,
         "str.treatment_sensor", seed, cfg.faults.treatment_sensor, s.T_s, cfg.faults.stale_repeats,
         carried=(BRUSH_BODY,))
     builder.Connect(F, force.GetInputPort("F_t"))
-    str_ref = builder.AddNamedSystem("str.teleop_reference", TeleopReference(np.zeros(2), s.teleop, cfg.script_time_scale))
-    builder.Connect(str_ref.get_output_port(), teleop.GetInputPort("p_ref"))
+    builder.Connect(str_ref_port, teleop_level.GetInputPort("p_ref"))
 
     # --- logging (shared/spec/outputs.md)
     wl = wr.log
     wl.add("p", wr.port("pose"))
-    wl.add("p_ref", wr_ref.get_output_port())
+    wl.add("p_ref", wr_ref_port)
     for key, level, port in (("sigma1", 1, "sigma"), ("phi1", 1, "phi"), ("p_b", 1, "p_b"),
                              ("sigma2", 2, "sigma"), ("phi2", 2, "phi"),
                              ("p_ref_used", 3, "p_ref_used"), ("e", 3, "e"), ("ref_limited", 3, "ref_limited")):
@@ -158,12 +171,12 @@ def build_bimanual_cell(cfg: BimanualCellConfig, meshcat: Meshcat | None = None,
     wl.add("active1", wr.port("one_side_active"), [0])
     wl.add("active2", wr.port("one_side_active"), [1, 2, 3])
     sl = st.log
-    sl.add("p_sb", teleop.GetOutputPort("p_sb"))
-    sl.add("p_sb_ref", str_ref.get_output_port())
+    sl.add("p_sb", teleop_level.GetOutputPort("p_sb"))
+    sl.add("p_sb_ref", str_ref_port)
     for key, level, port in (("sigma1", boundary, "sigma"), ("phi1", boundary, "phi"),
                              ("sigma2", force, "sigma1"), ("phi2", force, "phi1"),
-                             ("p_ref_used", teleop, "p_ref_used"), ("e", teleop, "e"),
-                             ("ref_limited", teleop, "ref_limited")):
+                             ("p_ref_used", teleop_level, "p_ref_used"), ("e", teleop_level, "e"),
+                             ("ref_limited", teleop_level, "ref_limited")):
         sl.add(key, level.GetOutputPort(port))
     sl.add("active1", st.port("one_side_active"), [0])
     sl.add("F", F)
@@ -180,6 +193,16 @@ def build_bimanual_cell(cfg: BimanualCellConfig, meshcat: Meshcat | None = None,
 
     if meshcat is not None:
         add_scene_visualizer(builder, scene_graph, meshcat)
+        ov = builder.AddNamedSystem("overlays", BimanualOverlays(
+            meshcat, X_W0, (l1.W, l1.H, l1.M, l1.m), (sl1.W, sl1.H, sl1.m)))
+        for port, src in (("X_WB", board_frame.GetOutputPort("X_WB")), ("wr_tool_p_W", wr.port("tool_p_W")),
+                          ("wr_p_ref", wr_ref_port), ("str_tool_p_W", st.port("tool_p_W")),
+                          ("str_p_ref", str_ref_port)):
+            builder.Connect(src, ov.GetInputPort(port))
+        wr_on = builder.AddNamedSystem("overlays.wr_active", MatrixGain(np.eye(4)[:1]))
+        builder.Connect(wr.port("one_side_active"), wr_on.get_input_port())
+        builder.Connect(wr_on.get_output_port(), ov.GetInputPort("wr_active"))
+        builder.Connect(st.port("one_side_active"), ov.GetInputPort("str_active"))
     diagram = builder.Build()
     diagram.set_name("bimanual_cell")
     board_body = plant.GetBodyByName(BOARD_BODY, scene.board)

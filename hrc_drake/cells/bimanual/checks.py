@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from hrc_drake.cells.bimanual.scene import X_W_board_start, X_board_B
+from hrc_drake.cells.common.poses import rpy_matrix
 from hrc_drake.control.superellipse import modified_superellipse_sigma
 from hrc_drake.control.superellipsoid import superellipsoid_sigma
 from hrc_drake.experiments.base import Check
@@ -137,8 +138,6 @@ def wr_orientation_checks(signals: dict, cfg: Any, require_each: bool = True) ->
 
 def board_frame_true(signals: dict) -> tuple[np.ndarray, np.ndarray]:
     """(R_WB (N,3,3), p_WB (N,3)) of the board's treated face from the plant (group board)."""
-    from hrc_drake.cells.guided.checks import rpy_matrix
-
     X = signals["board/X_true"]
     R = rpy_matrix(X[:, 3:])
     p = X[:, :3] + R @ X_board_B().translation()

@@ -34,6 +34,7 @@ from hrc_drake.cells.bimanual.figures import (levels_figure, str_boundary_figure
                                               wr_boundary_figure, wr_path_figure)
 from hrc_drake.cells.common.runtime import Cell, meshcat_if_needed
 from hrc_drake.experiments.base import Experiment, RunContext
+from hrc_drake.systems.operator.meshcat_teleop import MODES, mapping_text
 from hrc_drake.systems.operator.teleop_reference import SinusoidConfig
 
 PAPER = "003_add137451ab957de.txt"
@@ -56,6 +57,7 @@ class BimanualExperiment(Experiment):
     cell = "bimanual_cell"
     config_type = BimanualCellConfig
     has_scene = True
+    teleop_modes = MODES
     FIGURES = (levels_figure,)
 
     def duration_for(self, cfg: BimanualCellConfig) -> float:
@@ -63,7 +65,10 @@ class BimanualExperiment(Experiment):
         return self.default_duration * cfg.script_time_scale
 
     def build(self, ctx: RunContext) -> Cell:
-        return build_bimanual_cell(ctx.config, meshcat=meshcat_if_needed(ctx.replay, ctx.live_meshcat), seed=ctx.seed)
+        if ctx.teleop is not None:
+            print(f"[teleop] {mapping_text(ctx.teleop)}", flush=True)
+        return build_bimanual_cell(ctx.config, meshcat=meshcat_if_needed(ctx.replay, ctx.live_meshcat), seed=ctx.seed,
+                                   teleop=ctx.teleop)
 
     def derive_signals(self, signals, cfg) -> None:
         signals["str/contact"] = contact_signal(signals)

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from hrc_drake.cells.guided.operator_scripts import STOP_TIME, TreatmentTimeline, stroke_extent
+from hrc_drake.cells.common.poses import rpy_matrix
 from hrc_drake.experiments.base import Check
 
 #: the tool speed is averaged over this window (s; an even number of 20 ms ticks)
@@ -62,15 +63,6 @@ def averaged_velocity(t: np.ndarray, p: np.ndarray, window: float = SPEED_WINDOW
     v = np.full_like(p, np.nan)
     v[k:] = (p[k:] - p[:-k]) / (t[k:] - t[:-k])[:, None]
     return v
-
-
-def rpy_matrix(rpy: np.ndarray) -> np.ndarray:
-    """(N, 3, 3) rotation matrices of Drake RollPitchYaw rows (R = Rz(y) Ry(p) Rx(r))."""
-    r, p, y = rpy[:, 0], rpy[:, 1], rpy[:, 2]
-    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    return np.stack([np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], -1),
-                     np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], -1),
-                     np.stack([-sp, cp * sr, cp * cr], -1)], -2)
 
 
 def plate_pose(signals: dict[str, np.ndarray]) -> np.ndarray:
