@@ -50,7 +50,8 @@ str:
     K_s2: [1.5, 2.0, 2.0] # s
     W_s2_bar: [0.4, 0.6, 0.6]
     u_s2_plus: 1.0
-    switching: {name: sign}
+    switching: {name: sign}   # 001 §7.4: sign | sat | tanh | quasi_continuous | super_twisting | twisting
+    phi_scale: [1.0, 1.0, 1.0]   # the switching reads phi_s2 / phi_scale (N, N m, N m); sign unaffected
   level3:                 # board-frame teleoperation, §4.6.3 Eqs 58-61
     K_s3v: 1.8            # 1/s
     K_s3p: 1.3            # 1/s^2

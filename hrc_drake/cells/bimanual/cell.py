@@ -140,7 +140,8 @@ def build_bimanual_cell(cfg: BimanualCellConfig, meshcat: Meshcat | None = None,
     builder.Connect(wr.port("kinematics"), board_frame.GetInputPort("kinematics"))
     sl1, sl2, sl3 = s.level1, s.level2, s.level3
     force = TreatmentForceLevel(STR_N, s.T_s, sl2.F_z_ref, sl2.K_s2, sl2.W_s2_bar, sl2.u_s2_plus,
-                                switching=make_switching(sl2.switching), on_sensor_loss="retreat")
+                                switching=make_switching(sl2.switching), phi_scale=sl2.phi_scale,
+                                on_sensor_loss="retreat")
     boundary = SurfaceBoundaryLevel(STR_N, s.T_s, sl1.W, sl1.H, sl1.m, sl1.K_s1, sl1.u_s1_plus,
                                     activation=sl1.activation)
     teleop_level = SurfaceTeleoperationLevel(STR_N, s.T_s, sl3.K_s3v, sl3.K_s3p, sl3.u_s3_plus,

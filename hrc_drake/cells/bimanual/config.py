@@ -91,7 +91,10 @@ class STRLevel2Config:
     K_s2: list[float] = field(default_factory=lambda: [1.5, 2.0, 2.0])   # s
     W_s2_bar: list[float] = field(default_factory=lambda: [0.4, 0.6, 0.6])
     u_s2_plus: float = 1.0
-    switching: SwitchingConfig = field(default_factory=SwitchingConfig)
+    switching: SwitchingConfig = field(default_factory=SwitchingConfig)   # 001 §7.4; sign = Eq 56
+    #: the switching reads φ_s2,i / phi_scale_i (N, N m, N m; not in 003): one width or one set of
+    #: super-twisting gains for rows of different units; no effect on sign
+    phi_scale: list[float] = field(default_factory=lambda: [1.0, 1.0, 1.0])
 
 
 @dataclass
@@ -241,6 +244,8 @@ class BimanualCellConfig:
             if np.any(require_vector(f"str.level2.{k}", getattr(sl2, k), 3) < 0):
                 raise ConfigError(f"str.level2.{k}: must be >= 0 (got {getattr(sl2, k)})")
         require_positive("str.level2.u_s2_plus", sl2.u_s2_plus)
+        if np.any(require_vector("str.level2.phi_scale", sl2.phi_scale, 3) <= 0):
+            raise ConfigError(f"str.level2.phi_scale: must be > 0 (got {sl2.phi_scale})")
         try:
             sl2.switching.validate("str.level2.switching")
         except ValueError as e:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from pydrake.systems.framework import Diagram
 
+from hrc_drake.cells.bimanual.benchmarks import cases
 from hrc_drake.cells.bimanual.cell import build_bimanual_cell
 from hrc_drake.cells.bimanual.config import BimanualCellConfig
 from hrc_drake.experiments.cell_entry import CellEntry
@@ -24,4 +25,4 @@ def _experiments() -> list:
     return experiments()
 
 
-CELL = CellEntry(name="bimanual_cell", experiments=_experiments, diagram=default_diagram)
+CELL = CellEntry(name="bimanual_cell", experiments=_experiments, diagram=default_diagram, bench_cases=cases)
