@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from hrc_drake.cells.bimanual.cell import build_bimanual_cell
-from hrc_drake.cells.bimanual.checks import (anticipation_checks, contact_signal, finite_checks, first_contact,
+from hrc_drake.cells.bimanual.checks import (SETTLE, anticipation_checks, contact_signal, finite_checks, first_contact,
                                              force_checks, perpendicular_checks, str_boundary_checks,
                                              tool_angles_checks, tool_board_angle_deg, torque_checks,
                                              wr_boundary_checks, wr_orientation_checks)
@@ -79,10 +79,14 @@ class BimanualExperiment(Experiment):
         t_c = first_contact(signals, cfg)
         m = {"first_contact_s": t_c}
         after = t >= t_c
+        settled = t >= t_c + SETTLE
         if after.any():
-            m.update(F_z_min_N=float(F[after, 2].min()), F_z_max_N=float(F[after, 2].max()),
-                     F_z_mean_N=float(F[after, 2].mean()),
+            m.update(F_z_mean_N=float(F[after, 2].mean()),
                      tool_board_angle_max_deg=float(np.max(signals["str/tool_board_angle_deg"][after])))
+        if settled.any():        # 003 Exp 5 reports 2.33-52.51 N
+            m.update(F_z_min_settled_N=float(F[settled, 2].min()), F_z_max_settled_N=float(F[settled, 2].max()),
+                     torque_alpha_max_Nm=float(np.max(np.abs(F[settled, 3]))),
+                     torque_beta_max_Nm=float(np.max(np.abs(F[settled, 4]))))
         for g in ("wr", "str"):
             m[f"{g}_level1_active_fraction"] = float(np.mean(np.asarray(signals[f"{g}/active1"]) > 0.5))
             m[f"{g}_sigma1_max"] = float(np.max(signals[f"{g}/sigma1"]))

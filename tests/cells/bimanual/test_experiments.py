@@ -1,6 +1,8 @@
 """The bimanual experiments (003_add137451ab957de.txt §6.3), shortened (the teleoperation scripts
-three to four times faster, at most 0.25 m/s and 0.4 rad/s), through the runner, asserting their
-checks. Exp 7 (bimanual-teleop) carries the checks of Exps 1, 2, 3 and 6 (boundaries, angles,
+two to four times faster: board and brush at most about 0.2 m/s and 0.2 rad/s), through the runner,
+asserting their checks. Faster than that the paper's STR Level 2 cannot turn the brush with the board
+(its tilt acceleration is at most W̄_s2 u_s2⁺ / K_s2 = 0.3 rad/s²: with Exp 7 three times faster,
+0.4 rad/s, the brush lags 13.6° and leaves its band; README). Exp 7 (bimanual-teleop) carries the checks of Exps 1, 2, 3 and 6 (boundaries, angles,
 force, torques, perpendicularity); Exps 4 and 5 have their own. The full-length runs are
 `hrc-drake run NAME` (README)."""
 
@@ -28,7 +30,7 @@ def test_seven_experiments_in_paper_order():
         e.default_config().validate()
 
 
-@pytest.mark.parametrize("name, scale", [("bimanual-teleop", 1 / 3), ("bimanual-moving-boundary", 0.25),
+@pytest.mark.parametrize("name, scale", [("bimanual-teleop", 0.5), ("bimanual-moving-boundary", 0.25),
                                          ("bimanual-push", 1 / 3)])
 def test_shortened(tmp_path, name, scale):
     out = run_experiment(name, tmp_path / name, overrides=[f"script_time_scale={scale}"], replay=False)
