@@ -67,6 +67,7 @@ import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 
 from hrc_drake.benchmarks.base import BenchCase
+from hrc_drake.benchmarks.cell_run import CellRun
 
 GROUP = "bimanual"
 #: simulated seconds per call of the cell case
@@ -176,7 +177,8 @@ def default_inputs(setup: BimanualSetup, wr_offset=(0.055, 0.01, 0.0), alpha_deg
     active), the configurations by Drake IK from the start configurations. wr_offset: p_b of the
     WR's tool point (m, boundary frame); alpha_deg: its α; str_offset: p̄_sb of the brush (m)
     (small values: every one-side row inactive)."""
-    from hrc_drake.cells.bimanual.scene import X_board_B, solve_pose
+    from hrc_drake.cells.bimanual.scene import X_board_B
+    from hrc_drake.cells.common.start_configuration import solve_frame_pose
     from hrc_drake.control.superellipse import boundary_plane_position, modified_superellipse_sigma
 
     cfg = setup.cfg
@@ -184,7 +186,7 @@ def default_inputs(setup: BimanualSetup, wr_offset=(0.055, 0.01, 0.0), alpha_deg
     R_W0 = setup.X_W0.rotation()
     X_WT = RigidTransform(R_W0.multiply(RotationMatrix.MakeXRotation(math.radians(alpha_deg))),
                           setup.X_W0.translation() + R_W0.matrix() @ np.asarray(wr_offset, float))
-    q_w = solve_pose(setup.wr_plant, setup.wr_frame, X_WT, setup.q_w0)
+    q_w = solve_frame_pose(setup.wr_plant, setup.wr_frame, X_WT, setup.q_w0)
     kin_w = setup.wr_kin.compute(q_w, np.zeros(len(q_w)))
     pd_w = np.concatenate([R_W0.matrix() @ np.array([0.02, 0.004, 0.0]), [0.1, 0.01, -0.01]])
     qd_w = np.linalg.pinv(kin_w.J) @ pd_w
@@ -201,7 +203,7 @@ def default_inputs(setup: BimanualSetup, wr_offset=(0.055, 0.01, 0.0), alpha_deg
     X_WB = RigidTransform(RotationMatrix(kin_w.R_WT), kin_w.p_WT).multiply(X_board_B())
     p_on = X_WB.multiply(np.append(np.asarray(str_offset, float), 0.0))
     X_Wtcp = RigidTransform(X_WB.rotation().multiply(RotationMatrix.MakeXRotation(math.pi)), p_on)
-    q_s = solve_pose(setup.str_plant, setup.str_frame, X_Wtcp, setup.q_s0)
+    q_s = solve_frame_pose(setup.str_plant, setup.str_frame, X_Wtcp, setup.q_s0)
     kin_s = setup.str_kin.compute(q_s, np.zeros(len(q_s)))
     qd_s = np.linalg.pinv(kin_s.J_n) @ np.array([0.02, 0.003, 0.0, 0.0, 0.0, 0.01])
     kin_s = setup.str_kin.compute(q_s, qd_s)
@@ -503,24 +505,11 @@ def str_level_states(inp: STRTickInputs) -> list[list[tuple]]:
              (st._REF_D_PREV, inp.pd_ref_prev), (st._REF_COUNT, 2.0), (st._HAS_REF, 1.0)]]
 
 
-class _CellRun:
-    """The bimanual cell, built on the first call, simulated CELL_SECONDS per call."""
+def _build_cell():
+    from hrc_drake.cells.bimanual.cell import build_bimanual_cell
+    from hrc_drake.cells.bimanual.config import BimanualCellConfig
 
-    def __init__(self, seconds: float = CELL_SECONDS) -> None:
-        self.seconds = seconds
-        self.cell = None
-        self.last = None
-
-    def __call__(self):
-        from hrc_drake.cells.common.runtime import simulate_cell
-
-        if self.cell is None:
-            from hrc_drake.cells.bimanual.cell import build_bimanual_cell
-            from hrc_drake.cells.bimanual.config import BimanualCellConfig
-
-            self.cell = build_bimanual_cell(BimanualCellConfig())
-        self.last = simulate_cell(self.cell, self.seconds)
-        return self.last
+    return build_bimanual_cell(BimanualCellConfig())
 
 
 def cases(quick: bool) -> list[BenchCase]:
@@ -533,7 +522,7 @@ def cases(quick: bool) -> list[BenchCase]:
     wr_tick.set_inputs(wr_in)
     str_tick = STRControllerTick(setup)
     str_tick.set_inputs(str_in)
-    cell_run = _CellRun()
+    cell_run = CellRun(_build_cell, CELL_SECONDS)
     return [
         BenchCase("WR tick, control math (003 Table 1 lines 5-26, 4 levels, iiwa 7 DoF)",
                   lambda: wr_control_math_tick(setup, wr_kin, wr_in), calls=calls, group=GROUP),

@@ -45,8 +45,9 @@ from hrc_drake.cells.bimanual.config import BimanualCellConfig
 from hrc_drake.cells.bimanual.overlays import BimanualOverlays
 from hrc_drake.cells.bimanual.scene import (BOARD_BODY, BRUSH_BODY, BOARD_SIZE, HEAD_BODY, SENSOR_WELD, TCP_FRAME,
                                             X_W_board_start, X_board_B, add_bimanual_scene,
-                                            build_str_control_plant, build_wr_control_plant, solve_pose)
+                                            build_str_control_plant, build_wr_control_plant)
 from hrc_drake.cells.common.runtime import Cell
+from hrc_drake.cells.common.start_configuration import solve_frame_pose
 from hrc_drake.cells.common.visualization import add_scene_visualizer
 from hrc_drake.cells.common.wrench_sensor import add_guarded_wrench_sensor
 from hrc_drake.control.orientation import angles_from_rotation
@@ -74,12 +75,12 @@ def start_configurations(cfg: BimanualCellConfig) -> tuple[np.ndarray, np.ndarra
     """(q_w0, q_s0): the WR with the board at scene.board_center_W (level), the STR with the tcp
     str.start_gap above B, pointing down (Drake IK from the configs' guesses)."""
     wr_cp, wr_frame = build_wr_control_plant(cfg.scene)
-    q_w0 = solve_pose(wr_cp, wr_frame, X_W_board_start(cfg.scene), cfg.wr.arm.q0)
+    q_w0 = solve_frame_pose(wr_cp, wr_frame, X_W_board_start(cfg.scene), cfg.wr.arm.q0)
     str_cp, tcp = build_str_control_plant()
     X_WB = X_W_board_start(cfg.scene).multiply(X_board_B())
     X_Wtcp = RigidTransform(X_WB.rotation().multiply(RotationMatrix.MakeXRotation(math.pi)),
                             X_WB.translation() + X_WB.rotation().matrix()[:, 2] * cfg.str.start_gap)
-    q_s0 = solve_pose(str_cp, tcp, X_Wtcp, cfg.str.arm.q0)
+    q_s0 = solve_frame_pose(str_cp, tcp, X_Wtcp, cfg.str.arm.q0)
     return q_w0, q_s0
 
 

@@ -170,8 +170,8 @@ def str_boundary_checks(signals: dict, cfg: Any) -> list[Check]:
                f"max sigma_s1 (003 Eq 45, the board frame the STR reads); band of Eq 62, T_s u_s1+ = "
                f"{cfg.str.T_s:.4f}*{l1.u_s1_plus}"),
         _check("str_tool_on_board", _max(sig_true), f"<= {band:.3f}", _max(sig_true) <= band,
-               f"max sigma_s1 of the tool in the board's true frame (plant): the brush (r = 7 cm) stays on the "
-               f"28 x 38 cm board"),
+               "max sigma_s1 of the tool in the board's true frame (plant): the brush (r = 7 cm) stays on the "
+               "28 x 38 cm board"),
     ]
 
 

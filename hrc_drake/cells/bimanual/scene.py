@@ -36,17 +36,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Sequence
 
 import numpy as np
 from pydrake.geometry import CollisionFilterDeclaration, GeometrySet, SceneGraph
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import (Frame, LinearBushingRollPitchYaw, ModelInstanceIndex,
                                     PrismaticSpring)
-from pydrake.solvers import Solve
 
 from hrc_drake.cells.bimanual.config import BimanualSceneConfig
 from hrc_drake.paths import MODELS_DIR
@@ -199,21 +196,3 @@ def build_wr_control_plant(params: BimanualSceneConfig) -> tuple[MultibodyPlant,
     robot = add_wr_robot(plant, params)
     plant.Finalize()
     return plant, plant.GetFrameByName(WR_TOOL_FRAME, robot)
-
-
-def solve_pose(control_plant: MultibodyPlant, frame: Frame, X_WF: RigidTransform, q_guess: Sequence[float],
-               tol_pos: float = 1e-5, tol_rot: float = 1e-4) -> np.ndarray:
-    """q with `frame` at X_WF (position ± tol_pos m, orientation ± tol_rot rad), nearest to
-    q_guess; RuntimeError when Drake's IK finds none."""
-    ik = InverseKinematics(control_plant)
-    p = X_WF.translation()
-    ik.AddPositionConstraint(frame, np.zeros(3), control_plant.world_frame(), p - tol_pos, p + tol_pos)
-    ik.AddOrientationConstraint(control_plant.world_frame(), X_WF.rotation(), frame, RotationMatrix(), tol_rot)
-    prog = ik.prog()
-    q_guess = np.asarray(q_guess, float)
-    prog.SetInitialGuess(ik.q(), q_guess)
-    prog.AddQuadraticErrorCost(np.eye(len(q_guess)), q_guess, ik.q())
-    res = Solve(prog)
-    if not res.is_success():
-        raise RuntimeError(f"no IK solution for {frame.name()} at {list(p)}")
-    return res.GetSolution(ik.q())

@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hrc_drake.benchmarks.base import BenchCase
+from hrc_drake.benchmarks.cell_run import CellRun
 
 GROUP = "guided"
 #: simulated seconds per call of the cell case
@@ -204,24 +205,11 @@ class GuidedControllerTick:
         self.context.SetDiscreteState(self.diagram.EvalUniquePeriodicDiscreteUpdate(self.context))
 
 
-class _CellRun:
-    """Case 4: the guided cell, built on the first call, simulated CELL_SECONDS per call."""
+def _build_cell():
+    from hrc_drake.cells.guided.cell import build_guided_cell
+    from hrc_drake.cells.guided.config import GuidedCellConfig
 
-    def __init__(self, seconds: float = CELL_SECONDS) -> None:
-        self.seconds = seconds
-        self.cell = None
-        self.last = None
-
-    def __call__(self):
-        from hrc_drake.cells.common.runtime import simulate_cell
-
-        if self.cell is None:
-            from hrc_drake.cells.guided.cell import build_guided_cell
-            from hrc_drake.cells.guided.config import GuidedCellConfig
-
-            self.cell = build_guided_cell(GuidedCellConfig())
-        self.last = simulate_cell(self.cell, self.seconds)
-        return self.last
+    return build_guided_cell(GuidedCellConfig())
 
 
 def cases(quick: bool) -> list[BenchCase]:
@@ -239,7 +227,7 @@ def cases(quick: bool) -> list[BenchCase]:
     calls = 300 if quick else 3000
     drake_tick = GuidedControllerTick(cfg)
     drake_tick.set_inputs(inp)
-    cell_run = _CellRun()
+    cell_run = CellRun(_build_cell, CELL_SECONDS)
     return [
         BenchCase("guided tick, control math (001 Table lines 4-23, 4 levels, Sawyer 7 DoF)",
                   lambda: control_math_tick(cfg, kin, inp), calls=calls, group=GROUP),

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.geometry import Meshcat
-from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem
+from pydrake.systems.framework import Context, DiscreteValues, LeafSystem
 
 MODES = ("gamepad", "keys")
 #: (button label, key code, reference index 0-7 (WR 0-5, STR 6-7), direction)

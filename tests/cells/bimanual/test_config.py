@@ -1,7 +1,6 @@
 """The bimanual cell's configuration (003 §6.2 values by the paper's symbols): defaults, and bad
 values name their dotted key."""
 
-import math
 
 import pytest
 

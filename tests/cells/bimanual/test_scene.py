@@ -5,13 +5,12 @@ import math
 
 import numpy as np
 import pytest
-from pydrake.geometry import SceneGraph
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
 
 from hrc_drake.cells.bimanual.cell import start_configurations
 from hrc_drake.cells.bimanual.config import BimanualCellConfig
-from hrc_drake.cells.bimanual.scene import (BOARD_SIZE, TCP_FRAME, X_W_board_start, X_board_B, add_bimanual_scene,
+from hrc_drake.cells.bimanual.scene import (BOARD_SIZE, X_board_B, add_bimanual_scene,
                                             build_str_control_plant, build_wr_control_plant, contact_stiffness,
                                             face_stiffness)
 
@@ -48,7 +47,7 @@ def test_contact_stiffness_is_the_series_of_face_bristles_and_board():
 def test_only_the_brush_and_the_board_can_touch():
     builder = DiagramBuilder()
     plant, sg = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.001), builder)
-    scene = add_bimanual_scene(plant, sg, BimanualCellConfig().scene)
+    add_bimanual_scene(plant, sg, BimanualCellConfig().scene)
     plant.Finalize()
     inspector = sg.model_inspector()
     pairs = inspector.GetCollisionCandidates()
