@@ -15,7 +15,9 @@ def test_every_registered_cell_loads_with_its_experiments():
     assert list(cells) == list(registry.CELL_MODULES)
     names = list(registry.experiments())
     assert names == ["dc-motor-smc", "sanding-approach", "sanding-boundary", "sanding-manual-auto",
-                     "guided-treatment", "guided-chattering"]
+                     "guided-treatment", "guided-chattering", "bimanual-wr-boundary", "bimanual-wr-orientation",
+                     "bimanual-str-boundary", "bimanual-moving-boundary", "bimanual-push", "bimanual-tilt",
+                     "bimanual-teleop"]
     for exp in registry.experiments().values():
         assert exp.cell in cells
         assert exp.CHECKS, f"{exp.name} has no checks"
