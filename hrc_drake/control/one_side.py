@@ -46,7 +46,7 @@ error of the measured d, n, workpiece pose. Once φ ≤ e, σ̇ ≤ (e − σ)/K
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -87,6 +87,16 @@ class OneSideRows:
     def initially_active(self) -> np.ndarray:
         """Rows active whatever the lower levels do: those violated now (φ_k > 0)."""
         return self.phi > 0.0
+
+
+def reach_rates(phi: ArrayLike, weights: ArrayLike, u_plus: float,
+                switch: Callable[[ArrayLike], np.ndarray] | None = None) -> np.ndarray:
+    """OneSideRows.reach_rate W s(φ) u⁺ per row (rule P2 with the switching s of the level in
+    place of pos, 001 §7.4; s = pos gives the paper's W u⁺): rows not violated now (φ ≤ 0) keep
+    W u⁺ (unused by P2 there)."""
+    p = np.atleast_1d(np.asarray(phi, dtype=float))
+    s = np.ones_like(p) if switch is None else np.where(p > 0.0, switch(p), 1.0)
+    return np.broadcast_to(np.asarray(weights, dtype=float), p.shape) * float(u_plus) * s
 
 
 def predictive_rows(rows: OneSideRows, active: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:

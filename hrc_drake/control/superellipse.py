@@ -126,3 +126,14 @@ def modified_superellipse_constraint(
     sigma = float(-1.0 + rm1 @ r)  # Eq 45
     g = (m * sgn) * rm1 / s  # corrected Eq 49, see module doc
     return sigma, R[:2].T @ g
+
+
+def modified_superellipse_outline(W: float, H: float, m: float, n: int = 400) -> np.ndarray:
+    """(n, 2) points on the curve σ = 0 of 003 Eq 28 (its symmetric form for H < W, module
+    docstring): the two half superellipses of side 2 min(W, H), pushed apart by the straight part."""
+    _check(W, H, m)
+    s = min(W, H)
+    th = np.linspace(0.0, 2.0 * math.pi, int(n), endpoint=False)
+    c, d = np.cos(th), np.sin(th)
+    sp = lambda x: np.sign(x) * np.abs(x) ** (2.0 / m)
+    return np.stack([sp(c) * s + np.sign(c) * (W - s), sp(d) * s + np.sign(d) * (H - s)], axis=1)

@@ -282,6 +282,15 @@ class Switching:
         """
         raise NotImplementedError
 
+    def tick(self, phi: ArrayLike | Callable[[], ArrayLike], state: ArrayLike,
+             T_s: float) -> tuple[SwitchingFunction, np.ndarray]:
+        """(switching function of this tick, next state): what a level passes to the laws of
+        smc.py as ``switch``. A switching with memory is stepped once on phi (a callable is
+        evaluated here, only when needed) and its value held (``held``); a memoryless one
+        (``MemorylessSwitching``) gives its own function, e.g. sign: the paper's law exactly."""
+        value, x_next = self.step(phi() if callable(phi) else phi, state, T_s)
+        return held(value), x_next
+
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.name!r}, one_side={self.one_side})"
 
@@ -302,6 +311,10 @@ class MemorylessSwitching(Switching):
         if np.asarray(state, dtype=float).size != 0:
             raise ValueError(f"{self.name!r} switching has no state, got {np.shape(state)}")
         return np.asarray(self.function(p), dtype=float), np.zeros(0)
+
+    def tick(self, phi: ArrayLike | Callable[[], ArrayLike], state: ArrayLike,
+             T_s: float) -> tuple[SwitchingFunction, np.ndarray]:
+        return self.function, np.zeros(0)
 
 
 class SuperTwistingSwitching(Switching):
@@ -353,6 +366,24 @@ def make_switching(config: SwitchingConfig | None = None, one_side: bool = False
     if one_side:
         f = positive_saturation(cfg.width) if name == "sat" else one_sided(f)
     return MemorylessSwitching(name, f, one_side)
+
+
+def require_one_side(switching: Switching | None, what: str) -> Switching:
+    """The switching of a one-side level (default: pos, 001 Eq 13 / 003 Eq 12); ValueError
+    naming `what` for a two-sided one."""
+    sw = make_switching(one_side=True) if switching is None else switching
+    if not sw.one_side:
+        raise ValueError(f"{what} needs a one-side switching (make_switching(..., one_side=True))")
+    return sw
+
+
+def require_two_sided(switching: Switching | None, what: str) -> Switching:
+    """The switching of an equality level (default: sign, 001 Eq 10); ValueError naming `what`
+    for a one-side one."""
+    sw = make_switching() if switching is None else switching
+    if sw.one_side:
+        raise ValueError(f"{what} needs a two-sided switching (make_switching(config))")
+    return sw
 
 
 def held(value: ArrayLike) -> SwitchingFunction:

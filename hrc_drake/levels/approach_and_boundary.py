@@ -54,11 +54,10 @@ from numpy.typing import ArrayLike
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import Context
 
-from hrc_drake.control.one_side import ACTIVATIONS, OneSideRows, predictive_rows
+from hrc_drake.control.one_side import ACTIVATIONS, OneSideRows, predictive_rows, reach_rates
 from hrc_drake.control.smc import one_side_smc
 from hrc_drake.control.superellipsoid import superellipsoid_constraint, superellipsoid_next_tick
-from hrc_drake.control.switching import (MemorylessSwitching, Switching, SwitchingFunction, held,
-                                         make_switching, pos)
+from hrc_drake.control.switching import Switching, SwitchingFunction, make_switching, pos, require_one_side
 from hrc_drake.levels.base import LevelResult, PriorityLevel
 from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, kinematics_usable
 from hrc_drake.systems.controller.types import Kinematics, TaskEquation
@@ -125,7 +124,8 @@ def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO:
     # Eq 18: L_g φ_1 = [K_d1 nᵀ ; K_b1 Cᵀ R_wᵀ] J_v ; Eq 17 / Table 1 lines 16-17.
     Lg = np.vstack([K_d1 * (n @ J_v), K_b1 * (g_W @ J_v)])
     phi = np.array([phi_d, phi_b])
-    switch, sw_next = _one_side_switch(switching, phi, switching_state, T_s)
+    sw = require_one_side(switching, "ApproachAndBoundaryLevel")
+    switch, sw_next = sw.tick(phi, sw.initial_state(2) if switching_state is None else switching_state, T_s)
     rows = None
     if activation == "predictive":
         rows = next_tick_rows(kin, d, n, X_WO, eps_d, K_d1, K_b1, u1_plus, W, H, M, m, center_O,
@@ -138,23 +138,6 @@ def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO:
     task = TaskEquation(A=A, b=b, name="approach_and_boundary",
                         diagnostics=dict(zip(DIAGNOSTICS, diag.tolist()), hold=0.0), one_side=rows)
     return task, diag, Lg, sw_next
-
-
-def _one_side_switch(switching: Switching | None, phi: np.ndarray, state: ArrayLike | None,
-                     T_s: float) -> tuple[SwitchingFunction, np.ndarray]:
-    """(switching function of this tick, next memory) for the rows φ (001 Eq 13 with the
-    switching of 001 §7.4). A memoryless switching gives its own function (pos by default, the
-    exact law of 000 Eq 17) and no memory; one with memory is stepped once and held."""
-    if switching is None:
-        return pos, np.zeros(0)
-    if not switching.one_side:
-        raise ValueError("the approach and boundary rows need a one-side switching "
-                         "(make_switching(..., one_side=True))")
-    if isinstance(switching, MemorylessSwitching):
-        return switching.function, np.zeros(0)
-    x = switching.initial_state(phi.shape[0]) if state is None else state
-    value, x_next = switching.step(phi, x, T_s)
-    return held(value), x_next
 
 
 def next_tick_rows(kin: Kinematics, d: float, n_W: np.ndarray, X_WO: RigidTransform,
@@ -177,12 +160,10 @@ def next_tick_rows(kin: Kinematics, d: float, n_W: np.ndarray, X_WO: RigidTransf
     center_W = X_WO.translation() + R_WO @ np.asarray(center_O, dtype=float)
     phi_b_free, l_b = superellipsoid_next_tick(kin.p_WT, v, a0, center_W, R_WO.T, W, H, M, m,
                                                K_b1, T_s)
-    w = np.broadcast_to(np.asarray(weights, dtype=float), (2,))
     p = np.asarray(phi, dtype=float)
-    s = np.where(p > 0.0, switch(p), 1.0)
     return OneSideRows(phi=p, phi_free=np.array([phi_d_free, phi_b_free]),
                        L=np.vstack([l_d @ J_v, l_b @ J_v]), T_s=float(T_s),
-                       reach_rate=w * float(u1_plus) * s)
+                       reach_rate=reach_rates(p, weights, u1_plus, switch))
 
 
 class ApproachAndBoundaryLevel(PriorityLevel):

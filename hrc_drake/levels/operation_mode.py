@@ -43,15 +43,12 @@ whenever the level holds.
 
 from __future__ import annotations
 
-from typing import Callable
-
 import numpy as np
 from numpy.typing import ArrayLike
 from pydrake.systems.framework import BasicVector, Context
 
 from hrc_drake.control.smc import admittance_rhs, hybrid_tracking_rhs
-from hrc_drake.control.switching import (MemorylessSwitching, Switching, SwitchingFunction, held,
-                                         make_switching)
+from hrc_drake.control.switching import Switching, require_two_sided
 from hrc_drake.levels.base import LevelResult, PriorityLevel, backward_differences, wrap_angle
 from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, kinematics_usable
 from hrc_drake.systems.controller.types import Kinematics, TaskEquation
@@ -105,9 +102,7 @@ class OperationModeLevel(PriorityLevel):
     def __init__(self, n: int, T_s: float, M3: ArrayLike, C3: ArrayLike, F_th: float,
                  u3m_plus: float, u3a_plus: float, K_p3: float, K_d3: float,
                  hold_gain: float = DEFAULT_HOLD_GAIN, switching: Switching | None = None) -> None:
-        self._sw = switching or make_switching()
-        if self._sw.one_side:
-            raise ValueError("OperationModeLevel needs a two-sided switching (make_switching(config))")
+        self._sw = require_two_sided(switching, "OperationModeLevel")
         self._sw0 = self._sw.initial_state(6)
         x0 = np.concatenate([np.zeros(_SW), self._sw0])
         x0[_MODE_PREV] = _NO_MODE
@@ -169,15 +164,15 @@ class OperationModeLevel(PriorityLevel):
             e[3:] = wrap_angle(e[3:])
             ed = pd_ref - np.asarray(kin.pd, dtype=float)  # line 15
             A = J.copy()                                   # line 24
-            switch, sw_next = self._switch(
-                lambda: ed + (np.full(6, self._K_p3) / np.full(6, self._K_d3)) * e, memory)
+            switch, sw_next = self._sw.tick(
+                lambda: ed + (np.full(6, self._K_p3) / np.full(6, self._K_d3)) * e, memory, self.T_s)
             b = hybrid_tracking_rhs(pdd_ref, e, ed, self._K_p3, self._K_d3, self._u3a,
                                     switch)                # line 25
         else:
             J_n = np.asarray(kin.J_n, dtype=float)
             v_n = J_n @ np.asarray(kin.qd, dtype=float)
             A = self._M3[:, None] * J_n                    # line 21
-            switch, sw_next = self._switch(lambda: self._C3 * v_n - F, memory)
+            switch, sw_next = self._sw.tick(lambda: self._C3 * v_n - F, memory, self.T_s)
             b = admittance_rhs(F, self._C3, v_n, self._u3m, switch)  # line 22
         nxt = np.empty(_SW + self._sw0.size)
         if ref_ok:
@@ -194,14 +189,3 @@ class OperationModeLevel(PriorityLevel):
         task = TaskEquation(A=A, b=b, name=self.task_name,
                             diagnostics={"mode": mode, "hold": 0.0})
         return LevelResult(task, 0.0, {"p_ref": p_ref}, nxt)
-
-    def _switch(self, sliding: Callable[[], np.ndarray],
-                memory: np.ndarray) -> tuple[SwitchingFunction, np.ndarray]:
-        """(switching function of this tick, next memory) on the sliding variable of the active
-        law (`sliding()`: C_3 J_n q̇ − F, Eq 22, or ė + (K_p3/K_d3) e, Eq 23). A memoryless
-        switching is passed on as it is (sign: the paper's laws exactly), one with memory is
-        stepped once and held."""
-        if isinstance(self._sw, MemorylessSwitching):
-            return self._sw.function, self._sw0
-        value, x_next = self._sw.step(sliding(), memory, self.T_s)
-        return held(value), x_next

@@ -43,14 +43,13 @@ import numpy as np
 from numpy.typing import ArrayLike
 from pydrake.systems.framework import Context
 
-from hrc_drake.control.one_side import ACTIVATIONS, OneSideRows, predictive_rows
+from hrc_drake.control.one_side import ACTIVATIONS, OneSideRows, predictive_rows, reach_rates
 from hrc_drake.control.orientation_limits import (ANGLES, orientation_next_tick, orientation_phi,
                                                   orientation_selector, orientation_sigma)
 from hrc_drake.control.smc import one_side_smc
-from hrc_drake.control.switching import Switching, pos
+from hrc_drake.control.switching import Switching, pos, require_one_side
 from hrc_drake.levels.base import LevelResult, PriorityLevel
 from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, kinematics_usable
-from hrc_drake.levels.workspace_boundary import check_one_side, one_side_switch, reach_rates
 from hrc_drake.systems.controller.types import Kinematics, TaskEquation
 
 
@@ -92,7 +91,7 @@ class OrientationLimitsLevel(PriorityLevel):
                  hold_gain: float = DEFAULT_HOLD_GAIN) -> None:
         if activation not in ACTIVATIONS:
             raise ValueError(f"activation must be one of {ACTIVATIONS}, got {activation!r}")
-        self._sw = check_one_side(switching, "OrientationLimitsLevel")
+        self._sw = require_one_side(switching, "OrientationLimitsLevel")
         self._sw0 = self._sw.initial_state(3)
         super().__init__(n, "orientation_limits", hold_gain, T_s,
                          x0=self._sw0 if self._sw0.size else None)
@@ -116,9 +115,7 @@ class OrientationLimitsLevel(PriorityLevel):
         J = np.asarray(kin.J, dtype=float)
         sigma = orientation_sigma(theta, self._mid, self._max)               # Eqs 36-38
         phi = orientation_phi(theta, pd, self._mid, self._max, self._K)      # Eq 39, line 9
-        switch, sw_next = one_side_switch(self._sw, phi,
-                                          self.state(context) if stateful else self._sw0,
-                                          self.T_s)
+        switch, sw_next = self._sw.tick(phi, self.state(context) if stateful else self._sw0, self.T_s)
         rows = None
         if self._activation == "predictive":
             phi_free, l_H = orientation_next_tick(theta, pd, self._mid, self._max, self._K,

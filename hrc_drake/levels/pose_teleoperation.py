@@ -46,8 +46,7 @@ from numpy.typing import ArrayLike
 from pydrake.systems.framework import Context
 
 from hrc_drake.control.smc import teleoperation_rhs
-from hrc_drake.control.switching import (MemorylessSwitching, Switching, SwitchingFunction, held,
-                                         make_switching)
+from hrc_drake.control.switching import Switching, require_two_sided
 from hrc_drake.levels.base import LevelResult, PriorityLevel, backward_differences, wrap_angle
 from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, kinematics_usable
 from hrc_drake.systems.controller.types import Kinematics, TaskEquation
@@ -113,10 +112,7 @@ class PoseTeleoperationLevel(PriorityLevel):
                  max_ref_speed: float = 0.5, max_ref_rate: float = 1.0,
                  switching: Switching | None = None,
                  hold_gain: float = DEFAULT_HOLD_GAIN) -> None:
-        self._sw = switching or make_switching()
-        if self._sw.one_side:
-            raise ValueError("PoseTeleoperationLevel needs a two-sided switching "
-                             "(make_switching(config))")
+        self._sw = require_two_sided(switching, "PoseTeleoperationLevel")
         self._sw0 = self._sw.initial_state(6)
         super().__init__(n, "pose_teleoperation", hold_gain, T_s,
                          x0=np.concatenate([np.zeros(_SW), self._sw0]))
@@ -159,7 +155,7 @@ class PoseTeleoperationLevel(PriorityLevel):
         e = p_used - p
         e[3:] = wrap_angle(e[3:])
         ed = pd_ref - np.asarray(kin.pd, dtype=float)
-        switch, sw_next = self._switch(ed + (self._K_p / self._K_v) * e, x[_SW:])
+        switch, sw_next = self._sw.tick(ed + (self._K_p / self._K_v) * e, x[_SW:], self.T_s)
         b = teleoperation_rhs(pdd_ref, e, ed, self._K_p, self._K_v, self._u, switch)  # line 15
         task = TaskEquation(A=np.array(kin.J, dtype=float, copy=True), b=b,     # line 14
                             name=self.task_name,
@@ -182,12 +178,3 @@ class PoseTeleoperationLevel(PriorityLevel):
             e[3:] = wrap_angle(e[3:])
         return self.hold_result(kin, nxt, p_ref_used=p_used, e=e,
                                 ref_limited=[0.0 if ref_ok else 1.0])
-
-    def _switch(self, s: np.ndarray, memory: np.ndarray) -> tuple[SwitchingFunction, np.ndarray]:
-        """(switching function of this tick, next memory) on s = ė + (K_p/K_v) e of Eq 43: a
-        memoryless switching as it is (sign: Eq 43 exactly), one with memory stepped once and
-        held."""
-        if isinstance(self._sw, MemorylessSwitching):
-            return self._sw.function, self._sw0
-        value, x_next = self._sw.step(s, memory, self.T_s)
-        return held(value), x_next

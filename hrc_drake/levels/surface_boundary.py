@@ -63,12 +63,11 @@ from numpy.typing import ArrayLike
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import Context
 
-from hrc_drake.control.one_side import ACTIVATIONS, OneSideRows, predictive_rows
+from hrc_drake.control.one_side import ACTIVATIONS, OneSideRows, predictive_rows, reach_rates
 from hrc_drake.control.smc import one_side_smc
 from hrc_drake.control.superellipse import (boundary_plane_position,
                                             modified_superellipse_constraint)
-from hrc_drake.control.switching import (MemorylessSwitching, Switching, SwitchingFunction, held,
-                                         make_switching, pos)
+from hrc_drake.control.switching import Switching, pos, require_one_side
 from hrc_drake.levels.base import LevelResult, PriorityLevel
 from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, kinematics_usable
 from hrc_drake.systems.controller.types import Kinematics, TaskEquation
@@ -168,10 +167,7 @@ class SurfaceBoundaryLevel(PriorityLevel):
             raise ValueError(f"m must be > 1, got {m!r}")
         if not (np.isfinite(K_s1) and K_s1 >= 0.0):
             raise ValueError(f"K_s1 must be finite and >= 0, got {K_s1!r}")
-        self._sw = switching or make_switching(one_side=True)
-        if not self._sw.one_side:
-            raise ValueError("SurfaceBoundaryLevel needs a one-side switching "
-                             "(make_switching(..., one_side=True))")
+        self._sw = require_one_side(switching, "SurfaceBoundaryLevel")
         self._sw0 = self._sw.initial_state(1)
         self._x0 = np.concatenate([np.zeros(_SW), self._sw0])
         self._x0[_R_WB_PREV] = np.eye(3).reshape(-1)
@@ -196,7 +192,7 @@ class SurfaceBoundaryLevel(PriorityLevel):
         sigma, p_sb, g_W = surface_boundary_sigma(kin.p_WT, R_WB, p_WB, self.W, self.H, self.m)
         phi = backward_phi(sigma, x[_SIGMA_PREV], count, self.K_s1, self.T_s)   # line 13
         phi_v = np.array([phi])
-        switch, sw_next = self._switch(phi_v, x[_SW:])
+        switch, sw_next = self._sw.tick(phi_v, x[_SW:], self.T_s)
         J_v = np.asarray(kin.J, dtype=float)[:3]
         rows = None
         if self.activation == "predictive":
@@ -205,10 +201,9 @@ class SurfaceBoundaryLevel(PriorityLevel):
             v = J_v @ np.asarray(kin.qd, dtype=float)
             phi_free, l_W = surface_boundary_next_tick(kin.p_WT, v, kin.a_bias_W, R1, p1, sigma,
                                                        self.W, self.H, self.m, self.K_s1, self.T_s)
-            s = np.where(phi_v > 0.0, switch(phi_v), 1.0)
             rows = OneSideRows(phi=phi_v, phi_free=np.array([phi_free]),
                                L=(l_W @ J_v).reshape(1, -1), T_s=self.T_s,
-                               reach_rate=self.u_s1_plus * s)
+                               reach_rate=reach_rates(phi_v, 1.0, self.u_s1_plus, switch))
             A, b = predictive_rows(rows)
         else:
             Lg = self.K_s1 * (g_W @ J_v)                          # Eq 48: K_s1 H_s1 J_s
@@ -235,11 +230,3 @@ class SurfaceBoundaryLevel(PriorityLevel):
             sigma, p_sb, _ = surface_boundary_sigma(kin.p_WT, R_WB, p_WB, self.W, self.H, self.m)
         return self.hold_result(kin, self._x0.copy(), sigma=np.array([sigma]),
                                 phi=np.array([np.nan]), active=np.zeros(1), p_sb=p_sb)
-
-    def _switch(self, phi: np.ndarray, memory: np.ndarray) -> tuple[SwitchingFunction, np.ndarray]:
-        """(switching function of this tick, next memory): pos (or a memoryless variant) as it
-        is; a switching with memory stepped once on φ_s1 and held."""
-        if isinstance(self._sw, MemorylessSwitching):
-            return self._sw.function, self._sw0
-        value, x_next = self._sw.step(phi, memory, self.T_s)
-        return held(value), x_next

@@ -36,8 +36,7 @@ from pydrake.systems.framework import Context
 
 from hrc_drake.control.orientation import orientation_of_vector
 from hrc_drake.control.smc import hybrid_tracking_rhs
-from hrc_drake.control.switching import (MemorylessSwitching, Switching, SwitchingFunction, held,
-                                         make_switching)
+from hrc_drake.control.switching import Switching, require_two_sided
 from hrc_drake.levels.base import LevelResult, PriorityLevel, backward_differences, wrap_angle
 from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, kinematics_usable
 from hrc_drake.systems.controller.types import Kinematics, TaskEquation
@@ -71,9 +70,7 @@ class SurfaceOrientationLevel(PriorityLevel):
     def __init__(self, n: int, T_s: float, K_p2: float, K_d2: float, u2_plus: float,
                  R_WN: RotationMatrix | ArrayLike, hold_gain: float = DEFAULT_HOLD_GAIN,
                  switching: Switching | None = None) -> None:
-        self._sw = switching or make_switching()
-        if self._sw.one_side:
-            raise ValueError("SurfaceOrientationLevel needs a two-sided switching (make_switching(config))")
+        self._sw = require_two_sided(switching, "SurfaceOrientationLevel")
         self._sw0 = self._sw.initial_state(2)
         super().__init__(n, "surface_orientation", hold_gain, T_s,
                          x0=np.concatenate([np.zeros(5), self._sw0]))
@@ -103,7 +100,8 @@ class SurfaceOrientationLevel(PriorityLevel):
         e_o = wrap_angle(o_ref - p[3:5])          # line 12
         ed_o = od_ref - pd[3:5]                   # line 13
         A = np.array(kin.J, dtype=float)[3:5].copy()   # line 18: A_2 = M_2 J
-        switch, sw_next = self._switch(e_o, ed_o, x[5:])
+        switch, sw_next = self._sw.tick(
+            lambda: ed_o + (np.full(2, self._K_p2) / np.full(2, self._K_d2)) * e_o, x[5:], self.T_s)
         b = hybrid_tracking_rhs(odd_ref, e_o, ed_o, self._K_p2, self._K_d2, self._u2_plus,
                                 switch)
         task = TaskEquation(A=A, b=b, name=self.task_name,
@@ -112,14 +110,3 @@ class SurfaceOrientationLevel(PriorityLevel):
         # Table 1 lines 35-36: o_ref,prev = o_ref ; ȯ_ref,prev = ȯ_ref.
         return LevelResult(task, 0.0, {"o_ref": o_ref, "e_o": e_o},
                            np.concatenate([o_ref, od_ref, [float(min(count + 1, 2))], sw_next]))
-
-    def _switch(self, e_o: np.ndarray, ed_o: np.ndarray,
-                memory: np.ndarray) -> tuple[SwitchingFunction, np.ndarray]:
-        """(switching function of this tick, next memory) on the sliding variable
-        φ = ė_o + (K_p2/K_d2) e_o of Eq 19 (line 19). A memoryless switching is passed on as it
-        is (sign: Eq 19 exactly), one with memory is stepped once and held."""
-        if isinstance(self._sw, MemorylessSwitching):
-            return self._sw.function, self._sw0
-        kp, kd = np.full(2, self._K_p2), np.full(2, self._K_d2)
-        value, x_next = self._sw.step(ed_o + (kp / kd) * e_o, memory, self.T_s)
-        return held(value), x_next

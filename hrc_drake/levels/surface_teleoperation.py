@@ -54,8 +54,7 @@ from pydrake.systems.framework import Context
 
 from hrc_drake.control.smc import teleoperation_rhs
 from hrc_drake.control.superellipse import boundary_plane_jacobian, boundary_plane_position
-from hrc_drake.control.switching import (MemorylessSwitching, Switching, SwitchingFunction, held,
-                                         make_switching)
+from hrc_drake.control.switching import Switching, require_two_sided
 from hrc_drake.levels.base import LevelResult, PriorityLevel, backward_differences
 from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, kinematics_usable
 from hrc_drake.systems.controller.types import Kinematics, TaskEquation
@@ -119,10 +118,7 @@ class SurfaceTeleoperationLevel(PriorityLevel):
             raise ValueError(f"u_plus must be finite and >= 0, got {u_plus!r}")
         if not (max_ref_speed > 0.0):     # NaN fails too; inf: no limit
             raise ValueError(f"max_ref_speed must be > 0, got {max_ref_speed!r}")
-        self._sw = switching or make_switching()
-        if self._sw.one_side:
-            raise ValueError("SurfaceTeleoperationLevel needs a two-sided switching "
-                             "(make_switching(config))")
+        self._sw = require_two_sided(switching, "SurfaceTeleoperationLevel")
         self._sw0 = self._sw.initial_state(2)
         self._x0 = np.concatenate([np.zeros(_SW), self._sw0])
         super().__init__(n, "surface_teleoperation", hold_gain, T_s, self._x0)
@@ -178,7 +174,7 @@ class SurfaceTeleoperationLevel(PriorityLevel):
         e = p_used - p_sb                                       # Eq 60
         ed = pd_ref - pd_sb                                     # Eq 61
         A = boundary_plane_jacobian(np.asarray(kin.J, dtype=float)[:3], R_BW)    # Eq 59, line 19
-        switch, sw_next = self._switch(ed + (self.K_p / self.K_v) * e, x[_SW:])
+        switch, sw_next = self._sw.tick(ed + (self.K_p / self.K_v) * e, x[_SW:], self.T_s)
         b = teleoperation_rhs(pdd_ref, e, ed, self.K_p, self.K_v, self.u_plus, switch)  # line 20
         x_next[_P_SB_PREV] = p_sb                               # line 33
         x_next[_SB_COUNT] = 1.0
@@ -187,13 +183,3 @@ class SurfaceTeleoperationLevel(PriorityLevel):
                             diagnostics={"ref_limited": float(limited_v[0]), "hold": 0.0})
         return LevelResult(task, 0.0, {"p_sb": p_sb, "p_ref_used": p_used, "e": e,
                                        "ref_limited": limited_v}, x_next)
-
-    def _switch(self, sliding: np.ndarray,
-                memory: np.ndarray) -> tuple[SwitchingFunction, np.ndarray]:
-        """(switching function of this tick, next memory) on the sliding variable
-        ė_sb + (K_s3,p/K_s3,v) e_sb: sign (or a memoryless variant) as it is, a switching with
-        memory stepped once and held."""
-        if isinstance(self._sw, MemorylessSwitching):
-            return self._sw.function, self._sw0
-        value, x_next = self._sw.step(sliding, memory, self.T_s)
-        return held(value), x_next

@@ -41,11 +41,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 from pydrake.systems.framework import Context
 
-from hrc_drake.control.one_side import ACTIVATIONS, OneSideRows, predictive_rows
+from hrc_drake.control.one_side import ACTIVATIONS, OneSideRows, predictive_rows, reach_rates
 from hrc_drake.control.smc import one_side_smc
 from hrc_drake.control.superellipsoid import superellipsoid_constraint, superellipsoid_next_tick
-from hrc_drake.control.switching import (MemorylessSwitching, Switching, SwitchingFunction, held,
-                                         make_switching, pos)
+from hrc_drake.control.switching import Switching, pos, require_one_side
 from hrc_drake.levels.base import LevelResult, PriorityLevel
 from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, kinematics_usable
 from hrc_drake.systems.controller.types import Kinematics, TaskEquation
@@ -59,33 +58,6 @@ def check_rotation(R: ArrayLike, name: str) -> np.ndarray:
     if not (np.allclose(out.T @ out, np.eye(3), atol=1e-6) and np.linalg.det(out) > 0.0):
         raise ValueError(f"{name} is not a rotation matrix")
     return out
-
-
-def check_one_side(switching: Switching | None, level: str) -> Switching:
-    """The level's one-side switching (default pos, 003 Eq 12); ValueError for a two-sided one."""
-    sw = switching or make_switching(one_side=True)
-    if not sw.one_side:
-        raise ValueError(f"{level} needs a one-side switching (make_switching(..., one_side=True))")
-    return sw
-
-
-def one_side_switch(switching: Switching, phi: np.ndarray, memory: np.ndarray,
-                    T_s: float) -> tuple[SwitchingFunction, np.ndarray]:
-    """(switching function of this tick, next memory) for the one-side rows φ: a memoryless
-    switching gives its own function (pos: the paper's law) and no memory; one with memory is
-    stepped once on φ and held."""
-    if isinstance(switching, MemorylessSwitching):
-        return switching.function, np.zeros(0)
-    value, x_next = switching.step(phi, memory, T_s)
-    return held(value), x_next
-
-
-def reach_rates(phi: np.ndarray, weights: np.ndarray, u_plus: float,
-                switch: SwitchingFunction) -> np.ndarray:
-    """Reaching rate W s(φ) u⁺ of the predictive rows (rule P2 of control/one_side.py with the
-    switching s in place of pos): rows not violated now keep W u⁺ (unused there)."""
-    s = np.where(phi > 0.0, switch(phi), 1.0)
-    return weights * float(u_plus) * s
 
 
 class WorkspaceBoundaryLevel(PriorityLevel):
@@ -116,7 +88,7 @@ class WorkspaceBoundaryLevel(PriorityLevel):
                  hold_gain: float = DEFAULT_HOLD_GAIN) -> None:
         if activation not in ACTIVATIONS:
             raise ValueError(f"activation must be one of {ACTIVATIONS}, got {activation!r}")
-        self._sw = check_one_side(switching, "WorkspaceBoundaryLevel")
+        self._sw = require_one_side(switching, "WorkspaceBoundaryLevel")
         self._sw0 = self._sw.initial_state(1)
         super().__init__(n, "workspace_boundary", hold_gain, T_s,
                          x0=self._sw0 if self._sw0.size else None)
@@ -149,16 +121,14 @@ class WorkspaceBoundaryLevel(PriorityLevel):
         p_b = self._R_BW @ (p - self._c_W)                                   # Eq 31, line 7
         sigma, g_W = superellipsoid_constraint(p, self._c_W, self._R_BW, *self._axes)  # Eq 30
         phi = np.array([sigma + self._K * float(g_W @ v)])                   # Eq 32, line 8
-        switch, sw_next = one_side_switch(self._sw, phi,
-                                          self.state(context) if stateful else self._sw0,
-                                          self.T_s)
+        switch, sw_next = self._sw.tick(phi, self.state(context) if stateful else self._sw0, self.T_s)
         rows = None
         if self._activation == "predictive":
             phi_free, l_W = superellipsoid_next_tick(p, v, kin.a_bias_W, self._c_W, self._R_BW,
                                                      *self._axes, self._K, self.T_s)
             rows = OneSideRows(phi=phi, phi_free=np.array([phi_free]), L=(l_W @ J_v)[None, :],
                                T_s=self.T_s,
-                               reach_rate=reach_rates(phi, np.ones(1), self._u, switch))
+                               reach_rate=reach_rates(phi, 1.0, self._u, switch))
             A, b = predictive_rows(rows)
         else:
             # Eq 34: L_g φ_w1 = K_w1 H_w1 J, H_w1 J = (R_BWᵀ C)ᵀ J_v = g_Wᵀ J_v; Eq 35, lines 10-11.

@@ -71,3 +71,43 @@ def test_quasi_continuous_and_one_sided():
     assert np.all(y[x <= 0] == 0.0)
     np.testing.assert_allclose(y[x > 0], qc(x[x > 0]))
     assert switching_function("quasi_continuous", w)(0.1) == pytest.approx(0.5)
+
+
+# --- one tick of a level: Switching.tick, require_one_side / require_two_sided, reach_rates ----------
+
+def test_tick_of_a_memoryless_switching_is_its_own_function_and_never_evaluates_phi():
+    from hrc_drake.control.switching import make_switching
+
+    sw = make_switching()
+    f, x = sw.tick(lambda: (_ for _ in ()).throw(AssertionError("phi evaluated")), np.zeros(0), 0.01)
+    assert f is sw.function and x.size == 0
+    assert np.array_equal(f(np.array([-2.0, 0.5])), [-1.0, 1.0])
+
+
+def test_tick_of_a_switching_with_memory_holds_the_value_of_one_step():
+    from hrc_drake.control.switching import SwitchingConfig, make_switching
+
+    sw = make_switching(SwitchingConfig(name="super_twisting", k1=0.7, k2=10.0))
+    phi, x0 = np.array([0.3, -0.2]), sw.initial_state(2)
+    value, x1 = sw.step(phi, x0, 0.01)
+    f, x_next = sw.tick(lambda: phi, x0, 0.01)
+    assert np.array_equal(x_next, x1) and np.array_equal(f(np.zeros(2)), value)
+
+
+def test_required_kinds_of_switching_name_the_level():
+    from hrc_drake.control.switching import make_switching, require_one_side, require_two_sided
+
+    assert require_one_side(None, "L").one_side and not require_two_sided(None, "L").one_side
+    with pytest.raises(ValueError, match="MyLevel needs a one-side"):
+        require_one_side(make_switching(), "MyLevel")
+    with pytest.raises(ValueError, match="MyLevel needs a two-sided"):
+        require_two_sided(make_switching(one_side=True), "MyLevel")
+
+
+def test_reach_rates_keep_w_u_on_satisfied_rows_and_scale_violated_ones():
+    from hrc_drake.control.one_side import reach_rates
+
+    phi = np.array([-0.1, 0.2])
+    assert np.allclose(reach_rates(phi, [2.0, 3.0], 4.0), [8.0, 12.0])
+    half = reach_rates(phi, 1.0, 4.0, lambda p: 0.5 * np.ones_like(p))
+    assert np.allclose(half, [4.0, 2.0])

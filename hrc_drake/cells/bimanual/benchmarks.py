@@ -121,12 +121,12 @@ def make_setup(cfg=None) -> BimanualSetup:
 
     cfg = cfg if cfg is not None else paper_config()
     cfg.validate()
-    q_w0, q_s0 = start_configurations(cfg)
     wr_cp, wr_frame = build_wr_control_plant(cfg.scene)
+    str_cp, tcp = build_str_control_plant()
+    q_w0, q_s0 = start_configurations(cfg, (wr_cp, wr_frame), (str_cp, tcp))
     ctx = wr_cp.CreateDefaultContext()
     wr_cp.SetPositions(ctx, q_w0)
     X_W0 = wr_frame.CalcPoseInWorld(ctx)
-    str_cp, tcp = build_str_control_plant()
     setup = BimanualSetup(cfg=cfg, q_w0=np.asarray(q_w0, float), q_s0=np.asarray(q_s0, float), X_W0=X_W0,
                           wr_kin=None, str_kin=None, wr_plant=wr_cp, wr_frame=wr_frame, str_plant=str_cp,
                           str_frame=tcp)
@@ -317,43 +317,9 @@ def str_control_math_tick(setup: BimanualSetup, kin, inp: STRTickInputs
 
 
 # ------------------------------------------------------------------ the Drake systems
-def wr_levels(cfg, q_w0, X_W0) -> list:
-    """The WR's four levels with build_bimanual_cell's arguments (003 §4.5, Table 1)."""
-    from hrc_drake.levels.home_configuration import HomeConfigurationLevel
-    from hrc_drake.levels.orientation_limits import OrientationLimitsLevel
-    from hrc_drake.levels.pose_teleoperation import PoseTeleoperationLevel
-    from hrc_drake.levels.workspace_boundary import WorkspaceBoundaryLevel
-
-    w = cfg.wr
-    l1, l2, l3, l4 = w.level1, w.level2, w.level3, w.level4
-    n = len(q_w0)
-    return [
-        WorkspaceBoundaryLevel(n, w.T_w, X_W0.translation(), X_W0.rotation().matrix(), l1.W, l1.H, l1.M, l1.m,
-                               l1.K_w1, l1.u_w1_plus, activation=l1.activation),
-        OrientationLimitsLevel(n, w.T_w, np.zeros(3), np.radians(l2.angle_max_deg), l2.K_w2, l2.W_w2,
-                               l2.u_w2_plus, activation=l2.activation),
-        PoseTeleoperationLevel(n, w.T_w, l3.K_w3v, l3.K_w3p, l3.u_w3_plus, max_ref_speed=l3.max_ref_speed,
-                               max_ref_rate=l3.max_ref_rate),
-        HomeConfigurationLevel(n, q_w0, l4.K_w4p, l4.K_w4v),
-    ]
-
-
-def str_levels(cfg, n: int) -> list:
-    """The STR's three levels with build_bimanual_cell's arguments (003 §4.6, Table 2)."""
-    from hrc_drake.control.switching import make_switching
-    from hrc_drake.levels.surface_boundary import SurfaceBoundaryLevel
-    from hrc_drake.levels.surface_teleoperation import SurfaceTeleoperationLevel
-    from hrc_drake.levels.treatment_force import TreatmentForceLevel
-
-    s = cfg.str
-    sl1, sl2, sl3 = s.level1, s.level2, s.level3
-    return [
-        SurfaceBoundaryLevel(n, s.T_s, sl1.W, sl1.H, sl1.m, sl1.K_s1, sl1.u_s1_plus, activation=sl1.activation),
-        TreatmentForceLevel(n, s.T_s, sl2.F_z_ref, sl2.K_s2, sl2.W_s2_bar, sl2.u_s2_plus,
-                            switching=make_switching(sl2.switching), phi_scale=sl2.phi_scale,
-                            on_sensor_loss="retreat"),
-        SurfaceTeleoperationLevel(n, s.T_s, sl3.K_s3v, sl3.K_s3p, sl3.u_s3_plus, max_ref_speed=sl3.max_ref_speed),
-    ]
+def _levels(named) -> list:
+    """The level systems of build_bimanual_cell's (name, level) lists."""
+    return [level for _, level in named]
 
 
 class _ControllerTick:
@@ -424,11 +390,12 @@ class WRControllerTick(_ControllerTick):
     and (q_wc, q̇_wc)_prev (integrator) into the context."""
 
     def __init__(self, setup: BimanualSetup) -> None:
+        from hrc_drake.cells.bimanual.cell import wr_levels
         from hrc_drake.cells.bimanual.scene import build_wr_control_plant
 
         cfg = setup.cfg
         cp, frame = build_wr_control_plant(cfg.scene)
-        self._build(cp, frame, setup.X_W0.rotation(), wr_levels(cfg, setup.q_w0, setup.X_W0), cfg.wr.T_w,
+        self._build(cp, frame, setup.X_W0.rotation(), _levels(wr_levels(cfg, setup.q_w0, setup.X_W0)), cfg.wr.T_w,
                     setup.q_w0, cfg.wr.arm, cfg.sv_threshold, (1, 3))
         self._qd = np.zeros(self.n)
 
@@ -450,11 +417,12 @@ class STRControllerTick(_ControllerTick):
     (q_sc, q̇_sc)_prev (integrator) into the context."""
 
     def __init__(self, setup: BimanualSetup) -> None:
+        from hrc_drake.cells.bimanual.cell import str_levels
         from hrc_drake.cells.bimanual.scene import build_str_control_plant
 
         cfg = setup.cfg
         cp, tcp = build_str_control_plant()
-        self._build(cp, tcp, setup.R_WN_s, str_levels(cfg, cp.num_velocities()), cfg.str.T_s, setup.q_s0,
+        self._build(cp, tcp, setup.R_WN_s, _levels(str_levels(cfg)), cfg.str.T_s, setup.q_s0,
                     cfg.str.arm, cfg.sv_threshold, (1,))
         self._qd = np.zeros(self.n)
 
@@ -545,6 +513,6 @@ def cases(quick: bool) -> list[BenchCase]:
 
 
 __all__ = ["BimanualSetup", "WRTickInputs", "STRTickInputs", "make_setup", "paper_config", "default_inputs",
-           "wr_control_math_tick", "str_control_math_tick", "wr_levels", "str_levels", "WRControllerTick",
+           "wr_control_math_tick", "str_control_math_tick", "WRControllerTick",
            "STRControllerTick", "write_level_state", "wr_level3_state",
            "str_level_states", "cases", "CELL_SECONDS", "GROUP"]

@@ -36,21 +36,20 @@ import math
 
 import numpy as np
 from pydrake.geometry import Meshcat
-from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, MatrixGain
 
 from hrc_drake.cells.bimanual.config import BimanualCellConfig
 from hrc_drake.cells.bimanual.overlays import BimanualOverlays
-from hrc_drake.cells.bimanual.scene import (BOARD_BODY, BRUSH_BODY, BOARD_SIZE, HEAD_BODY, SENSOR_WELD, TCP_FRAME,
+from hrc_drake.cells.bimanual.scene import (BOARD_BODY, BRUSH_BODY, HEAD_BODY, SENSOR_WELD, TCP_FRAME,
                                             X_W_board_start, X_board_B, add_bimanual_scene,
                                             build_str_control_plant, build_wr_control_plant)
 from hrc_drake.cells.common.runtime import Cell
 from hrc_drake.cells.common.start_configuration import solve_frame_pose
 from hrc_drake.cells.common.visualization import add_scene_visualizer
 from hrc_drake.cells.common.wrench_sensor import add_guarded_wrench_sensor
-from hrc_drake.control.orientation import angles_from_rotation
 from hrc_drake.control.switching import make_switching
 from hrc_drake.levels.home_configuration import HomeConfigurationLevel
 from hrc_drake.levels.orientation_limits import OrientationLimitsLevel
@@ -71,17 +70,55 @@ WR_N, STR_N = 7, 6
 CONTACT_FORCE = 0.5
 
 
-def start_configurations(cfg: BimanualCellConfig) -> tuple[np.ndarray, np.ndarray]:
+def start_configurations(cfg: BimanualCellConfig, wr=None, str_=None) -> tuple[np.ndarray, np.ndarray]:
     """(q_w0, q_s0): the WR with the board at scene.board_center_W (level), the STR with the tcp
-    str.start_gap above B, pointing down (Drake IK from the configs' guesses)."""
-    wr_cp, wr_frame = build_wr_control_plant(cfg.scene)
+    str.start_gap above B, pointing down (Drake IK from the configs' guesses). wr, str_: the
+    (control plant, frame) pairs of build_wr_control_plant / build_str_control_plant when the
+    caller has them (built here otherwise)."""
+    wr_cp, wr_frame = wr or build_wr_control_plant(cfg.scene)
     q_w0 = solve_frame_pose(wr_cp, wr_frame, X_W_board_start(cfg.scene), cfg.wr.arm.q0)
-    str_cp, tcp = build_str_control_plant()
+    str_cp, tcp = str_ or build_str_control_plant()
     X_WB = X_W_board_start(cfg.scene).multiply(X_board_B())
     X_Wtcp = RigidTransform(X_WB.rotation().multiply(RotationMatrix.MakeXRotation(math.pi)),
                             X_WB.translation() + X_WB.rotation().matrix()[:, 2] * cfg.str.start_gap)
     q_s0 = solve_frame_pose(str_cp, tcp, X_Wtcp, cfg.str.arm.q0)
     return q_w0, q_s0
+
+
+def wr_levels(cfg: BimanualCellConfig, q_w0: np.ndarray, X_W0: RigidTransform) -> list[tuple[str, object]]:
+    """The WR's four levels (003 §4.5, Table 1), named, in priority order: the start pose X_W0
+    is the superellipsoid's centre and orientation, the angles' mid values are 0 (R_WN = its
+    rotation) and q_w0 is the home configuration."""
+    w = cfg.wr
+    l1, l2, l3, l4 = w.level1, w.level2, w.level3, w.level4
+    return [
+        ("level1_workspace_boundary", WorkspaceBoundaryLevel(
+            WR_N, w.T_w, X_W0.translation(), X_W0.rotation().matrix(), l1.W, l1.H, l1.M, l1.m, l1.K_w1,
+            l1.u_w1_plus, activation=l1.activation)),
+        ("level2_orientation_limits", OrientationLimitsLevel(
+            WR_N, w.T_w, np.zeros(3), np.radians(l2.angle_max_deg), l2.K_w2, l2.W_w2, l2.u_w2_plus,
+            activation=l2.activation)),
+        ("level3_teleoperation", PoseTeleoperationLevel(
+            WR_N, w.T_w, l3.K_w3v, l3.K_w3p, l3.u_w3_plus, max_ref_speed=l3.max_ref_speed,
+            max_ref_rate=l3.max_ref_rate)),
+        ("level4_home_configuration", HomeConfigurationLevel(WR_N, q_w0, l4.K_w4p, l4.K_w4v)),
+    ]
+
+
+def str_levels(cfg: BimanualCellConfig) -> list[tuple[str, object]]:
+    """The STR's three levels (003 §4.6, Table 2), named, in priority order (Level 2 lifts the
+    brush when its reading is lost, on_sensor_loss="retreat")."""
+    s = cfg.str
+    sl1, sl2, sl3 = s.level1, s.level2, s.level3
+    return [
+        ("level1_surface_boundary", SurfaceBoundaryLevel(STR_N, s.T_s, sl1.W, sl1.H, sl1.m, sl1.K_s1,
+                                                         sl1.u_s1_plus, activation=sl1.activation)),
+        ("level2_treatment_force", TreatmentForceLevel(
+            STR_N, s.T_s, sl2.F_z_ref, sl2.K_s2, sl2.W_s2_bar, sl2.u_s2_plus,
+            switching=make_switching(sl2.switching), phi_scale=sl2.phi_scale, on_sensor_loss="retreat")),
+        ("level3_teleoperation", SurfaceTeleoperationLevel(STR_N, s.T_s, sl3.K_s3v, sl3.K_s3p, sl3.u_s3_plus,
+                                                           max_ref_speed=sl3.max_ref_speed)),
+    ]
 
 
 def build_bimanual_cell(cfg: BimanualCellConfig, meshcat: Meshcat | None = None, seed: int = 0,
@@ -99,30 +136,17 @@ def build_bimanual_cell(cfg: BimanualCellConfig, meshcat: Meshcat | None = None,
     plant.set_name("plant")
     scene = add_bimanual_scene(plant, scene_graph, cfg.scene)
     plant.Finalize()
-    q_w0, q_s0 = start_configurations(cfg)
     wr_cp, wr_frame = build_wr_control_plant(cfg.scene)
     str_cp, tcp = build_str_control_plant()
+    q_w0, q_s0 = start_configurations(cfg, (wr_cp, wr_frame), (str_cp, tcp))
 
     # --- WR (003 §4.5, Table 1): the start pose fixes the boundary, the angles' mid values, R_WN
     w = cfg.wr
     ctx = wr_cp.CreateDefaultContext()
     wr_cp.SetPositions(ctx, q_w0)
     X_W0 = wr_frame.CalcPoseInWorld(ctx)
-    l1, l2, l3, l4 = w.level1, w.level2, w.level3, w.level4
-    wr_levels = [
-        ("level1_workspace_boundary", WorkspaceBoundaryLevel(
-            WR_N, w.T_w, X_W0.translation(), X_W0.rotation().matrix(), l1.W, l1.H, l1.M, l1.m, l1.K_w1,
-            l1.u_w1_plus, activation=l1.activation)),
-        ("level2_orientation_limits", OrientationLimitsLevel(
-            WR_N, w.T_w, np.zeros(3), np.radians(l2.angle_max_deg), l2.K_w2, l2.W_w2, l2.u_w2_plus,
-            activation=l2.activation)),
-        ("level3_teleoperation", PoseTeleoperationLevel(
-            WR_N, w.T_w, l3.K_w3v, l3.K_w3p, l3.u_w3_plus, max_ref_speed=l3.max_ref_speed,
-            max_ref_rate=l3.max_ref_rate)),
-        ("level4_home_configuration", HomeConfigurationLevel(WR_N, q_w0, l4.K_w4p, l4.K_w4v)),
-    ]
     wr = add_priority_controller(builder, "wr", w.T_w, plant, scene.wr_robot, wr_cp, wr_frame, X_W0.rotation(),
-                                 wr_levels, q_w0, w.arm.kp, w.arm.kd, sv_threshold=cfg.sv_threshold,
+                                 wr_levels(cfg, q_w0, X_W0), q_w0, w.arm.kp, w.arm.kd, sv_threshold=cfg.sv_threshold,
                                  one_side_rows=(1, 3), qdd_max=w.arm.qdd_max, hold_decel=w.arm.hold_decel)
     p_w0 = np.concatenate([X_W0.translation(), np.zeros(3)])
     if teleop is None:
@@ -139,18 +163,11 @@ def build_bimanual_cell(cfg: BimanualCellConfig, meshcat: Meshcat | None = None,
     s = cfg.str
     board_frame = builder.AddNamedSystem("str.get_wr_pose", FrameFromKinematics(X_board_B()))
     builder.Connect(wr.port("kinematics"), board_frame.GetInputPort("kinematics"))
-    sl1, sl2, sl3 = s.level1, s.level2, s.level3
-    force = TreatmentForceLevel(STR_N, s.T_s, sl2.F_z_ref, sl2.K_s2, sl2.W_s2_bar, sl2.u_s2_plus,
-                                switching=make_switching(sl2.switching), phi_scale=sl2.phi_scale,
-                                on_sensor_loss="retreat")
-    boundary = SurfaceBoundaryLevel(STR_N, s.T_s, sl1.W, sl1.H, sl1.m, sl1.K_s1, sl1.u_s1_plus,
-                                    activation=sl1.activation)
-    teleop_level = SurfaceTeleoperationLevel(STR_N, s.T_s, sl3.K_s3v, sl3.K_s3p, sl3.u_s3_plus,
-                                       max_ref_speed=sl3.max_ref_speed)
-    str_levels = [("level1_surface_boundary", boundary), ("level2_treatment_force", force),
-                  ("level3_teleoperation", teleop_level)]
-    R_WN_s = RotationMatrix(np.asarray(_rpy(s.arm.R_WN_rpy)))
-    st = add_priority_controller(builder, "str", s.T_s, plant, scene.str_robot, str_cp, tcp, R_WN_s, str_levels,
+    named = str_levels(cfg)
+    boundary, force, teleop_level = (level for _, level in named)
+    sl1 = s.level1
+    R_WN_s = RotationMatrix(RollPitchYaw(s.arm.R_WN_rpy))
+    st = add_priority_controller(builder, "str", s.T_s, plant, scene.str_robot, str_cp, tcp, R_WN_s, named,
                                  q_s0, s.arm.kp, s.arm.kd, sv_threshold=cfg.sv_threshold, one_side_rows=(1,),
                                  qdd_max=s.arm.qdd_max, hold_decel=s.arm.hold_decel)
     for level in (boundary, teleop_level):
@@ -196,7 +213,7 @@ def build_bimanual_cell(cfg: BimanualCellConfig, meshcat: Meshcat | None = None,
     if meshcat is not None:
         add_scene_visualizer(builder, scene_graph, meshcat)
         ov = builder.AddNamedSystem("overlays", BimanualOverlays(
-            meshcat, X_W0, (l1.W, l1.H, l1.M, l1.m), (sl1.W, sl1.H, sl1.m)))
+            meshcat, X_W0, (w.level1.W, w.level1.H, w.level1.M, w.level1.m), (sl1.W, sl1.H, sl1.m)))
         for port, src in (("X_WB", board_frame.GetOutputPort("X_WB")), ("wr_tool_p_W", wr.port("tool_p_W")),
                           ("wr_p_ref", wr_ref_port), ("str_tool_p_W", st.port("tool_p_W")),
                           ("str_p_ref", str_ref_port)):
@@ -220,12 +237,3 @@ def build_bimanual_cell(cfg: BimanualCellConfig, meshcat: Meshcat | None = None,
                 systems=dict(wr=wr, str=st, sensor=sensor, scene=scene, q_w0=q_w0, q_s0=q_s0,
                              X_W0=X_W0, board_frame=board_frame),
                 chunk_seconds=5.0)
-
-
-def _rpy(rpy) -> np.ndarray:
-    from pydrake.math import RollPitchYaw
-
-    return RollPitchYaw(np.asarray(rpy, float)).ToRotationMatrix().matrix()
-
-
-__all__ = ["build_bimanual_cell", "start_configurations", "CONTACT_FORCE", "BOARD_SIZE", "angles_from_rotation"]

@@ -77,11 +77,18 @@ def intervals(active: np.ndarray, t: np.ndarray, merge: float = 0.5) -> list[tup
     return [(a0, a1) for a0, a1 in out]
 
 
+def wr_boundary_frame(cfg: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(centre (3,), R_WB) of the WR superellipsoid: the WR tool frame at the start pose (003
+    §6.2), i.e. the board's start frame of the scene config (the cell solves the start
+    configuration to it within 10 µm)."""
+    X = X_W_board_start(cfg.scene)
+    return X.translation(), X.rotation().matrix()
+
+
 def reference_boundary_sigma(signals: dict, cfg: Any) -> np.ndarray:
     """σ_w1 of the WR reference position (003 Eq 30 at p_w,ref): > 0 where the operator
     commands the centre outside the superellipsoid (centred and oriented at the start pose)."""
-    R = X_W_board_start(cfg.scene).rotation().matrix()
-    c = signals["wr/p"][0, :3]          # the boundary centre = the start pose (003 §6.2)
+    c, R = wr_boundary_frame(cfg)
     l1 = cfg.wr.level1
     d = (signals["wr/p_ref"][:, :3] - c) @ R
     return np.array([superellipsoid_sigma(x, np.zeros(3), l1.W, l1.H, l1.M, l1.m) for x in d])
@@ -195,7 +202,7 @@ def force_checks(signals: dict, cfg: Any) -> list[Check]:
     if not math.isfinite(t_c):
         return [_check("contact_kept", float("nan"), "> 0 N", False, "the brush never pressed the board")]
     after = t >= t_c
-    Fz_min = _max(-F[after, 2]) * -1.0
+    Fz_min = float(np.min(F[after, 2]))
     contact = contact_signal(signals)[after]
     settled = t >= t_c + SETTLE
     err = float(np.mean(F[settled, 2]) - cfg.str.level2.F_z_ref) if settled.any() else float("nan")

@@ -6,49 +6,58 @@ boundary constraint and its activation (Fig. 5), the board centre's path in the 
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from hrc_drake.cells.bimanual.checks import (reference_boundary_sigma, str_boundary_band, tool_in_board_true,
-                                             wr_boundary_band)
-from hrc_drake.cells.bimanual.scene import X_W_board_start
+                                             wr_boundary_band, wr_boundary_frame)
+from hrc_drake.cells.bimanual.scene import BOARD_SIZE
+from hrc_drake.control.superellipse import modified_superellipse_outline
+from hrc_drake.control.superellipsoid import superellipsoid_mesh
 from hrc_drake.experiments.figure_style import label_time_axes, new_figure, new_figure_3d, save_figure
 
 
-def wr_boundary_figure(signals: dict, cfg: Any, fig_dir: Path) -> list[Path]:
-    """Fig. 5: σ_w1 (thick), φ_w1 (thin), the limit and Eq 62's band; WR Level 1's activation."""
-    t = signals["wr/time"]
+def _boundary_constraint_figure(t: np.ndarray, sigma: np.ndarray, phi: np.ndarray, active: np.ndarray,
+                                band: float, who: str, level: str, path: Path, extra=None) -> Path:
+    """σ_who (thick), φ_who (thin), the limit and Eq 62's band above; the activation of `level`
+    below (003 Figs. 5, 9, 14). `extra(ax)` may add curves to the upper axes."""
     fig, ax = new_figure(2, 1, size=(9.0, 5.5))
     ax = ax[:, 0]
-    ax[0].plot(t, np.ravel(signals["wr/phi1"]), lw=0.5, color="tab:cyan", label="phi_w1")
-    ax[0].plot(t, np.ravel(signals["wr/sigma1"]), lw=1.4, color="navy", label="sigma_w1")
-    ax[0].plot(t, reference_boundary_sigma(signals, cfg), lw=0.6, color="tab:red", alpha=0.6,
-               label="sigma_w1 of the reference")
+    ax[0].plot(t, np.ravel(phi), lw=0.5, color="tab:cyan", label=f"phi_{who}")
+    ax[0].plot(t, np.ravel(sigma), lw=1.4, color="navy", label=f"sigma_{who}")
+    if extra is not None:
+        extra(ax[0])
     ax[0].axhline(0.0, color="k", ls="--", lw=0.8, label="limit")
-    ax[0].axhline(wr_boundary_band(cfg), color="k", ls=":", lw=0.8, label="Eq 62 band")
+    ax[0].axhline(band, color="k", ls=":", lw=0.8, label="Eq 62 band")
     ax[0].set_ylim(-1.1, 1.5)
-    ax[1].step(t, np.ravel(signals["wr/active1"]), where="post", lw=0.8, label="WR Level 1 active")
+    ax[1].step(t, np.ravel(active), where="post", lw=0.8, label=f"{level} active")
     ax[1].set_ylim(-0.1, 1.1)
     for a in ax:
         a.legend(loc="upper right", fontsize=7)
     label_time_axes(ax, alpha=0.3)
-    return [save_figure(fig, Path(fig_dir) / "wr_boundary.png")]
+    return save_figure(fig, path)
+
+
+def wr_boundary_figure(signals: dict, cfg: Any, fig_dir: Path) -> list[Path]:
+    """Fig. 5: σ_w1, φ_w1 and σ_w1 of the reference; WR Level 1's activation."""
+    ref = reference_boundary_sigma(signals, cfg)
+    return [_boundary_constraint_figure(
+        signals["wr/time"], signals["wr/sigma1"], signals["wr/phi1"], signals["wr/active1"], wr_boundary_band(cfg),
+        "w1", "WR Level 1", Path(fig_dir) / "wr_boundary.png",
+        extra=lambda a: a.plot(signals["wr/time"], ref, lw=0.6, color="tab:red", alpha=0.6,
+                               label="sigma_w1 of the reference"))]
 
 
 def wr_path_figure(signals: dict, cfg: Any, fig_dir: Path) -> list[Path]:
     """Fig. 6: the board centre (thick) and its reference (thin) in the boundary frame, with the
     superellipsoid (3-D and top view)."""
-    R = X_W_board_start(cfg.scene).rotation().matrix()
-    c = signals["wr/p"][0, :3]
+    c, R = wr_boundary_frame(cfg)
     p = (signals["wr/p"][:, :3] - c) @ R
     r = (signals["wr/p_ref"][:, :3] - c) @ R
     l1 = cfg.wr.level1
-    u, v = np.meshgrid(np.linspace(-math.pi / 2, math.pi / 2, 25), np.linspace(-math.pi, math.pi, 49))
-    sp = lambda x: np.sign(x) * np.abs(x) ** (2.0 / l1.m)
-    X, Y, Z = l1.W * sp(np.cos(u)) * sp(np.cos(v)), l1.H * sp(np.cos(u)) * sp(np.sin(v)), l1.M * sp(np.sin(u))
+    X, Y, Z = superellipsoid_mesh(np.zeros(3), l1.W, l1.H, l1.M, l1.m, n_lat=24, n_lon=48, closed=True)
     fig, ax = new_figure_3d()
     ax.plot_wireframe(X, Y, Z, color="pink", lw=0.4)
     ax.plot(*r.T, color="tab:red", lw=0.6, label="reference")
@@ -58,8 +67,7 @@ def wr_path_figure(signals: dict, cfg: Any, fig_dir: Path) -> list[Path]:
     out = [save_figure(fig, Path(fig_dir) / "wr_path_3d.png")]
     fig2, ax2 = new_figure(1, 1, size=(6.0, 6.0), sharex=False)
     a = ax2[0, 0]
-    th = np.linspace(0, 2 * math.pi, 200)
-    a.plot(l1.W * sp(np.cos(th)), l1.H * sp(np.sin(th)), color="pink", lw=1.5, label="boundary (z_b = 0)")
+    a.plot(X[12], Y[12], color="pink", lw=1.5, label="boundary (z_b = 0)")     # the equator row
     a.plot(r[:, 0], r[:, 1], color="tab:red", lw=0.6, label="reference")
     a.plot(p[:, 0], p[:, 1], color="navy", lw=1.6, label="workpiece centre")
     a.set_aspect("equal"), a.set_xlabel("x_b [m]"), a.set_ylabel("y_b [m]"), a.legend(fontsize=7), a.grid(alpha=0.3)
@@ -85,37 +93,22 @@ def wr_angles_figure(signals: dict, cfg: Any, fig_dir: Path) -> list[Path]:
 
 
 def str_boundary_figure(signals: dict, cfg: Any, fig_dir: Path) -> list[Path]:
-    """Figs. 9, 14: σ_s1 (thick), φ_s1 (thin), the limit, Eq 62's band; STR Level 1 active."""
-    t = signals["str/time"]
-    fig, ax = new_figure(2, 1, size=(9.0, 5.5))
-    ax = ax[:, 0]
-    ax[0].plot(t, np.ravel(signals["str/phi1"]), lw=0.5, color="tab:cyan", label="phi_s1")
-    ax[0].plot(t, np.ravel(signals["str/sigma1"]), lw=1.4, color="navy", label="sigma_s1")
-    ax[0].axhline(0.0, color="k", ls="--", lw=0.8, label="limit")
-    ax[0].axhline(str_boundary_band(cfg), color="k", ls=":", lw=0.8, label="Eq 62 band")
-    ax[0].set_ylim(-1.1, 1.5)
-    ax[1].step(t, np.ravel(signals["str/active1"]), where="post", lw=0.8, label="STR Level 1 active")
-    ax[1].set_ylim(-0.1, 1.1)
-    for a in ax:
-        a.legend(loc="upper right", fontsize=7)
-    label_time_axes(ax, alpha=0.3)
-    return [save_figure(fig, Path(fig_dir) / "str_boundary.png")]
+    """Figs. 9, 14: σ_s1, φ_s1; STR Level 1's activation."""
+    return [_boundary_constraint_figure(
+        signals["str/time"], signals["str/sigma1"], signals["str/phi1"], signals["str/active1"],
+        str_boundary_band(cfg), "s1", "STR Level 1", Path(fig_dir) / "str_boundary.png")]
 
 
 def str_region_figure(signals: dict, cfg: Any, fig_dir: Path) -> list[Path]:
     """Figs. 10, 15, 19, 22: the brush centre (thick) and its reference (thin) in the board frame,
     the modified superellipse (003 Eq 28) and the board's edge."""
     l1 = cfg.str.level1
-    s = min(l1.W, l1.H)
-    th = np.linspace(0, 2 * math.pi, 400)
-    cx, cy = np.cos(th), np.sin(th)
-    sp = lambda x: np.sign(x) * np.abs(x) ** (2.0 / l1.m)
-    bx = sp(cx) * s + np.sign(cx) * (l1.W - s)
-    by = sp(cy) * s + np.sign(cy) * (l1.H - s)
+    outline = np.vstack([(o := modified_superellipse_outline(l1.W, l1.H, l1.m)), o[:1]])
+    hx, hy = BOARD_SIZE[0] / 2, BOARD_SIZE[1] / 2
     fig, ax = new_figure(1, 1, size=(5.5, 7.0), sharex=False)
     a = ax[0, 0]
-    a.plot(bx, by, color="pink", lw=2.0, label="allowed region (Eq 28)")
-    a.plot([-0.14, 0.14, 0.14, -0.14, -0.14], [-0.19, -0.19, 0.19, 0.19, -0.19], color="0.5", lw=1.0, label="board")
+    a.plot(outline[:, 0], outline[:, 1], color="pink", lw=2.0, label="allowed region (Eq 28)")
+    a.plot([-hx, hx, hx, -hx, -hx], [-hy, -hy, hy, hy, -hy], color="0.5", lw=1.0, label="board")
     a.plot(signals["str/p_sb_ref"][:, 0], signals["str/p_sb_ref"][:, 1], color="tab:red", lw=0.6, label="reference")
     a.plot(signals["str/p_sb"][:, 0], signals["str/p_sb"][:, 1], color="navy", lw=1.4, label="brush centre (as read)")
     p = tool_in_board_true(signals)

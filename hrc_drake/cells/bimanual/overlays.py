@@ -20,15 +20,15 @@ Inputs: "X_WB" (abstract RigidTransform), "wr_tool_p_W" (3), "wr_p_ref" (6), "st
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import Meshcat, Rgba, Sphere
-from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.math import RigidTransform
 from pydrake.systems.framework import Context, EventStatus, LeafSystem
 
 from hrc_drake.cells.common.overlay_meshes import boundary_mesh
+from hrc_drake.control.superellipse import modified_superellipse_outline
 
 BLUE = Rgba(0.1, 0.3, 1.0, 1.0)
 GREEN = Rgba(0.1, 0.85, 0.2, 1.0)
@@ -41,15 +41,6 @@ GREEN_T = Rgba(0.1, 0.85, 0.2, 0.25)
 #: radius of the dots (m) and the number of boundary dots
 DOT = 0.006
 N_DOTS = 32
-
-
-def region_dots(W: float, H: float, m: float, n: int = N_DOTS) -> np.ndarray:
-    """(n, 2) points on the modified superellipse of 003 Eq 28 (H ≥ W or H < W)."""
-    s = min(W, H)
-    th = np.linspace(0.0, 2.0 * math.pi, n, endpoint=False)
-    c, d = np.cos(th), np.sin(th)
-    sp = lambda x: np.sign(x) * np.abs(x) ** (2.0 / m)
-    return np.stack([sp(c) * s + np.sign(c) * (W - s), sp(d) * s + np.sign(d) * (H - s)], axis=1)
 
 
 class BimanualOverlays(LeafSystem):
@@ -77,7 +68,7 @@ class BimanualOverlays(LeafSystem):
         self.DeclareForcedPublishEvent(self._publish)
         p = self._p
         for state, color in (("idle", BLUE), ("active", GREEN)):
-            for i, (x, y) in enumerate(region_dots(*str_region)):
+            for i, (x, y) in enumerate(modified_superellipse_outline(*str_region, n=N_DOTS)):
                 path = f"{p}/str_region/{state}/{i}"
                 meshcat.SetObject(path, Sphere(DOT * 0.7), color)
                 meshcat.SetTransform(path, RigidTransform([x, y, 0.002]))
@@ -128,4 +119,4 @@ class BimanualOverlays(LeafSystem):
         return EventStatus.Succeeded()
 
 
-__all__ = ["BimanualOverlays", "region_dots", "RotationMatrix"]
+__all__ = ["BimanualOverlays"]
