@@ -4,7 +4,7 @@
     hrc-drake show-config NAME
     hrc-drake run NAME [--out DIR] [--duration S] [--set dotted.key=value ...] [--seed N]
                        [--no-figures] [--no-replay] [--meshcat] [--realtime-rate R]
-                       [--teleop gamepad|keys]
+                       [--teleop gamepad|keys] [--interactive]
     hrc-drake compare-activation NAME [--out DIR] [--duration S] [--set dotted.key=value ...]
     hrc-drake bench [--quick] [--out FILE]
 
@@ -62,6 +62,10 @@ def _parser() -> argparse.ArgumentParser:
                    help="target simulated s per wall s (default: 1 with --meshcat, else as fast as possible)")
     r.add_argument("--teleop", choices=("gamepad", "keys"), default=None,
                    help="with --meshcat: teleoperate from the browser (bimanual experiments; the mapping is printed)")
+    r.add_argument("--interactive", action="store_true",
+                   help="with --meshcat: you are the operator: guide the robot from the page in real time "
+                        "(keys, sliders, buttons; the key map is printed and shown on the page); the page's "
+                        "stop button ends the run, which then writes its outputs")
     ca = sub.add_parser("compare-activation",
                         help="run a sanding experiment with level1.activation = predictive and = paper")
     ca.add_argument("name")
@@ -99,7 +103,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     out = args.out if args.out is not None else Path("runs") / args.name
     outcome = run_experiment(args.name, out, duration=args.duration, overrides=args.overrides,
                              seed=args.seed, figures=not args.no_figures, replay=not args.no_replay,
-                             live_meshcat=args.meshcat, teleop=args.teleop,
+                             live_meshcat=args.meshcat, teleop=args.teleop, interactive=args.interactive,
                              realtime_rate=(args.realtime_rate if args.realtime_rate is not None
                                             else (1.0 if args.meshcat else 0.0)))
     s = outcome.summary

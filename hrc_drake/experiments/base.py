@@ -54,6 +54,10 @@ class RunContext:
     # `hrc-drake run --meshcat --teleop MODE`: the operator's references come live from the page
     # (experiments listing MODE in Experiment.teleop_modes)
     teleop: str | None = None
+    # `hrc-drake run NAME --meshcat --interactive`: the operator is the person at the page
+    # (Experiment.interactive; paced in real time, paused and stopped from the page:
+    # hrc_drake/cells/common/live_session.py)
+    interactive: bool = False
 
 
 @dataclass
@@ -89,6 +93,15 @@ class Experiment:
     CHECKS: tuple[CheckFunction, ...] = ()
     #: the figures: functions (signals, cfg, fig_dir, **figure_kwargs()) -> list[Path]
     FIGURES: tuple[FigureFunction, ...] = ()
+    #: whether a person can guide it from the page (`--interactive`)
+    interactive: bool = False
+    #: an interactive run's length unless --duration is given (s; the page's stop button ends it)
+    interactive_duration: float = 600.0
+    #: the checks that hold whatever the operator does (interactive runs): functions
+    #: (signals, cfg) -> list[Check], as CHECKS
+    FREE_CHECKS: tuple[CheckFunction, ...] = ()
+    #: the figures of an interactive run: functions (signals, cfg, fig_dir) -> list[Path]
+    FREE_FIGURES: tuple[FigureFunction, ...] = ()
 
     def default_config(self) -> Any:
         """The cell's YAML defaults with this experiment's overrides."""
@@ -113,6 +126,8 @@ class Experiment:
         """Builds the cell, simulates ctx.duration with progress, then derives signals, metrics
         and notes."""
         cell = self.build(ctx)
+        if ctx.interactive:
+            return self.run_interactive(cell, ctx)
         sim = simulate_cell(cell, ctx.duration, ctx.progress, replay=ctx.replay,
                             realtime_rate=ctx.realtime_rate)
         signals = sim.signals
@@ -121,6 +136,45 @@ class Experiment:
         metrics.update(self.metrics(signals, ctx.config))
         return RunResult(signals=signals, replay_html=sim.replay_html, metrics=metrics,
                          notes=self.notes(signals, metrics, ctx.config))
+
+    def run_interactive(self, cell: Cell, ctx: RunContext) -> RunResult:
+        """The run of a person at the page (ctx.interactive): a LiveSession with the experiment's
+        live actions; the scripted experiment's metrics and notes do not apply, the session's do."""
+        from hrc_drake.cells.common.live_session import LiveSession
+
+        if cell.meshcat is None:
+            raise RuntimeError(f"{self.name}: an interactive run needs the cell's Meshcat")
+        session = LiveSession(cell.meshcat, self.live_actions(cell, ctx),
+                              realtime_rate=ctx.realtime_rate if ctx.realtime_rate > 0 else 1.0,
+                              help_lines=self.live_help(cell, ctx))
+        sim = simulate_cell(cell, ctx.duration, ctx.progress, replay=ctx.replay, session=session)
+        signals = sim.signals
+        self.derive_signals(signals, ctx.config)
+        metrics = dict(sim.metrics)
+        metrics.update(simulated_seconds=sim.duration, pauses=float(session.pauses),
+                       slow_fraction=(session.slow_windows / session.windows if session.windows else 0.0))
+        notes = [f"interactive run: a person guided it from the Meshcat page for {sim.duration:.1f} s"
+                 + (" (stopped from the page)" if session.stopped_at is not None else "")
+                 + "; the checks are those that hold whatever the operator does (FREE_CHECKS)"]
+        if session.slow_windows:
+            notes.append(f"the machine ran below {session.slow_ratio:g} x real time in "
+                         f"{session.slow_windows} of {session.windows} {session.rate_window:g}-s windows")
+        notes += [f"t = {t:.2f} s: {label}" for t, label in session.action_log]
+        return RunResult(signals=signals, replay_html=sim.replay_html, metrics=metrics, notes=notes)
+
+    def live_actions(self, cell: Cell, ctx: RunContext) -> list:
+        """The page buttons of an interactive run besides pause and stop (LiveAction list)."""
+        return []
+
+    def live_help(self, cell: Cell, ctx: RunContext) -> list[str]:
+        """Lines printed when an interactive run starts (the key map)."""
+        return []
+
+    def free_checks(self, signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
+        return [c for f in self.FREE_CHECKS for c in f(signals, cfg)]
+
+    def free_figures(self, signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path) -> list[Path]:
+        return [p for f in self.FREE_FIGURES for p in f(signals, cfg, Path(fig_dir))]
 
     def derive_signals(self, signals: dict[str, np.ndarray], cfg: Any) -> None:
         """Adds signals computed after the run (none by default)."""

@@ -36,10 +36,14 @@ class RunOutcome:
     checks: list[Check]
 
 
-def get_experiment(name: str) -> Experiment:
+def _experiments() -> dict[str, Experiment]:
     from hrc_drake.experiments.registry import experiments
 
-    exps = experiments()
+    return experiments()
+
+
+def get_experiment(name: str) -> Experiment:
+    exps = _experiments()
     if name not in exps:
         raise UsageError(f"unknown experiment {name!r}; valid names: {', '.join(exps)}")
     return exps[name]
@@ -82,11 +86,24 @@ def _non_finite_report(signals: dict[str, np.ndarray]) -> list[str]:
 def run_experiment(name: str, out_dir: Path, duration: float | None = None,
                    overrides: Sequence[str] = (), seed: int = 0, figures: bool = True,
                    replay: bool = True, stream: TextIO = sys.stderr, live_meshcat: bool = False,
-                   realtime_rate: float = 0.0, teleop: str | None = None) -> RunOutcome:
+                   realtime_rate: float = 0.0, teleop: str | None = None,
+                   interactive: bool = False) -> RunOutcome:
     """Runs experiment `name`; raises UsageError / ConfigError before simulating on bad input.
     teleop: live teleoperation from the browser ("gamepad" | "keys"; needs live_meshcat and an
-    experiment that takes it, Experiment.teleop_modes)."""
+    experiment that takes it, Experiment.teleop_modes). interactive: the operator is the person
+    at the page (needs live_meshcat and Experiment.interactive): real time (realtime_rate 1
+    unless given), paused and stopped from the page, duration Experiment.interactive_duration
+    unless given, checked by the experiment's FREE_CHECKS."""
     exp = get_experiment(name)
+    if interactive:
+        if not exp.interactive:
+            usable = [n for n, e in _experiments().items() if e.interactive]
+            raise UsageError(f"--interactive: {name} cannot be guided from the page; these can: "
+                             + ", ".join(usable))
+        if not live_meshcat:
+            raise UsageError("--interactive: needs --meshcat (the page the operator guides the robot from)")
+        if teleop is None and exp.teleop_modes:
+            teleop = exp.teleop_modes[-1]
     if teleop is not None:
         if teleop not in exp.teleop_modes:
             raise UsageError(f"--teleop: {name} takes " + (f"one of {', '.join(exp.teleop_modes)}"
@@ -96,7 +113,7 @@ def run_experiment(name: str, out_dir: Path, duration: float | None = None,
             raise UsageError("--teleop: needs --meshcat (the page the operator drives the robots from)")
     cfg = resolve_config(exp, overrides)
     if duration is None:
-        duration = exp.duration_for(cfg)
+        duration = exp.interactive_duration if interactive else exp.duration_for(cfg)
     if not (np.isfinite(duration) and duration > 0):
         raise UsageError(f"--duration: must be > 0 (got {duration})")
     if not (np.isfinite(realtime_rate) and realtime_rate >= 0):
@@ -106,19 +123,21 @@ def run_experiment(name: str, out_dir: Path, duration: float | None = None,
     ctx = RunContext(config=cfg, duration=float(duration), seed=int(seed), out_dir=out_dir,
                      replay=replay and exp.has_scene,
                      progress=_progress_printer(name, float(duration), stream),
-                     live_meshcat=live_meshcat and exp.has_scene, realtime_rate=realtime_rate, teleop=teleop)
+                     live_meshcat=live_meshcat and exp.has_scene, realtime_rate=realtime_rate, teleop=teleop,
+                     interactive=interactive)
     wall0 = time.perf_counter()
     result = exp.run(ctx)
     wall = time.perf_counter() - wall0
 
     write_signals(out_dir / "signals.npz", result.signals)
-    checks = exp.checks(result.signals, cfg)
+    duration = float(result.metrics.get("simulated_seconds", duration))
+    checks = exp.free_checks(result.signals, cfg) if interactive else exp.checks(result.signals, cfg)
     non_finite = _non_finite_report(result.signals)
     checks.append(Check("signals_finite", float(len(non_finite)), "== 0", not non_finite,
                         "every logged signal is finite" + (f" (non-finite: {', '.join(non_finite)})" if non_finite else "")))
     fig_paths: list[Path] = []
     if figures:
-        fig_paths = exp.figures(result.signals, cfg, out_dir / "figures")
+        fig_paths = (exp.free_figures if interactive else exp.figures)(result.signals, cfg, out_dir / "figures")
     replay_path = None
     if result.replay_html is not None:
         replay_path = out_dir / "replay.html"
@@ -132,6 +151,7 @@ def run_experiment(name: str, out_dir: Path, duration: float | None = None,
         "parameters": config_to_dict(cfg),
         "overrides": list(overrides),
         "seed": seed,
+        "interactive": bool(interactive),
         "simulated_seconds": float(duration),
         "wall_seconds": wall,
         "realtime_factor": float(duration) / wall if wall > 0 else float("inf"),

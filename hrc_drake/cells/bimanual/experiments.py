@@ -27,7 +27,7 @@ from hrc_drake.cells.bimanual.cell import build_bimanual_cell
 from hrc_drake.cells.bimanual.checks import (SETTLE, anticipation_checks, contact_signal, finite_checks, first_contact,
                                              force_checks, perpendicular_checks, str_boundary_checks,
                                              tool_angles_checks, tool_board_angle_deg, torque_checks,
-                                             wr_boundary_checks, wr_orientation_checks)
+                                             free_teleop_checks, wr_boundary_checks, wr_orientation_checks)
 from hrc_drake.cells.bimanual.config import BimanualCellConfig
 from hrc_drake.cells.bimanual.figures import (levels_figure, str_boundary_figure, str_force_figure,
                                               str_region_figure, str_tool_angles_figure, wr_angles_figure,
@@ -59,6 +59,10 @@ class BimanualExperiment(Experiment):
     has_scene = True
     teleop_modes = MODES
     FIGURES = (levels_figure,)
+    #: `--interactive`: both arms from the page (gamepad, or keys by default)
+    interactive = True
+    FREE_CHECKS = (free_teleop_checks,)
+    FREE_FIGURES = (levels_figure,)
 
     def duration_for(self, cfg: BimanualCellConfig) -> float:
         """default_duration on the scripts' clock (script_time_scale; shortened runs)."""

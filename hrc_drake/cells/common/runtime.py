@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 from pydrake.geometry import Meshcat, MeshcatParams
@@ -23,6 +23,9 @@ from pydrake.systems.framework import Context, Diagram
 
 from hrc_drake.outputs import SignalRecorder
 from hrc_drake.simulation import advance_with_progress
+
+if TYPE_CHECKING:
+    from hrc_drake.cells.common.live_session import LiveSession
 
 
 @dataclass
@@ -115,9 +118,12 @@ class SimulationOutcome:
 
 
 def simulate_cell(cell: Cell, duration: float, progress: Callable[[float], None] | None = None,
-                  replay: bool = False, realtime_rate: float = 0.0) -> SimulationOutcome:
+                  replay: bool = False, realtime_rate: float = 0.0,
+                  session: "LiveSession | None" = None) -> SimulationOutcome:
     """Simulates `cell` for `duration` s from its initial state, reporting progress; records the
-    Meshcat replay when `replay` and the cell has a Meshcat."""
+    Meshcat replay when `replay` and the cell has a Meshcat. With a `session` (an interactive
+    run, hrc_drake/cells/common/live_session.py) the page paces, pauses and may stop the run
+    early: the outcome's duration is then the time reached."""
     simulator = Simulator(cell.diagram, cell.create_context())
     if realtime_rate > 0:
         simulator.set_target_realtime_rate(realtime_rate)
@@ -128,17 +134,34 @@ def simulate_cell(cell: Cell, duration: float, progress: Callable[[float], None]
     chunks = max(1, int(math.ceil(duration / cell.chunk_seconds))) if cell.chunk_seconds > 0 else 10
     wall0 = time.perf_counter()
     t_done = 0.0
+
+    def advance(span: float) -> bool:
+        """Advances by span; False when the page stopped the run."""
+        if session is not None:
+            t0 = simulator.get_context().get_time()
+            return session.run(simulator, t0 + span, progress) >= t0 + span - 1e-9
+        advance_with_progress(simulator, span, progress,
+                              chunks=max(1, int(math.ceil(chunks * span / duration))))
+        return True
+
+    if session is not None:
+        session.open()
+    going = True
     for t_event, apply in sorted(cell.events, key=lambda e: e[0]):
         if not 0.0 <= t_event < duration:
             continue
         span = t_event - t_done
         if span > 0:
-            advance_with_progress(simulator, span, progress,
-                                  chunks=max(1, int(math.ceil(chunks * span / duration))))
+            going = advance(span)
+        if not going:
+            break
         apply(simulator.get_mutable_context())   # caches follow; the event schedule is unchanged
         t_done = t_event
-    span = duration - t_done
-    advance_with_progress(simulator, span, progress, chunks=max(1, int(math.ceil(chunks * span / duration))))
+    if going:
+        advance(duration - t_done)
+    if session is not None:
+        session.close()
     wall = time.perf_counter() - wall0
+    reached = simulator.get_context().get_time()
     html = cell.finish_recording() if record else None
-    return SimulationOutcome(cell.collect(simulator.get_context()), html, float(duration), wall)
+    return SimulationOutcome(cell.collect(simulator.get_context()), html, float(reached), wall)

@@ -56,6 +56,7 @@ from hrc_drake.levels.treatment_force import TreatmentForceLevel
 from hrc_drake.outputs import SignalRecorder
 from hrc_drake.systems.controller.priority_controller import add_priority_controller
 from hrc_drake.systems.operator.hand_model import OperatorScript, add_hand
+from hrc_drake.systems.operator.meshcat_hand import add_meshcat_hand
 from hrc_drake.systems.references.workpiece_stand import (RelocationMove, RelocationScript,
                                                           WorkpieceStandTrajectory)
 from hrc_drake.systems.signals.pose_vector import WorkpiecePoseFromPlant
@@ -95,9 +96,13 @@ def _bump_position_O(cfg: GuidedCellConfig, center: np.ndarray) -> np.ndarray:
 
 
 def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
-                      operator_script: OperatorScript | None = None, seed: int = 0) -> Cell:
-    """Builds the guided-treatment diagram (module docstring); cfg validated here."""
+                      operator_script: OperatorScript | None = None, seed: int = 0,
+                      live_hand: bool = False) -> Cell:
+    """Builds the guided-treatment diagram (module docstring); cfg validated here. live_hand
+    (needs `meshcat`): the operator is the person at the Meshcat page (MeshcatHand)."""
     cfg.validate()
+    if live_hand and meshcat is None:
+        raise ValueError("build_guided_cell: live_hand needs a meshcat")
     operator_script = operator_script or OperatorScript()
     operator_script.validate()
     T_s, n = cfg.T_s, NUM_JOINTS
@@ -179,7 +184,10 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
     hold_ff = support_gravity_feedforward(plant, scene) + np.array([0.0, 0.0, -l1.F_z_ref, 0.0, 0.0, 0.0])
     ff = builder.AddNamedSystem("plate_support_feedforward", ConstantVectorSource(hold_ff))
     builder.Connect(ff.get_output_port(), plant.get_actuation_input_port(scene.support))
-    hand = add_hand(builder, plant, plant.GetFrameByName(GRIP_FRAME, scene.tool), operator_script, cfg.hand)
+    grip = plant.GetFrameByName(GRIP_FRAME, scene.tool)
+    hand = (add_meshcat_hand(builder, plant, grip, meshcat, force=5.0, max_force=cfg.hand.max_force,
+                             max_torque=cfg.hand.max_torque)
+            if live_hand else add_hand(builder, plant, grip, operator_script, cfg.hand))
 
     # --- logging (shared/spec/outputs.md)
     log = ctrl.log
@@ -223,5 +231,7 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
                 initial_positions=[(scene.robot, q0)], initializers=[on_table], meshcat=meshcat,
                 events=[(plate.lift_time, held)] if lifted else [],
                 systems=dict(controller=ctrl, treatment_sensor=treat, guide_sensor=guide, hand=hand,
+                             support_reference=support_ref, lock_support=lambda ctx, locked: lock_support(
+                                 plant, plant.GetMyMutableContextFromRoot(ctx), scene.support, locked),
                              robot=scene.robot, support=scene.support, control_plant=control_plant),
                 chunk_seconds=5.0)

@@ -256,3 +256,11 @@ def level_checks(signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
                "RMS of Level 4's contribution over the smallest of Levels 1-3 (001 Fig. 8); RMS = "
                + ", ".join(f"{r:.3g}" for r in rms) + " rad/s^2"),
     ]
+
+
+def free_guidance_checks(signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
+    """What holds whatever the person at the page does (`--interactive`): Level 2 (001 Eqs
+    35-39) acts only above F_l,0 and only while a hand pushes; the two Level 2 checks of the
+    scripted run, with the same limits."""
+    return [c for c in guidance_checks(signals, cfg)
+            if c.name in ("level2_active_only_if_phi2_positive", "level2_inactive_without_operator")]

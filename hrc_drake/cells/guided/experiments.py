@@ -14,16 +14,19 @@ import copy
 
 import numpy as np
 
+from hrc_drake.cells.common.live_session import LiveAction
 from hrc_drake.cells.common.runtime import Cell, meshcat_if_needed
 from hrc_drake.cells.guided.cell import build_guided_cell
 from hrc_drake.cells.guided.checks import (axis_angle_deg, chattering_ratio_check, contact_checks,
-                                           first_contact_time, force_band, guidance_checks, held_stiffness,
+                                           first_contact_time, force_band, free_guidance_checks, guidance_checks,
+                                           held_stiffness,
                                            level_checks, plate_frame_path, stop_checks)
 from hrc_drake.cells.guided.config import GuidedCellConfig
 from hrc_drake.cells.guided.figures import constraints_figure, levels_figure, path_figure
 from hrc_drake.cells.guided.operator_scripts import STOP_TIME, TreatmentTimeline, lift_time_after_table_phase
 from hrc_drake.experiments.base import Experiment, RunContext
 from hrc_drake.systems.operator.hand_model import OperatorScript
+from hrc_drake.systems.operator.meshcat_hand import mapping_text
 
 PAPER = "001_920554ab7f6b80e6.txt"
 
@@ -55,6 +58,10 @@ class GuidedTreatment(Experiment):
     has_scene = True
     CHECKS = (contact_checks, chattering_ratio_check, guidance_checks, stop_checks, level_checks)
     FIGURES = (constraints_figure, path_figure, levels_figure)
+    #: `--interactive`: the person at the page pushes the handle (5 N to start: F_l,0 = 3 N); the
+    #: plate rests on the table until the page's button lifts it
+    interactive = True
+    FREE_CHECKS = (free_guidance_checks,)
 
     def configure(self, cfg: GuidedCellConfig) -> GuidedCellConfig:
         cfg = copy.deepcopy(cfg)
@@ -69,9 +76,37 @@ class GuidedTreatment(Experiment):
         return TreatmentTimeline(cfg).releases[1] + STOP_TIME + 0.5
 
     def build(self, ctx: RunContext) -> Cell:
+        if ctx.interactive:
+            cfg = copy.deepcopy(ctx.config)
+            cfg.plate.lift_time = -1.0             # lifted from the page instead (live_actions)
+            return build_guided_cell(cfg, meshcat=meshcat_if_needed(ctx.replay, True), seed=ctx.seed,
+                                     live_hand=True)
         tl = TreatmentTimeline(ctx.config)
         return build_guided_cell(ctx.config, meshcat=meshcat_if_needed(ctx.replay, ctx.live_meshcat),
                                  operator_script=OperatorScript(segments=[tl.table, tl.held]), seed=ctx.seed)
+
+    def live_actions(self, cell: Cell, ctx: RunContext) -> list[LiveAction]:
+        """"lift the plate / put it back (R)": someone takes the plate off the table and holds it
+        (the support unlocked, PD-held, moved to plate.held_q over plate.lift_duration, as at
+        lift_time in the scripted run), or puts it back."""
+        ref, lock, plate = cell.systems["support_reference"], cell.systems["lock_support"], ctx.config.plate
+        state = {"held": False}
+
+        def lift(root_context) -> None:
+            t = root_context.get_time()
+            target = list(ref.script.initial) if state["held"] else list(plate.held_q)
+            if not ref.move_to(t, target, plate.lift_duration):
+                print("[interactive] the plate is still moving; ignored", flush=True)
+                return
+            if not state["held"]:
+                lock(root_context, False)
+            state["held"] = not state["held"]
+
+        return [LiveAction("lift the plate / put it back (R)", "KeyR", lift)]
+
+    def live_help(self, cell: Cell, ctx: RunContext) -> list[str]:
+        return [mapping_text(), "the grip frame's axes: z along the tool axis (towards the plate), x and y "
+                "across the handle; Level 2 follows pushes above F_l,0 = 3 N; nobody pushing: the tool stops"]
 
     def metrics(self, signals: dict[str, np.ndarray], cfg: GuidedCellConfig) -> dict[str, float]:
         t, F = signals["robot/time"], signals["robot/F_treat"]

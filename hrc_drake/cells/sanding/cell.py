@@ -49,6 +49,7 @@ from hrc_drake.levels.operation_mode import OperationModeLevel
 from hrc_drake.levels.surface_orientation import SurfaceOrientationLevel
 from hrc_drake.systems.controller.priority_controller import PriorityController, add_priority_controller
 from hrc_drake.systems.operator.hand_model import OperatorScript, add_hand
+from hrc_drake.systems.operator.meshcat_hand import add_meshcat_hand
 from hrc_drake.systems.references.automatic_cycle import AutomaticCycle
 from hrc_drake.systems.references.position_latch import PositionLatch
 from hrc_drake.systems.references.workpiece_stand import RelocationScript
@@ -63,10 +64,14 @@ NUM_JOINTS = 6
 
 def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
                        operator_script: OperatorScript | None = None,
-                       relocation_script: RelocationScript | None = None, seed: int = 0) -> Cell:
+                       relocation_script: RelocationScript | None = None, seed: int = 0,
+                       live_hand: bool = False) -> Cell:
     """Builds the sanding-cell diagram (module docstring): cfg validated here; with `meshcat`
     the scene and overlays are drawn; the operator and stand follow their scripts (default:
-    nobody, still); `seed` seeds the guidance sensor's noise."""
+    nobody, still); `seed` seeds the guidance sensor's noise. live_hand (needs `meshcat`): the
+    operator is the person at the Meshcat page (MeshcatHand) instead of the script."""
+    if live_hand and meshcat is None:
+        raise ValueError("build_sanding_cell: live_hand needs a meshcat")
     cfg.validate()
     operator_script, relocation_script = operator_script or OperatorScript(), relocation_script or RelocationScript()
     operator_script.validate()
@@ -122,7 +127,10 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
 
     # --- the world around: stand, operator, disc contact; logging; Meshcat
     stand = add_stand_drive(builder, plant, scene.stand, panel_body, relocation_script)
-    hand = add_hand(builder, plant, plant.GetFrameByName("grip", scene.tool), operator_script, cfg.hand)
+    grip = plant.GetFrameByName("grip", scene.tool)
+    hand = (add_meshcat_hand(builder, plant, grip, meshcat, max_force=cfg.hand.max_force,
+                             max_torque=cfg.hand.max_torque, weight_mass=cfg.operator.weight_mass)
+            if live_hand else add_hand(builder, plant, grip, operator_script, cfg.hand))
     pad = builder.AddNamedSystem("pad_contact", PadContact.for_tool(plant, scene_graph, scene.tool, scene.panel))
     builder.Connect(plant.get_contact_results_output_port(), pad.get_input_port(0))
     log_robot_signals(ctrl, sensing, cycle, pad)

@@ -648,3 +648,19 @@ def manual_auto_checks(signals: dict[str, np.ndarray], cfg: Any,
 __all__: Sequence[str] = ("approach_checks", "boundary_checks", "manual_auto_checks",
                           "active_intervals", "rpy_to_rotation", "sigma_true", "stage_sequence",
                           "approach_phi_from_signals", "workpiece_pose_at", "outside_region", "OUTSIDE_MAX")
+
+
+# --------------------------------------------------------------------------------------------
+# free guidance (`hrc-drake run NAME --meshcat --interactive`): what holds whatever a person does
+
+def free_guidance_checks(signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
+    """The constraints of 000 §3.2 that hold whatever the operator does (an interactive run):
+    the tool never reaches the surface (d > 0, Level 1's approach, Eqs 10-11), σ_b within the
+    one-tick band T_s u1+ and at most OUTSIDE_MAX outside the region (Level 1's boundary, Eq 13),
+    both with the limits of the scripted experiments, fixed before the run."""
+    v = float(np.min(_distance_signal(signals)))
+    return [Check("free_distance_positive", v, "> 0 m", bool(v > 0.0),
+                  "the tool-surface distance stays positive whatever the operator does"),
+            _sigma_check("free_sigma_max", signals, cfg,
+                         "σ_b of the tool stays <= T_s u1+ whatever the operator does"),
+            _outside_check("free_outside_region", signals, cfg)]

@@ -20,12 +20,20 @@ import numpy as np
 
 from hrc_drake.cells.common.runtime import Cell, meshcat_if_needed
 from hrc_drake.cells.sanding.cell import build_sanding_cell
-from hrc_drake.cells.sanding.checks import approach_checks, boundary_checks, manual_auto_checks, outside_region
+from hrc_drake.cells.common.live_session import LiveAction
+from hrc_drake.cells.sanding.checks import (
+    approach_checks,
+    boundary_checks,
+    free_guidance_checks,
+    manual_auto_checks,
+    outside_region,
+)
 from hrc_drake.cells.sanding.config import SandingCellConfig
 from hrc_drake.cells.sanding.constraint_figures import constraints_figure
 from hrc_drake.cells.sanding.figures import approach_figures, boundary_figures, manual_auto_figures
 from hrc_drake.experiments.base import Experiment, RunContext
 from hrc_drake.systems.operator.hand_model import HandSegment, HandWaypoint, OperatorScript, PlacedWeight
+from hrc_drake.systems.operator.meshcat_hand import mapping_text
 from hrc_drake.systems.references.workpiece_stand import RelocationMove, RelocationScript
 
 PAPER = "000_a0458bdf489b65e5.txt"
@@ -152,6 +160,11 @@ class SandingExperiment(Experiment):
     RELOCATION_START: float = 0.0
     RELOCATION_DURATION: float = 5.0
     RELOCATION_TARGET: list[float] | None = None
+    #: interactive runs (`--interactive`): the person at the page is the operator; the page's
+    #: relocation button moves the stand between home and LIVE_RELOCATION_TARGET
+    interactive = True
+    FREE_CHECKS = (free_guidance_checks,)
+    LIVE_RELOCATION_TARGET = [0.05, 0.06, 0.0, 0.15]
 
     def configure(self, cfg: SandingCellConfig) -> SandingCellConfig:
         cfg = copy.deepcopy(cfg)
@@ -170,9 +183,38 @@ class SandingExperiment(Experiment):
                                                       target=list(self.RELOCATION_TARGET))])
 
     def build(self, ctx: RunContext) -> Cell:
+        if ctx.interactive:         # the operator is the person at the page; the door stands still
+            return build_sanding_cell(ctx.config, meshcat=meshcat_if_needed(ctx.replay, True),
+                                      seed=ctx.seed, live_hand=True)
         return build_sanding_cell(ctx.config, meshcat=meshcat_if_needed(ctx.replay, ctx.live_meshcat),
                                   operator_script=self.operator_script(ctx.config),
                                   relocation_script=self.relocation_script(), seed=ctx.seed)
+
+    def live_actions(self, cell: Cell, ctx: RunContext) -> list[LiveAction]:
+        """"relocate the door (R)": the stand moves the door (minimum jerk, RELOCATION_DURATION s)
+        to LIVE_RELOCATION_TARGET, or back home if it is there."""
+        stand = cell.systems["stand"]
+        home = [0.0, 0.0, 0.0, 0.0]
+
+        def relocate(root_context) -> None:
+            q_now = stand.script.evaluate(root_context.get_time())[0]
+            target = home if np.linalg.norm(q_now - home) > 1e-6 else self.LIVE_RELOCATION_TARGET
+            if not stand.move_to(root_context.get_time(), target, self.RELOCATION_DURATION):
+                print("[interactive] the door is still moving; relocation ignored", flush=True)
+
+        return [LiveAction("relocate the door / move it back (R)", "KeyR", relocate)]
+
+    def live_help(self, cell: Cell, ctx: RunContext) -> list[str]:
+        auto = ("the automatic cycle (000 §3.4.2) takes the tool whenever nobody pushes (H hands over)"
+                if ctx.config.automatic.enabled else
+                "automatic mode holds the tool where you leave it (automatic.enabled = false; "
+                "sanding-manual-auto runs the cycle)")
+        return [mapping_text(), "the grip frame's axes: z along the tool axis (towards the pad), x and y "
+                "in the pad's plane; " + auto]
+
+    def free_figures(self, signals, cfg, fig_dir: Path) -> list[Path]:
+        return [constraints_figure({cfg.level1.activation: signals}, cfg, Path(fig_dir) / "constraints.png",
+                                   f"{self.name} (interactive): Level 1 constraints")]
 
     def derive_signals(self, signals: dict[str, np.ndarray], cfg: SandingCellConfig) -> None:
         # Derived after the run (vectorized closest-point bisection, on the true workpiece pose).

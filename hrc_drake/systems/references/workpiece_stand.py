@@ -90,6 +90,24 @@ class WorkpieceStandTrajectory(LeafSystem):
         self.DeclareVectorOutputPort("desired_state", 2 * n, self._calc_desired)
         self.DeclareVectorOutputPort("stand_q", n, self._calc_q)
 
+    @property
+    def script(self) -> RelocationScript:
+        return self._script
+
+    def move_to(self, t: float, target, duration: float) -> bool:
+        """Appends a move from time t to `target` over `duration` s (an interactive run's
+        relocation, hrc_drake/cells/common/live_session.py); False (nothing changed) while an
+        earlier move is still under way. The output is a function of time only, so the next
+        evaluation follows the new move."""
+        if t < self._script.end_time():
+            return False
+        moves = self._script.moves + [RelocationMove(t_start=float(t), duration=float(duration),
+                                                     target=[float(v) for v in target])]
+        script = RelocationScript(initial=list(self._script.initial), moves=moves)
+        script.validate()
+        self._script = script
+        return True
+
     def _calc_desired(self, context: Context, out: BasicVector) -> None:
         q, v = self._script.evaluate(context.get_time())
         out.SetFromVector(np.concatenate([q, v]))
