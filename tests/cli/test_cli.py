@@ -59,6 +59,9 @@ def test_failed_check_exits_1_and_still_writes(tmp_path):
     (["run", "dc-motor-smc", "--set", "controller.u_plus=0"], "controller.u_plus: must be > 0"),
     (["run", "dc-motor-smc", "--duration", "-1"], "--duration"),
     (["run", "dc-motor-smc", "--set", "noequals"], "dotted.key=value"),
+    (["run", "dc-motor-smc", "--meshcat", "--interactive"], "cannot be guided from the page; these can: sanding-approach"),
+    (["run", "sanding-boundary", "--interactive"], "--interactive: needs --meshcat"),
+    (["run", "sanding-boundary", "--meshcat", "--interactive", "--set", "level1.u1_plus=-1"], "u1_plus"),
 ])
 def test_bad_input_exits_2_naming_the_problem(args, needle, tmp_path, capsys):
     out = tmp_path / "never"

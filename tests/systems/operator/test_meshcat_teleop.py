@@ -2,7 +2,6 @@
 messages, injected into Drake's Meshcat as the page would send them, move the references."""
 
 import math
-import struct
 
 import numpy as np
 import pytest
@@ -10,26 +9,7 @@ from pydrake.geometry import Meshcat
 from pydrake.systems.analysis import Simulator
 
 from hrc_drake.systems.operator.meshcat_teleop import KEYS, MeshcatTeleop, mapping_text
-
-
-def _pack(obj) -> bytes:
-    """A minimal MessagePack encoder (maps, strings, arrays, ints, floats, None) for the page's messages."""
-    if obj is None:
-        return b"\xc0"
-    if isinstance(obj, bool):
-        return b"\xc3" if obj else b"\xc2"
-    if isinstance(obj, int):
-        return struct.pack(">Bq", 0xD3, obj)
-    if isinstance(obj, float):
-        return struct.pack(">Bd", 0xCB, obj)
-    if isinstance(obj, str):
-        b = obj.encode()
-        return struct.pack(">BI", 0xDB, len(b)) + b
-    if isinstance(obj, (list, tuple)):
-        return struct.pack(">BI", 0xDD, len(obj)) + b"".join(_pack(x) for x in obj)
-    if isinstance(obj, dict):
-        return struct.pack(">BI", 0xDF, len(obj)) + b"".join(_pack(k) + _pack(v) for k, v in obj.items())
-    raise TypeError(type(obj))
+from hrc_drake.systems.operator.page_messages import click, gamepad
 
 
 P0 = np.array([0.6, 0.0, 0.6, 0.0, 0.0, 0.0])
@@ -52,8 +32,7 @@ def test_key_presses_step_the_references(meshcat):
     teleop = MeshcatTeleop(meshcat, "keys", P0, key_step=0.005, key_step_angle=math.radians(1.0))
     assert set(meshcat.GetButtonNames()) == {label for label, _, _, _ in KEYS}
     for label, times in (("WR +x (W)", 3), ("WR yaw - (L)", 2), ("STR -y (ArrowRight)", 4)):
-        for _ in range(times):
-            meshcat._InjectWebsocketMessage(message=_pack({"type": "button", "name": label}))
+        click(meshcat, label, times)
     wr, st = _run(teleop, 0.05)
     assert wr == pytest.approx(P0 + [0.015, 0, 0, 0, 0, -math.radians(2.0)])
     assert st == pytest.approx([0.0, -0.02])
@@ -64,8 +43,7 @@ def test_gamepad_sticks_set_velocities(meshcat):
     meshcat.DeleteAddedControls()
     teleop = MeshcatTeleop(meshcat, "gamepad", P0, period=0.02, wr_speed=0.05, str_speed=0.05)
     assert meshcat.GetButtonNames()          # the mapping is listed on the page
-    meshcat._InjectWebsocketMessage(message=_pack({"type": "gamepad", "name": "", "gamepad": {
-        "index": 0, "button_values": [0.0] * 5 + [1.0] + [0.0] * 10, "axes": [0.0, -1.0, 0.5, 0.05]}}))
+    gamepad(meshcat, axes=[0.0, -1.0, 0.5, 0.05], button_values=[0.0] * 5 + [1.0] + [0.0] * 10)
     wr, st = _run(teleop, 1.0)                 # 50 updates of 20 ms
     assert wr[0] == pytest.approx(0.6 + 0.05 * 1.02, rel=0.03)   # left stick up: WR +x
     assert wr[2] == pytest.approx(0.6 + 0.05 * 1.02, rel=0.03)   # RB: WR up
