@@ -10,7 +10,7 @@ RUN_DIR ?= runs/$(MAIN_EXPERIMENT)
 # browser test of the Meshcat replay page.
 DEB_PACKAGES := libusb-1.0-0 graphviz chromium
 
-.PHONY: install run test bench models diagrams clean system-deps
+.PHONY: install run test bench reproduce models diagrams clean system-deps
 
 install: $(STAMP)
 
@@ -52,6 +52,10 @@ run: install
 test: install
 	@$(PY) -m pytest -q
 
+# every experiment at full length, in parallel over the cores, then reports/reproduction/index.html (+ .md)
+reproduce: install
+	@$(HRC) reproduce --runs runs/reproduction --out reports/reproduction
+
 bench: install
 	@$(HRC) bench --out runs/bench/bench.json
 
@@ -62,4 +66,4 @@ diagrams: install
 	@$(PY) -m hrc_drake.diagrams
 
 clean:
-	rm -rf $(VENV) runs build *.egg-info .pytest_cache
+	rm -rf $(VENV) runs reports build *.egg-info .pytest_cache

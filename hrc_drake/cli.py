@@ -7,6 +7,8 @@
                        [--teleop gamepad|keys] [--interactive]
     hrc-drake compare-activation NAME [--out DIR] [--duration S] [--set dotted.key=value ...]
     hrc-drake bench [--quick] [--out FILE]
+    hrc-drake reproduce [--runs DIR] [--out DIR] [--jobs N] [--only NAME ...] [--duration S]
+    hrc-drake report [--runs DIR] [--out DIR]
 
 Exit codes of `run`: 0 all checks passed, 1 a check failed, 2 bad usage or configuration, 3 a
 registered cell's module does not import (the message names the cell).
@@ -22,6 +24,7 @@ from typing import Sequence
 from hrc_drake.config import ConfigError, dump_config
 from hrc_drake.experiments.registry import CellImportError
 from hrc_drake.experiments.runner import (
+    EXIT_CHECK_FAILED,
     EXIT_OK,
     EXIT_USAGE,
     UsageError,
@@ -74,6 +77,17 @@ def _parser() -> argparse.ArgumentParser:
     ca.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     ca.add_argument("--seed", type=int, default=0)
     ca.add_argument("--replay", action="store_true", help="also write each run's replay.html")
+    rp = sub.add_parser("reproduce", help="run every experiment at full length in parallel, then write the "
+                                           "reproduction report (every paper claim beside its measurement)")
+    rp.add_argument("--runs", type=Path, default=Path("runs/reproduction"), help="where the runs go")
+    rp.add_argument("--out", type=Path, default=Path("reports/reproduction"), help="where the report goes")
+    rp.add_argument("--jobs", type=int, default=None, help="parallel runs (default: one per core)")
+    rp.add_argument("--only", action="append", default=[], metavar="NAME", help="only this experiment (repeatable)")
+    rp.add_argument("--duration", type=float, default=None,
+                    help="simulate every experiment for S seconds instead of its full length (a smoke run)")
+    rr = sub.add_parser("report", help="write the reproduction report from existing runs")
+    rr.add_argument("--runs", type=Path, default=Path("runs/reproduction"))
+    rr.add_argument("--out", type=Path, default=Path("reports/reproduction"))
     b = sub.add_parser("bench", help="time the control laws, systems and experiments")
     b.add_argument("--quick", action="store_true", help="fewer calls and short experiment runs")
     b.add_argument("--out", type=Path, default=Path("runs/bench/bench.json"), help="JSON file to write")
@@ -151,6 +165,34 @@ def _cmd_compare_activation(args: argparse.Namespace) -> int:
     return code
 
 
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from hrc_drake.experiments.registry import experiments
+    from hrc_drake.report.reproduce import reproduce
+
+    known = experiments()
+    bad = [n for n in args.only if n not in known]
+    if bad:
+        raise UsageError(f"--only: unknown experiment {bad[0]!r}; valid names: {', '.join(known)}")
+    if args.jobs is not None and args.jobs < 1:
+        raise UsageError(f"--jobs: must be >= 1 (got {args.jobs})")
+    if args.duration is not None and not args.duration > 0:
+        raise UsageError(f"--duration: must be > 0 (got {args.duration})")
+    records, page, _ = reproduce(args.runs, args.out, names=args.only or None, jobs=args.jobs,
+                                 duration=args.duration)
+    print(f"report: {page.resolve()}")
+    return EXIT_OK if all(r.code in (0, 1) for r in records) else EXIT_CHECK_FAILED
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from hrc_drake.report.reproduction import build_report
+
+    if not args.runs.is_dir():
+        raise UsageError(f"--runs {args.runs}: no such folder (run `hrc-drake reproduce` first)")
+    page, md = build_report(args.runs, args.out)
+    print(f"report: {page.resolve()} (and {md.name})")
+    return EXIT_OK
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from hrc_drake.bench import run_bench
 
@@ -171,6 +213,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _cmd_compare_activation(args)
         if args.command == "bench":
             return _cmd_bench(args)
+        if args.command == "reproduce":
+            return _cmd_reproduce(args)
+        if args.command == "report":
+            return _cmd_report(args)
     except (UsageError, ConfigError) as e:
         print(f"hrc-drake: error: {e}", file=sys.stderr)
         return EXIT_USAGE

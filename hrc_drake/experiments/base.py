@@ -71,6 +71,18 @@ class RunResult:
 
 
 CheckFunction = Callable[..., list[Check]]
+
+
+def _guarded(f: CheckFunction, signals: dict[str, np.ndarray], cfg: Any, **kw: Any) -> list[Check]:
+    """f's checks; a check function that raises (e.g. a run too short for what it looks at) is
+    one failed check naming it and the error, so the run still writes its outputs."""
+    try:
+        return f(signals, cfg, **kw)
+    except Exception as e:  # noqa: BLE001 - reported as a failed check, never swallowed silently
+        name = getattr(f, "__name__", "check")
+        name = "check" if name == "<lambda>" else name
+        return [Check(f"{name}_error", float("nan"), "runs without error", False,
+                      f"the check function {name} raised {type(e).__name__}: {e}")]
 FigureFunction = Callable[..., list[Path]]
 
 
@@ -171,7 +183,7 @@ class Experiment:
         return []
 
     def free_checks(self, signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
-        return [c for f in self.FREE_CHECKS for c in f(signals, cfg)]
+        return [c for f in self.FREE_CHECKS for c in _guarded(f, signals, cfg)]
 
     def free_figures(self, signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path) -> list[Path]:
         return [p for f in self.FREE_FIGURES for p in f(signals, cfg, Path(fig_dir))]
@@ -193,7 +205,7 @@ class Experiment:
 
     def checks(self, signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
         kw = self.check_kwargs()
-        return [c for f in self.CHECKS for c in f(signals, cfg, **kw)]
+        return [c for f in self.CHECKS for c in _guarded(f, signals, cfg, **kw)]
 
     def figures(self, signals: dict[str, np.ndarray], cfg: Any, fig_dir: Path) -> list[Path]:
         kw = self.figure_kwargs()

@@ -200,7 +200,9 @@ def force_checks(signals: dict, cfg: Any) -> list[Check]:
     t, F = signals["str/time"], signals["str/F"]
     t_c = first_contact(signals, cfg)
     if not math.isfinite(t_c):
-        return [_check("contact_kept", float("nan"), "> 0 N", False, "the brush never pressed the board")]
+        return [_check("contact_kept", float("nan"), "> 0 N", False, "the brush never pressed the board"),
+                _check("force_mean_near_reference", float("nan"), f"<= {FORCE_MEAN_TOL} N", False,
+                       "the brush never pressed the board")]
     after = t >= t_c
     Fz_min = float(np.min(F[after, 2]))
     contact = contact_signal(signals)[after]

@@ -128,8 +128,9 @@ def chattering_checks(signals: dict[str, np.ndarray], cfg: Any, variants: Sequen
         gs, gt = _group(signals, "sign"), _group(signals, "super_twisting")
         ls, lt = _lap(gs, cfg), _lap(gt, cfg)
         if ls.sum() < 4 or lt.sum() < 4:
-            return checks + [Check("super_twisting_lower_hf_power_alpha", float("nan"), f">= {HF_RATIO}", False,
-                                   "not evaluable: the run ends before the lap (path.t_start + path.ramp)")]
+            why = "not evaluable: the run ends before the lap (path.t_start + path.ramp)"
+            return checks + [Check("super_twisting_lower_hf_power_alpha", float("nan"), f">= {HF_RATIO}", False, why),
+                             Check("super_twisting_smoother_path", float("nan"), "> 1", False, why)]
         p_s, p_t = hf_power(gs["phi1"][ls, 1], cfg.T_s), hf_power(gt["phi1"][lt, 1], cfg.T_s)
         ratio = p_s / p_t if p_t > 0 else float("inf")
         j_s, j_t = rms_jerk(gs["tool_p_W"][ls, :2], cfg.T_s), rms_jerk(gt["tool_p_W"][lt, :2], cfg.T_s)

@@ -225,6 +225,8 @@ def stop_checks(signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
         if r + STOP_TIME > t[-1]:
             checks.append(_check(f"stop_after_release{i}", float("nan"), "<= 1 mm/s", False,
                                  f"release {i} at {r:.2f} s: the run ends before {r + STOP_TIME:.2f} s"))
+            checks.append(_check(f"no_reversal_after_release{i}", float("nan"), ">= -1 mm/s", False,
+                                 f"release {i} at {r:.2f} s: the run ends before {r + STOP_TIME:.2f} s"))
             continue
         k_r = int(np.searchsorted(t, r))
         at = (t >= r + STOP_TIME) & (t < r + STOP_TIME + SPEED_WINDOW)
@@ -252,7 +254,8 @@ def level_checks(signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
                "max ||q - q0|| over the run"),
         _check("home_no_drift", drift, f"<= {HOME_DRIFT} rad", drift <= HOME_DRIFT,
                "change of ||q - q0|| over the last second (the tool at rest)"),
-        _check("level4_smallest", rms[3] / min(rms[:3]), "< 1", rms[3] < min(rms[:3]),
+        _check("level4_smallest", rms[3] / min(rms[:3]) if min(rms[:3]) > 0 else float("nan"), "< 1",
+               rms[3] < min(rms[:3]),
                "RMS of Level 4's contribution over the smallest of Levels 1-3 (001 Fig. 8); RMS = "
                + ", ".join(f"{r:.3g}" for r in rms) + " rad/s^2"),
     ]

@@ -444,7 +444,12 @@ def _relocation_checks(signals: dict[str, np.ndarray], cfg: Any, relocation_time
     desc = "the boundary centre moves with the relocated workpiece"
     limit = f">= {MIN_RELOCATION:g} m"
     if not before.any() or not after.any():
-        out.append(_fail("boundary_relocated", limit, desc, "no samples before/after relocation"))
+        why = "no samples before/after relocation"
+        out.append(_fail("boundary_relocated", limit, desc, why))
+        out.append(_fail("boundary_tracks_relocation", f"<= {BOUNDARY_FRAME_TOL:g} m",
+                         "the boundary frame follows the relocated workpiece", why))
+        out.append(_fail("boundary_active_after_relocation", ">= 1",
+                         "the boundary becomes active after the relocation", why))
         return out
     disp = float(np.linalg.norm(centre[after][-1] - centre[before][0]))
     out.append(Check("boundary_relocated", disp, limit, bool(disp >= MIN_RELOCATION),

@@ -1,0 +1,1 @@
+"""The reproduction report: every paper claim beside what the simulation measured (`hrc-drake reproduce`)."""
