@@ -26,7 +26,9 @@ from hrc_drake.config import apply_overrides
 OVERLAYS = {
     "sanding": ["/overlays/boundary/idle", "/overlays/boundary/active", "/overlays/n_arrow/shaft",
                 "/overlays/n_arrow/head", "/overlays/nearest/idle", "/overlays/tool_ref"],
-    "guided": [],
+    "guided": ["/overlays/treatment_force/held/scaled/shaft", "/overlays/treatment_force/off/scaled/head",
+               "/overlays/guidance/idle",
+               "/overlays/hand_force/scaled/shaft"],
     "bimanual": ["/overlays/str_region/active/0", "/overlays/str_region/idle/0", "/overlays/str_ref",
                  "/overlays/wr_boundary/idle"],
 }

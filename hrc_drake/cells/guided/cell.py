@@ -43,6 +43,8 @@ from hrc_drake.cells.common.runtime import Cell
 from hrc_drake.cells.common.visualization import add_scene_visualizer
 from hrc_drake.cells.common.wrench_sensor import add_guarded_wrench_sensor
 from hrc_drake.cells.guided.config import GuidedCellConfig
+from hrc_drake.cells.guided.checks import force_band
+from hrc_drake.cells.guided.overlays import GuidedOverlays
 from hrc_drake.cells.guided.scene import (GRIP_FRAME, GUIDE_SENSOR_WELD, HANDLE_BODY, ON_TABLE, PLATE_BODY, TCP_FRAME,
                                           HEAD_BODY, PLATE_FRAME, TREATMENT_SENSOR_WELD, GuidedSceneParams, add_bump,
                                           add_guided_scene, add_robot_and_tool, lock_support,
@@ -218,6 +220,12 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
 
     if meshcat is not None:
         add_scene_visualizer(builder, scene_graph, meshcat)
+        overlays = builder.AddNamedSystem("overlays", GuidedOverlays(meshcat, l1.F_z_ref, force_band(cfg)))
+        for port, src in (("tool_p_W", ctrl.port("tool_p_W")), ("tool_z_W", ctrl.port("tool_z_W")), ("F_t", F_t),
+                          ("grip_p_W", hand.GetOutputPort("hand_target_W")), ("F_hand_W", hand.GetOutputPort("F_hand_W"))):
+            builder.Connect(src, overlays.GetInputPort(port))
+        if level2 is not None:
+            builder.Connect(level2.GetOutputPort("active2"), overlays.GetInputPort("active2"))
     diagram = builder.Build()
     diagram.set_name("guided_cell")
 
