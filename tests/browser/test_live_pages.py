@@ -3,11 +3,13 @@ real browser: every body of the plant with illustration geometry (the robots, to
 workpieces, stands, tables) and the cell's overlays, each with its meshes, rendered.
 
 What was seen before this test existed: `chromium --headless --screenshot --timeout=N` of the
-live sanding page showed only the floor and the table. That mode stops the page after N ms
-(Chromium: "--timeout: issues a stop after the specified number of milliseconds"), cutting off
-the websocket stream the live page is built from (the 2.3 MB door mesh is its largest message);
-a page that stays open, as a person's does, receives and renders every part (measured: all of
-them within 5 s). The replay page (self-contained) is tested in tests/cells/sanding/test_visualization.py.
+live sanding page showed only the floor and the table. Measured since: that one-shot mode shows
+nothing of a Meshcat holding only the door mesh (2.3 MB) and a sphere even with N = 60 s, while
+the same page in a browser session driven through the DevTools protocol (here, Playwright) has
+both within 1.5 s, and every part of every cell within 5 s; window.stop() on such a page does
+not cut its websocket stream. The live page is sound; the one-shot screenshot mode is not a
+probe of it. This test opens the page as a person's browser does (it stays open).
+The replay page (self-contained) is tested in tests/cells/sanding/test_visualization.py.
 """
 
 from __future__ import annotations

@@ -149,5 +149,5 @@ def test_notebook_executes(name, tmp_path):
         assert replays, f"{name}: no embedded Meshcat replay"
     else:
         assert not replays, f"{name}: a replay was embedded where none is expected"
-    assert out_root.is_dir() and any(out_root.rglob("summary.json")), \
-        f"{name}: no run wrote its summary.json under HRC_NOTEBOOK_OUT"
+    assert out_root.is_dir() and any(out_root.rglob("signals.npz")), \
+        f"{name}: no run wrote its signals.npz under HRC_NOTEBOOK_OUT"
