@@ -125,6 +125,12 @@ class Experiment:
     def configure(self, cfg: Any) -> Any:
         return cfg
 
+    def derive(self, cfg: Any, overridden: Callable[[str], bool]) -> Any:
+        """The values `configure` derives from others, derived again after the --set overrides,
+        so that they follow them (e.g. a start pose from a moved workpiece), except those the
+        user set (overridden(key) is True for a key given, or inside a section given, to --set)."""
+        return cfg
+
     def duration_for(self, cfg: Any) -> float:
         """The run's length without --duration: default_duration, or (experiments whose script
         follows the configuration) computed from cfg."""

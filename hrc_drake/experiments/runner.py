@@ -52,6 +52,8 @@ def get_experiment(name: str) -> Experiment:
 def resolve_config(exp: Experiment, overrides: Sequence[str] = ()) -> Any:
     """The experiment's configuration with overrides, validated (ConfigError if invalid)."""
     cfg = apply_overrides(exp.default_config(), overrides)
+    keys = {item.split("=", 1)[0].strip() for item in overrides}
+    cfg = exp.derive(cfg, lambda key: any(key == k or key.startswith(k + ".") for k in keys))
     cfg.validate()
     return cfg
 

@@ -65,3 +65,24 @@ def test_cli_names_a_broken_cell_and_exits_3(monkeypatch, capsys):
     finally:
         registry.cells.cache_clear()
         registry.experiments.cache_clear()
+
+
+def test_derived_values_follow_the_overrides():
+    """Values an experiment derives from others are derived again after --set, unless set."""
+    from hrc_drake.cells.guided.operator_scripts import lift_time_after_table_phase
+    from hrc_drake.experiments.runner import get_experiment, resolve_config
+
+    exp = get_experiment("guided-treatment")
+    base = resolve_config(exp)
+    later = resolve_config(exp, ["operator.t_attach=5"])
+    assert later.plate.lift_time == lift_time_after_table_phase(later) == base.plate.lift_time + 3.0
+    assert resolve_config(exp, ["operator.t_attach=5", "plate.lift_time=40"]).plate.lift_time == 40.0
+
+    exp = get_experiment("sanding-boundary")
+    base = resolve_config(exp)
+    sx, sy, sz, syaw = base.workpiece.stand_xyz_yaw
+    moved = resolve_config(exp, [f"workpiece.stand_xyz_yaw=[{sx + 0.1}, {sy}, {sz}, {syaw}]"])
+    assert moved.robot.start_tool_position_W[0] - base.robot.start_tool_position_W[0] == pytest.approx(0.1)
+    kept = resolve_config(exp, [f"workpiece.stand_xyz_yaw=[{sx + 0.1}, {sy}, {sz}, {syaw}]",
+                                "robot.start_tool_position_W=[0.6, 0.0, 0.5]"])
+    assert kept.robot.start_tool_position_W == [0.6, 0.0, 0.5]

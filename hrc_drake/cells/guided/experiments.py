@@ -71,6 +71,12 @@ class GuidedTreatment(Experiment):
 
     default_duration = 29.3         # duration_for(the defaults), tested
 
+    def derive(self, cfg: GuidedCellConfig, overridden) -> GuidedCellConfig:
+        """The lift follows the table phase (e.g. --set operator.t_attach=5), unless plate.lift_time is set."""
+        if not overridden("plate.lift_time"):
+            cfg.plate.lift_time = lift_time_after_table_phase(cfg)
+        return cfg
+
     def duration_for(self, cfg: GuidedCellConfig) -> float:
         """The run's length: STOP_TIME + 0.5 s after the last release."""
         return TreatmentTimeline(cfg).releases[1] + STOP_TIME + 0.5

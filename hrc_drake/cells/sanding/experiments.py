@@ -172,6 +172,13 @@ class SandingExperiment(Experiment):
         cfg.robot.start_tool_position_W = list(_world_above_skin(cfg, *self.START_O_XY, self.START_HEIGHT))
         return cfg
 
+    def derive(self, cfg: SandingCellConfig, overridden) -> SandingCellConfig:
+        """The start follows the workpiece (e.g. --set workpiece.stand_xyz_yaw=[...]), unless
+        robot.start_tool_position_W is set."""
+        if not overridden("robot.start_tool_position_W"):
+            cfg.robot.start_tool_position_W = list(_world_above_skin(cfg, *self.START_O_XY, self.START_HEIGHT))
+        return cfg
+
     def operator_script(self, cfg: SandingCellConfig) -> OperatorScript:
         raise NotImplementedError
 
