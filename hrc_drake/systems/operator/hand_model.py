@@ -115,6 +115,15 @@ class OperatorScript:
         return max([s.t_detach for s in self.segments], default=0.0)
 
 
+def force_at(body_index, p_BG: np.ndarray, f_W: np.ndarray, tau_W: np.ndarray) -> ExternallyAppliedSpatialForce:
+    """The hand's wrench (world frame, N and N m) applied at point G of the body (p_BG in its frame)."""
+    force = ExternallyAppliedSpatialForce()
+    force.body_index = body_index
+    force.p_BoBq_B = p_BG
+    force.F_Bq_W = SpatialForce(tau=tau_W, f=f_W)
+    return force
+
+
 def hand_position(seg: HandSegment, anchor: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
     """p_h(t), ṗ_h(t) of a segment: minimum-jerk legs between consecutive waypoints, starting at
     `anchor` (the grip position when the hand grabbed the tool) at t_attach."""
@@ -304,11 +313,7 @@ class HandModel(LeafSystem):
     # ----------------------------------------------------------------- outputs
     def _calc_forces(self, context: Context, out: AbstractValue) -> None:
         f, tau, _ = self._hand(context)
-        force = ExternallyAppliedSpatialForce()
-        force.body_index = self._body_index
-        force.p_BoBq_B = self._p_BG
-        force.F_Bq_W = SpatialForce(tau=tau, f=f)
-        out.set_value([force])
+        out.set_value([force_at(self._body_index, self._p_BG, f, tau)])
 
     def _calc_wrench(self, context: Context, out: BasicVector) -> None:
         f, tau, _ = self._hand(context)

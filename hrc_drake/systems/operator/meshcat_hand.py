@@ -36,12 +36,12 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import Meshcat
 from pydrake.math import RigidTransform
-from pydrake.multibody.math import SpatialForce, SpatialVelocity
+from pydrake.multibody.math import SpatialVelocity
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce, MultibodyPlant
 from pydrake.multibody.tree import Frame
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem
 
-from hrc_drake.systems.operator.hand_model import GRAVITY
+from hrc_drake.systems.operator.hand_model import GRAVITY, force_at
 
 #: (button label, key code, grip-frame axis 0-2 for a force / 3 for the torque, sign)
 PUSH_KEYS = (
@@ -193,11 +193,7 @@ class MeshcatHand(LeafSystem):
     # ----------------------------------------------------------------- outputs
     def _calc_forces(self, context: Context, out: AbstractValue) -> None:
         f, tau = self._wrench(context)
-        force = ExternallyAppliedSpatialForce()
-        force.body_index = self._body_index
-        force.p_BoBq_B = self._p_BG
-        force.F_Bq_W = SpatialForce(tau=tau, f=f)
-        out.set_value([force])
+        out.set_value([force_at(self._body_index, self._p_BG, f, tau)])
 
     def _calc_wrench(self, context: Context, out: BasicVector) -> None:
         f, tau = self._wrench(context)
