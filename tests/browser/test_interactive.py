@@ -119,7 +119,7 @@ def test_bimanual_gamepad_moves_the_wr_reference(meshcat_browser, tmp_path: Path
         page.open(url)
         page.wait_for_paths(["/drake/visualizer/iiwa14_r820/iiwa_link_7", "/overlays/wr_boundary/idle"])
         page.set_gamepad(axes=[0.0, -1.0, 0.0, 0.0])       # left stick fully forward: WR +x
-        page.page.wait_for_timeout(4000)
+        page.page.wait_for_timeout(8000)                   # >= 1 s simulated at the cell's x0.15-0.3
         page.set_gamepad(axes=[0.0, 0.0, 0.0, 0.0])
         page.page.wait_for_timeout(500)
         page.click("stop and save the run (X)")

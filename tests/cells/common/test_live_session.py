@@ -4,6 +4,7 @@ action's callback gets the context at the time it was pressed, a machine that ca
 reported in the terminal and on the page."""
 
 import io
+import re
 import time
 
 import pytest
@@ -103,7 +104,9 @@ def test_a_slow_machine_is_reported(meshcat):
     orig = session._set_slow_label
     session._set_slow_label = lambda label: (labels.append(label), orig(label))
     session.run(SlowSimulator(), 0.5)
-    assert session.slow_windows >= 1 and "cannot keep up: x0.5" in out.getvalue()
+    # the slow simulator runs at x0.5 at most (its sleep alone); what else it costs lowers it
+    rates = [float(r) for r in re.findall(r"cannot keep up: x([0-9.]+)", out.getvalue())]
+    assert session.slow_windows >= 1 and rates and all(0.2 <= r <= 0.5 for r in rates), out.getvalue()
     assert any(lbl and "cannot keep up" in lbl for lbl in labels)
     session.close()
     assert not any("cannot keep up" in n for n in meshcat.GetButtonNames())
