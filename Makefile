@@ -49,9 +49,10 @@ run: install
 	echo "[run] outputs of $(MAIN_EXPERIMENT) are in $(abspath $(RUN_DIR)) (summary.json, signals.npz, figures/)"; \
 	exit $$code
 
-# one pytest worker per core (pytest-xdist); a test file's tests stay on one worker (module fixtures run once)
+# one pytest worker per core (pytest-xdist); a test file's tests stay on one worker (module fixtures run once);
+# the 20 slowest tests are listed at the end
 test: install
-	@$(PY) -m pytest -q -n auto --dist loadfile
+	@$(PY) -m pytest -q -n auto --dist loadfile --durations=20
 
 # every experiment at full length, in parallel over the cores, then reports/reproduction/index.html (+ .md)
 reproduce: install
