@@ -25,8 +25,9 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import Meshcat, Rgba, Sphere
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import Context, EventStatus, LeafSystem
+from pydrake.systems.framework import Context
 
+from hrc_drake.cells.common.meshcat_overlay import MeshcatOverlay
 from hrc_drake.cells.common.overlay_meshes import boundary_mesh
 from hrc_drake.control.superellipse import modified_superellipse_outline
 
@@ -43,7 +44,7 @@ DOT = 0.006
 N_DOTS = 32
 
 
-class BimanualOverlays(LeafSystem):
+class BimanualOverlays(MeshcatOverlay):
     """The overlay of the module docstring.
 
     Args: meshcat; X_W0 (the WR's start pose: the superellipsoid's centre and axes); the WR
@@ -53,10 +54,7 @@ class BimanualOverlays(LeafSystem):
     def __init__(self, meshcat: Meshcat, X_W0: RigidTransform, wr_axes: tuple[float, float, float, float],
                  str_region: tuple[float, float, float], period: float = 1.0 / 30.0,
                  prefix: str = "/overlays") -> None:
-        super().__init__()
-        if not period > 0:
-            raise ValueError(f"period must be > 0, got {period}")
-        self._mc, self._p = meshcat, prefix.rstrip("/")
+        super().__init__(meshcat, period, prefix)
         self._X = self.DeclareAbstractInputPort("X_WB", AbstractValue.Make(RigidTransform()))
         self._wr_tool = self.DeclareVectorInputPort("wr_tool_p_W", 3)
         self._wr_ref = self.DeclareVectorInputPort("wr_p_ref", 6)
@@ -64,8 +62,6 @@ class BimanualOverlays(LeafSystem):
         self._str_ref = self.DeclareVectorInputPort("str_p_ref", 2)
         self._wr_on = self.DeclareVectorInputPort("wr_active", 1)
         self._str_on = self.DeclareVectorInputPort("str_active", 1)
-        self.DeclarePeriodicPublishEvent(period, 0.0, self._publish)
-        self.DeclareForcedPublishEvent(self._publish)
         p = self._p
         for state, color in (("idle", BLUE), ("active", GREEN)):
             for i, (x, y) in enumerate(modified_superellipse_outline(*str_region, n=N_DOTS)):
@@ -83,40 +79,22 @@ class BimanualOverlays(LeafSystem):
         meshcat.SetProperty(f"{p}/wr_boundary/active", "visible", False)
         meshcat.SetTransform(f"{p}/wr_boundary", X_W0)
 
-    @staticmethod
-    def _vec(port, context: Context) -> np.ndarray | None:
-        if not port.HasValue(context):
-            return None
-        v = np.asarray(port.Eval(context), float)
-        return v if np.all(np.isfinite(v)) else None
-
     def _point(self, name: str, p: np.ndarray | None, t: float) -> None:
-        self._mc.SetProperty(f"{self._p}/{name}", "visible", p is not None, t)
+        self.show(name, p is not None, t)
         if p is not None:
-            self._mc.SetTransform(f"{self._p}/{name}", RigidTransform(p), t)
+            self._mc.SetTransform(self.path(name), RigidTransform(p), t)
 
-    def _publish(self, context: Context) -> EventStatus:
-        t = context.get_time()
+    def draw(self, context: Context, t: float) -> None:
         mc, p = self._mc, self._p
         X_WB: RigidTransform = self._X.Eval(context)
         board_ok = bool(np.all(np.isfinite(X_WB.GetAsMatrix4())))
         if board_ok:
             mc.SetTransform(f"{p}/str_region", X_WB, t)
-        s_on = self._vec(self._str_on, context)
-        s_on = bool(s_on is not None and s_on[0] > 0.5)
-        mc.SetProperty(f"{p}/str_region/idle", "visible", not s_on, t)
-        mc.SetProperty(f"{p}/str_region/active", "visible", s_on, t)
-        w_on = self._vec(self._wr_on, context)
-        w_on = bool(w_on is not None and w_on[0] > 0.5)
-        mc.SetProperty(f"{p}/wr_boundary/idle", "visible", not w_on, t)
-        mc.SetProperty(f"{p}/wr_boundary/active", "visible", w_on, t)
-        self._point("wr_centre", self._vec(self._wr_tool, context), t)
-        ref = self._vec(self._wr_ref, context)
+        self.show_state("str_region", self.flag(self._str_on, context), t)
+        self.show_state("wr_boundary", self.flag(self._wr_on, context), t)
+        self._point("wr_centre", self.vec(self._wr_tool, context), t)
+        ref = self.vec(self._wr_ref, context)
         self._point("wr_ref", None if ref is None else ref[:3], t)
-        self._point("str_tool", self._vec(self._str_tool, context), t)
-        sref = self._vec(self._str_ref, context)
+        self._point("str_tool", self.vec(self._str_tool, context), t)
+        sref = self.vec(self._str_ref, context)
         self._point("str_ref", None if (sref is None or not board_ok) else X_WB @ np.array([sref[0], sref[1], 0.0]), t)
-        return EventStatus.Succeeded()
-
-
-__all__ = ["BimanualOverlays"]

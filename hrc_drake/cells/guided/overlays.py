@@ -23,7 +23,9 @@ from __future__ import annotations
 import numpy as np
 from pydrake.geometry import Cylinder, Meshcat, Rgba, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.systems.framework import Context, EventStatus, LeafSystem
+from pydrake.systems.framework import Context
+
+from hrc_drake.cells.common.meshcat_overlay import MeshcatOverlay
 
 GREEN = Rgba(0.1, 0.85, 0.2, 1.0)
 ORANGE = Rgba(1.0, 0.55, 0.0, 1.0)
@@ -40,7 +42,7 @@ def _arrow(meshcat: Meshcat, path: str, color: Rgba, radius: float = 0.003) -> N
     meshcat.SetTransform(f"{path}/scaled/head", RigidTransform([0, 0, 0.9]))
 
 
-class GuidedOverlays(LeafSystem):
+class GuidedOverlays(MeshcatOverlay):
     """The overlays of the module docstring.
 
     Args: meshcat; F_z_ref (N, 001 §7.2: −10); band (N, Level 1's chattering band on F_t,z);
@@ -50,10 +52,7 @@ class GuidedOverlays(LeafSystem):
 
     def __init__(self, meshcat: Meshcat, F_z_ref: float, band: float, period: float = 0.05,
                  length_per_newton: float = 0.005, offset_W=(0.0, 0.08, 0.0), prefix: str = "/overlays") -> None:
-        super().__init__()
-        if not period > 0:
-            raise ValueError(f"period must be > 0, got {period}")
-        self._mc, self._p = meshcat, prefix.rstrip("/")
+        super().__init__(meshcat, period, prefix)
         self._F_ref, self._band, self._k = float(F_z_ref), float(band), float(length_per_newton)
         self._offset = np.asarray(offset_W, float)
         self._tool = self.DeclareVectorInputPort("tool_p_W", 3)
@@ -62,8 +61,6 @@ class GuidedOverlays(LeafSystem):
         self._active2 = self.DeclareVectorInputPort("active2", 1)
         self._grip = self.DeclareVectorInputPort("grip_p_W", 3)
         self._hand = self.DeclareVectorInputPort("F_hand_W", 6)
-        self.DeclarePeriodicPublishEvent(period, 0.0, self._publish)
-        self.DeclareForcedPublishEvent(self._publish)
         p = self._p
         _arrow(meshcat, f"{p}/treatment_force/held", GREEN)
         _arrow(meshcat, f"{p}/treatment_force/off", ORANGE)
@@ -71,15 +68,6 @@ class GuidedOverlays(LeafSystem):
         meshcat.SetObject(f"{p}/guidance/idle", Sphere(0.012), GREY)
         meshcat.SetObject(f"{p}/guidance/active", Sphere(0.014), GREEN)
         meshcat.SetProperty(f"{p}/guidance/active", "visible", False)
-
-    def _vec(self, port, context: Context) -> np.ndarray | None:
-        if not port.HasValue(context):
-            return None
-        v = np.asarray(port.Eval(context), float)
-        return v if np.all(np.isfinite(v)) else None
-
-    def _show(self, path: str, on: bool, t: float) -> None:
-        self._mc.SetProperty(path, "visible", bool(on), t)
 
     def _draw_arrow(self, path: str, arrows: tuple[str, ...], origin: np.ndarray, vector: np.ndarray,
                     t: float) -> None:
@@ -90,9 +78,9 @@ class GuidedOverlays(LeafSystem):
         for a in arrows:
             self._mc.SetProperty(f"{a}/scaled", "scale", [1.0, 1.0, self._k * n], t)
 
-    def _publish(self, context: Context) -> EventStatus:
-        t, p = context.get_time(), self._p
-        tool, z, F_t = self._vec(self._tool, context), self._vec(self._z, context), self._vec(self._F_t, context)
+    def draw(self, context: Context, t: float) -> None:
+        p = self._p
+        tool, z, F_t = self.vec(self._tool, context), self.vec(self._z, context), self.vec(self._F_t, context)
         contact = tool is not None and z is not None and F_t is not None and abs(F_t[2]) >= CONTACT_MIN_N
         held = contact and abs(F_t[2] - self._F_ref) <= self._band
         if contact:
@@ -101,17 +89,13 @@ class GuidedOverlays(LeafSystem):
             f = -F_t[2] * z
             self._draw_arrow(f"{p}/treatment_force", (f"{p}/treatment_force/held", f"{p}/treatment_force/off"),
                              tool + self._offset - self._k * f, f, t)
-        self._show(f"{p}/treatment_force/held", bool(contact and held), t)
-        self._show(f"{p}/treatment_force/off", bool(contact and not held), t)
-        grip, hand = self._vec(self._grip, context), self._vec(self._hand, context)
-        active = self._vec(self._active2, context)
-        on = bool(active is not None and active[0] > 0.5)
+        self.show("treatment_force/held", bool(contact and held), t)
+        self.show("treatment_force/off", bool(contact and not held), t)
+        grip, hand = self.vec(self._grip, context), self.vec(self._hand, context)
         if grip is not None:
             self._mc.SetTransform(f"{p}/guidance", RigidTransform(grip), t)
-        self._show(f"{p}/guidance/idle", not on, t)
-        self._show(f"{p}/guidance/active", on, t)
+        self.show_state("guidance", self.flag(self._active2, context), t)
         pushing = grip is not None and hand is not None and np.linalg.norm(hand[:3]) >= CONTACT_MIN_N
         if pushing:
             self._draw_arrow(f"{p}/hand_force", (f"{p}/hand_force",), grip, hand[:3], t)
-        self._show(f"{p}/hand_force", bool(pushing), t)
-        return EventStatus.Succeeded()
+        self.show("hand_force", bool(pushing), t)

@@ -25,8 +25,9 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import Cylinder, Meshcat, Rgba, Sphere
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.systems.framework import Context, EventStatus, LeafSystem
+from pydrake.systems.framework import Context
 
+from hrc_drake.cells.common.meshcat_overlay import MeshcatOverlay
 from hrc_drake.cells.common.overlay_meshes import boundary_mesh
 
 PINK = Rgba(1.0, 0.41, 0.71, 0.22)
@@ -43,7 +44,7 @@ def _rotation_z_to(v: np.ndarray) -> RotationMatrix:
     return RotationMatrix.MakeFromOneVector(z, 2)
 
 
-class SandingOverlays(LeafSystem):
+class SandingOverlays(MeshcatOverlay):
     """Meshcat overlays of boundary, n, nearest point and tool reference (see module docstring).
 
     Args:
@@ -55,11 +56,7 @@ class SandingOverlays(LeafSystem):
 
     def __init__(self, meshcat: Meshcat, center_O, W: float, H: float, M: float, m: float,
                  period: float = 0.05, prefix: str = "/overlays") -> None:
-        super().__init__()
-        if not period > 0:
-            raise ValueError(f"period must be > 0, got {period}")
-        self._meshcat = meshcat
-        self._prefix = prefix.rstrip("/")
+        super().__init__(meshcat, period, prefix)
         self._X = self.DeclareAbstractInputPort("X_WO", AbstractValue.Make(RigidTransform()))
         self._tool = self.DeclareVectorInputPort("tool_p_W", 3)
         self._n = self.DeclareVectorInputPort("n_W", 3)
@@ -67,11 +64,9 @@ class SandingOverlays(LeafSystem):
         self._pref = self.DeclareVectorInputPort("p_ref", 6)
         self._mode = self.DeclareVectorInputPort("mode", 1)
         self._active = self.DeclareVectorInputPort("constraint_active", 2)
-        self.DeclarePeriodicPublishEvent(period, 0.0, self._publish)
-        self.DeclareForcedPublishEvent(self._publish)
 
         V, F = boundary_mesh(np.asarray(center_O, float), W, H, M, m)
-        p = self._prefix
+        p = self._p
         meshcat.SetTriangleMesh(f"{p}/boundary/idle", V, F, PINK)
         meshcat.SetTriangleMesh(f"{p}/boundary/active", V, F, GREEN)
         meshcat.SetProperty(f"{p}/boundary/active", "visible", False)
@@ -85,42 +80,29 @@ class SandingOverlays(LeafSystem):
         meshcat.SetProperty(f"{p}/nearest/active", "visible", False)
         meshcat.SetObject(f"{p}/tool_ref", Sphere(0.008), REF)
 
-    def _vec(self, port, context: Context) -> np.ndarray | None:
-        if not port.HasValue(context):
-            return None
-        v = np.asarray(port.Eval(context), float)
-        return v if np.all(np.isfinite(v)) else None
-
-    def _set_visible(self, path: str, on: bool, t: float) -> None:
-        self._meshcat.SetProperty(path, "visible", bool(on), t)
-
-    def _publish(self, context: Context) -> EventStatus:
-        t = context.get_time()
-        mc, p = self._meshcat, self._prefix
+    def draw(self, context: Context, t: float) -> None:
+        mc, p = self._mc, self._p
         X_WO: RigidTransform = self._X.Eval(context)
         if np.all(np.isfinite(X_WO.GetAsMatrix4())):
             mc.SetTransform(f"{p}/boundary", X_WO, t)
-        active = self._vec(self._active, context)
+        active = self.vec(self._active, context)
         approach_on = bool(active is not None and active[0] > 0.5)
         boundary_on = bool(active is not None and active[1] > 0.5)
-        self._set_visible(f"{p}/boundary/idle", not boundary_on, t)
-        self._set_visible(f"{p}/boundary/active", boundary_on, t)
-        tool = self._vec(self._tool, context)
-        n = self._vec(self._n, context)
+        self.show_state("boundary", boundary_on, t)
+        tool = self.vec(self._tool, context)
+        n = self.vec(self._n, context)
         if tool is not None and n is not None and np.linalg.norm(n) > 1e-9:
             mc.SetTransform(f"{p}/n_arrow", RigidTransform(_rotation_z_to(n), tool), t)
-            self._set_visible(f"{p}/n_arrow", True, t)
+            self.show("n_arrow", True, t)
         else:
-            self._set_visible(f"{p}/n_arrow", False, t)
-        c = self._vec(self._closest, context)
+            self.show("n_arrow", False, t)
+        c = self.vec(self._closest, context)
         if c is not None:
             mc.SetTransform(f"{p}/nearest", RigidTransform(c), t)
-        self._set_visible(f"{p}/nearest/idle", not approach_on, t)
-        self._set_visible(f"{p}/nearest/active", approach_on, t)
-        pref = self._vec(self._pref, context)
-        mode = self._vec(self._mode, context)
+        self.show_state("nearest", approach_on, t)
+        pref = self.vec(self._pref, context)
+        mode = self.vec(self._mode, context)
         auto = mode is not None and mode[0] < 0.5
         if pref is not None:
             mc.SetTransform(f"{p}/tool_ref", RigidTransform(pref[:3]), t)
-        self._set_visible(f"{p}/tool_ref", bool(auto and pref is not None), t)
-        return EventStatus.Succeeded()
+        self.show("tool_ref", bool(auto and pref is not None), t)

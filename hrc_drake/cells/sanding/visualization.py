@@ -4,9 +4,10 @@ constraints turn green)."""
 
 from __future__ import annotations
 
-from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams, Role, SceneGraph
+from pydrake.geometry import Meshcat, SceneGraph
 from pydrake.systems.framework import DiagramBuilder, LeafSystem, OutputPort
 
+from hrc_drake.cells.common.visualization import add_scene_visualizer
 from hrc_drake.cells.sanding.overlays import SandingOverlays
 from hrc_drake.systems.controller.priority_controller import PriorityController
 
@@ -15,10 +16,7 @@ def add_sanding_visualization(builder: DiagramBuilder, scene_graph: SceneGraph, 
                               cfg, X_WO: OutputPort, ctrl: PriorityController,
                               proximity: LeafSystem) -> SandingOverlays:
     """Adds the recordable visualizer and the overlays; returns the overlays system."""
-    meshcat.Delete()
-    MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat, MeshcatVisualizerParams(
-        publish_period=1.0 / cfg.visualization.recording_fps, role=Role.kIllustration,
-        prefix="visualizer"))
+    add_scene_visualizer(builder, scene_graph, meshcat, fps=cfg.visualization.recording_fps)
     l1 = cfg.level1
     ov = builder.AddNamedSystem("overlays", SandingOverlays(
         meshcat, l1.center, l1.W, l1.H, l1.M, l1.m, period=cfg.visualization.overlay_period))
