@@ -91,8 +91,10 @@ class MeshcatPage:
         kb = self.page.keyboard
         end = time.monotonic() + seconds
         kb.down(key)
-        while time.monotonic() < end:
+        while True:
             time.sleep(repeat)
+            if time.monotonic() >= end:
+                break
             kb.down(key)        # a held key's auto-repeat (KeyboardEvent.repeat)
         kb.up(key)
 

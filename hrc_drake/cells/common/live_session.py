@@ -8,7 +8,8 @@ steps polls the page:
 - "pause / resume (P)": the simulation stops advancing until it is pressed again;
 - "stop and save the run (X)": the run ends here, and writes its outputs as any run does;
 - each LiveAction's button: its callback gets the root context at the current time (changes of
-  the context the diagram cannot make itself; e.g. a new relocation move of the stand).
+  the context the diagram cannot make itself; e.g. a new relocation move of the stand) and may
+  return a line for the terminal (what it did).
 Every `rate_window` s of wall time it measures simulated s per wall s; below `slow_ratio` of
 the target it says so in the terminal and on the page (a button labelled with the measured rate,
 replaced at each window; removed when the machine keeps up again).
@@ -31,11 +32,12 @@ STOP_BUTTON = ("stop and save the run (X)", "KeyX")
 
 @dataclass
 class LiveAction:
-    """A page button (label, key code) and what pressing it does to the root context."""
+    """A page button (label, key code) and what pressing it does to the root context (the
+    callback may return what it did, for the terminal)."""
 
     label: str
     key: str
-    callback: Callable[[Context], None]
+    callback: Callable[[Context], str | None]
 
 
 class LiveSession:
@@ -112,9 +114,10 @@ class LiveSession:
                 wall_w, sim_w = time.perf_counter(), ctx.get_time()
             for a in self.actions:
                 if self._pressed(a.label):
-                    a.callback(ctx)
+                    said = a.callback(ctx)
                     self.action_log.append((ctx.get_time(), a.label))
-                    self.stream.write(f"[interactive] {a.label} at t = {ctx.get_time():.2f} s\n")
+                    self.stream.write(f"[interactive] {a.label} at t = {ctx.get_time():.2f} s"
+                                      + (f": {said}" if said else "") + "\n")
             if paused:
                 time.sleep(0.05)
                 continue

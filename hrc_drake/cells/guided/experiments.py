@@ -96,17 +96,15 @@ class GuidedTreatment(Experiment):
         (the support unlocked, PD-held, moved to plate.held_q over plate.lift_duration, as at
         lift_time in the scripted run), or puts it back."""
         ref, lock, plate = cell.systems["support_reference"], cell.systems["lock_support"], ctx.config.plate
-        state = {"held": False}
 
-        def lift(root_context) -> None:
-            t = root_context.get_time()
-            target = list(ref.script.initial) if state["held"] else list(plate.held_q)
-            if not ref.move_to(t, target, plate.lift_duration):
-                print("[interactive] the plate is still moving; ignored", flush=True)
-                return
-            if not state["held"]:
+        def lift(root_context) -> str:
+            target = ref.toggle(root_context.get_time(), plate.held_q, plate.lift_duration)
+            if target is None:
+                return "the plate is still moving: ignored"
+            if target != list(ref.script.initial):     # taken off the table: the support gives way
                 lock(root_context, False)
-            state["held"] = not state["held"]
+                return "someone lifts the plate and holds it"
+            return "the plate is put back on the table (held there)"
 
         return [LiveAction("lift the plate / put it back (R)", "KeyR", lift)]
 

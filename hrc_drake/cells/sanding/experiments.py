@@ -199,15 +199,12 @@ class SandingExperiment(Experiment):
 
     def live_actions(self, cell: Cell, ctx: RunContext) -> list[LiveAction]:
         """"relocate the door (R)": the stand moves the door (minimum jerk, RELOCATION_DURATION s)
-        to LIVE_RELOCATION_TARGET, or back home if it is there."""
+        to LIVE_RELOCATION_TARGET, or back home if it is away."""
         stand = cell.systems["stand"]
-        home = [0.0, 0.0, 0.0, 0.0]
 
-        def relocate(root_context) -> None:
-            q_now = stand.script.evaluate(root_context.get_time())[0]
-            target = home if np.linalg.norm(q_now - home) > 1e-6 else self.LIVE_RELOCATION_TARGET
-            if not stand.move_to(root_context.get_time(), target, self.RELOCATION_DURATION):
-                print("[interactive] the door is still moving; relocation ignored", flush=True)
+        def relocate(root_context) -> str:
+            target = stand.toggle(root_context.get_time(), self.LIVE_RELOCATION_TARGET, self.RELOCATION_DURATION)
+            return "the door is still moving: ignored" if target is None else f"the stand moves to {target}"
 
         return [LiveAction("relocate the door / move it back (R)", "KeyR", relocate)]
 

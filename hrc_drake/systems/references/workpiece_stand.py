@@ -94,19 +94,21 @@ class WorkpieceStandTrajectory(LeafSystem):
     def script(self) -> RelocationScript:
         return self._script
 
-    def move_to(self, t: float, target, duration: float) -> bool:
-        """Appends a move from time t to `target` over `duration` s (an interactive run's
-        relocation, hrc_drake/cells/common/live_session.py); False (nothing changed) while an
-        earlier move is still under way. The output is a function of time only, so the next
-        evaluation follows the new move."""
+    def toggle(self, t: float, away, duration: float) -> list[float] | None:
+        """An interactive run's relocation (hrc_drake/cells/common/live_session.py): from time t,
+        a move over `duration` s to `away` if the support is at its initial pose, else back to
+        it. Returns the target, or None (nothing changed) while an earlier move is under way.
+        The output is a function of time only, so the next evaluation follows the new move."""
         if t < self._script.end_time():
-            return False
-        moves = self._script.moves + [RelocationMove(t_start=float(t), duration=float(duration),
-                                                     target=[float(v) for v in target])]
-        script = RelocationScript(initial=list(self._script.initial), moves=moves)
+            return None
+        home = [float(v) for v in self._script.initial]
+        at_home = np.allclose(self._script.evaluate(t)[0], home, atol=1e-9)
+        target = [float(v) for v in away] if at_home else home
+        moves = self._script.moves + [RelocationMove(t_start=float(t), duration=float(duration), target=target)]
+        script = RelocationScript(initial=home, moves=moves)
         script.validate()
         self._script = script
-        return True
+        return target
 
     def _calc_desired(self, context: Context, out: BasicVector) -> None:
         q, v = self._script.evaluate(context.get_time())
