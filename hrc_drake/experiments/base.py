@@ -68,9 +68,13 @@ class RunResult:
     replay_html: str | None = None
     metrics: dict[str, float] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    #: the simulated time reached, when it differs from the run's duration (an interactive run
+    #: stopped from the page); None = the whole duration
+    simulated_seconds: float | None = None
 
 
 CheckFunction = Callable[..., list[Check]]
+FigureFunction = Callable[..., list[Path]]
 
 
 def _guarded(f: CheckFunction, signals: dict[str, np.ndarray], cfg: Any, **kw: Any) -> list[Check]:
@@ -83,7 +87,6 @@ def _guarded(f: CheckFunction, signals: dict[str, np.ndarray], cfg: Any, **kw: A
         name = "check" if name == "<lambda>" else name
         return [Check(f"{name}_error", float("nan"), "runs without error", False,
                       f"the check function {name} raised {type(e).__name__}: {e}")]
-FigureFunction = Callable[..., list[Path]]
 
 
 class Experiment:
@@ -169,7 +172,7 @@ class Experiment:
         signals = sim.signals
         self.derive_signals(signals, ctx.config)
         metrics = dict(sim.metrics)
-        metrics.update(simulated_seconds=sim.duration, pauses=float(session.pauses),
+        metrics.update(pauses=float(session.pauses),
                        slow_fraction=(session.slow_windows / session.windows if session.windows else 0.0))
         notes = [f"interactive run: a person guided it from the Meshcat page for {sim.duration:.1f} s"
                  + (" (stopped from the page)" if session.stopped_at is not None else "")
@@ -178,7 +181,8 @@ class Experiment:
             notes.append(f"the machine ran below {session.slow_ratio:g} x real time in "
                          f"{session.slow_windows} of {session.windows} {session.rate_window:g}-s windows")
         notes += [f"t = {t:.2f} s: {label}" for t, label in session.action_log]
-        return RunResult(signals=signals, replay_html=sim.replay_html, metrics=metrics, notes=notes)
+        return RunResult(signals=signals, replay_html=sim.replay_html, metrics=metrics, notes=notes,
+                         simulated_seconds=sim.duration)
 
     def live_actions(self, cell: Cell, ctx: RunContext) -> list:
         """The page buttons of an interactive run besides pause and stop (LiveAction list)."""

@@ -104,8 +104,8 @@ def run_experiment(name: str, out_dir: Path, duration: float | None = None,
                              + ", ".join(usable))
         if not live_meshcat:
             raise UsageError("--interactive: needs --meshcat (the page the operator guides the robot from)")
-        if teleop is None and exp.teleop_modes:
-            teleop = exp.teleop_modes[-1]
+        if teleop is None and exp.teleop_modes:     # keys by default: every browser has them
+            teleop = "keys" if "keys" in exp.teleop_modes else exp.teleop_modes[0]
     if teleop is not None:
         if teleop not in exp.teleop_modes:
             raise UsageError(f"--teleop: {name} takes " + (f"one of {', '.join(exp.teleop_modes)}"
@@ -132,7 +132,8 @@ def run_experiment(name: str, out_dir: Path, duration: float | None = None,
     wall = time.perf_counter() - wall0
 
     write_signals(out_dir / "signals.npz", result.signals)
-    duration = float(result.metrics.get("simulated_seconds", duration))
+    if result.simulated_seconds is not None:
+        duration = float(result.simulated_seconds)
     checks = exp.free_checks(result.signals, cfg) if interactive else exp.checks(result.signals, cfg)
     non_finite = _non_finite_report(result.signals)
     checks.append(Check("signals_finite", float(len(non_finite)), "== 0", not non_finite,

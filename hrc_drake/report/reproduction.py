@@ -127,27 +127,33 @@ def _claim_rows(rep: ExperimentReport) -> list[tuple[Claim, str, list[dict[str, 
     return rows
 
 
-def _totals(reports: list[ExperimentReport]) -> dict[str, int]:
+INTRO = ("Every claim of the three papers this project simulates, quoted, beside what the simulation "
+         "measured (`make reproduce`: every experiment at full length). A claim holds when every check "
+         "that tests it passes. Each check's limit is fixed before the run, from the paper's numbers "
+         "or the parameters.")
+
+
+def _totals_line(reports: list[ExperimentReport]) -> str:
+    """The claims by verdict and the checks passed, in one sentence."""
     t = {HOLDS: 0, FAILS: 0, UNCHECKED: 0, NOT_RUN: 0}
     for r in reports:
         for c in r.claims:
             t[r.verdict(c)] += 1
-    return t
-
-
-# ------------------------------------------------------------------------------------ Markdown
-def _md(reports: list[ExperimentReport], outputs: dict[str, tuple[list[str], str | None]]) -> str:
-    L = ["# Reproduction report", "",
-         "Every claim of the three papers this project simulates, quoted, beside what the simulation "
-         "measured (`make reproduce`: every experiment at full length). A claim holds when every check "
-         "that tests it passes. Each check's limit is fixed before the run, from the paper's numbers "
-         "or the parameters.", ""]
-    t = _totals(reports)
     runs = [r for r in reports if r.summary is not None]
     n_checks = sum(len(r.checks) for r in runs)
     n_pass = sum(sum(c["passed"] for c in r.checks.values()) for r in runs)
-    L += [f"Claims: {t[HOLDS]} hold, {t[FAILS]} do not hold, {t[UNCHECKED]} not checked, {t[NOT_RUN]} not run. "
-          f"Checks: {n_pass} of {n_checks} pass over {len(runs)} of {len(reports)} experiments.", ""]
+    return (f"Claims: {t[HOLDS]} hold, {t[FAILS]} do not hold, {t[UNCHECKED]} not checked, {t[NOT_RUN]} not run. "
+            f"Checks: {n_pass} of {n_checks} pass over {len(runs)} of {len(reports)} experiments.")
+
+
+# ------------------------------------------------------------------------------------ Markdown
+def _md_check(k: dict[str, Any]) -> str:
+    return (f"- `{k['name']}` = {_fmt(k['value'])} (limit {k['limit']}): "
+            f"{'pass' if k['passed'] else 'FAIL'}. {k.get('description', '')}")
+
+
+def _md(reports: list[ExperimentReport], outputs: dict[str, tuple[list[str], str | None]]) -> str:
+    L = ["# Reproduction report", "", INTRO, "", _totals_line(reports), ""]
     L += ["| experiment | where | claim | checks | verdict |", "|---|---|---|---|---|"]
     for r in reports:
         for c, verdict, found, _ in _claim_rows(r):
@@ -167,17 +173,14 @@ def _md(reports: list[ExperimentReport], outputs: dict[str, tuple[list[str], str
                   f"({'all checks pass' if s['passed'] else 'a check fails'}).", ""]
             for c, verdict, found, missing in _claim_rows(r):
                 L += [f"> “{c.quote}” ({c.where})", "", f"**{verdict}**" + (":" if found else "")]
-                for k in found:
-                    L.append(f"- `{k['name']}` = {_fmt(k['value'])} (limit {k['limit']}): "
-                             f"{'pass' if k['passed'] else 'FAIL'}. {k.get('description', '')}")
+                L += [_md_check(k) for k in found]
                 for n in missing:
                     L.append(f"- `{n}`: not in this run's checks")
                 L.append("")
             extra = r.unclaimed_checks()
             if extra:
                 L += ["Checks the paper does not state:", ""]
-                L += [f"- `{k['name']}` = {_fmt(k['value'])} (limit {k['limit']}): "
-                      f"{'pass' if k['passed'] else 'FAIL'}. {k.get('description', '')}" for k in extra]
+                L += [_md_check(k) for k in extra]
                 L.append("")
             if s.get("notes"):
                 L += ["Where the simulation differs, and notes of the run:", ""]
@@ -207,17 +210,7 @@ def _e(x: Any) -> str:
 def _html(reports: list[ExperimentReport], outputs: dict[str, tuple[list[str], str | None]]) -> str:
     H = ["<!DOCTYPE html><html><head><meta charset='utf-8'><title>Reproduction report</title>",
          f"<style>{_CSS}</style></head><body><h1>Reproduction report</h1>",
-         "<p>Every claim of the three papers this project simulates, quoted, beside what the simulation "
-         "measured (<code>make reproduce</code>: every experiment at full length). A claim holds when every "
-         "check that tests it passes. Each check's limit is fixed before the run, from the paper's numbers "
-         "or the parameters.</p>"]
-    t = _totals(reports)
-    runs = [r for r in reports if r.summary is not None]
-    n_checks = sum(len(r.checks) for r in runs)
-    n_pass = sum(sum(c["passed"] for c in r.checks.values()) for r in runs)
-    H.append(f"<p>Claims: {t[HOLDS]} hold, {t[FAILS]} do not hold, {t[UNCHECKED]} not checked, "
-             f"{t[NOT_RUN]} not run. Checks: {n_pass} of {n_checks} pass over {len(runs)} of "
-             f"{len(reports)} experiments.</p>")
+         f"<p>{_e(INTRO)}</p>", f"<p>{_e(_totals_line(reports))}</p>"]
     H.append("<table><tr><th>experiment</th><th>where</th><th>claim</th><th>checks</th><th>verdict</th></tr>")
     for r in reports:
         for c, verdict, _, _ in _claim_rows(r):

@@ -304,5 +304,6 @@ def free_teleop_checks(signals: dict, cfg: Any) -> list[Check]:
     """What holds whatever the person at the page commands (`--interactive`): the WR boundary
     within its band (003 Eq 30), the WR angles within their limits plus band (Eqs 36-38), the
     brush on the board (Eq 45), finite commands; the limits of the scripted experiments."""
-    return (wr_boundary_checks(signals, cfg)[:1] + wr_orientation_checks(signals, cfg, require_each=False)
+    return ([c for c in wr_boundary_checks(signals, cfg) if c.name == "wr_boundary_within_band"]
+            + wr_orientation_checks(signals, cfg, require_each=False)
             + str_boundary_checks(signals, cfg) + finite_checks(signals, cfg))

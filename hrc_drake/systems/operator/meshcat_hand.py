@@ -3,8 +3,9 @@
 handle, played by whoever has the Meshcat page open).
 
 A drop-in replacement of the scripted HandModel (hrc_drake/systems/operator/hand_model.py): the
-same ports ("body_poses", "body_spatial_velocities" in; "applied_forces", "F_hand_W",
-"hand_target_W", "attached" out), so the cell, its sensors and its logs do not change. The force
+same outputs ("applied_forces", "F_hand_W", "hand_target_W", "attached"; input "body_poses": a
+push needs the grip frame's axes, not its velocity), so the cell, its sensors and its logs do not
+change. The force
 is applied at the grip frame G as an ExternallyAppliedSpatialForce; the guidance sensor measures
 it physically, as it measures the scripted hand.
 
@@ -36,7 +37,6 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import Meshcat
 from pydrake.math import RigidTransform
-from pydrake.multibody.math import SpatialVelocity
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce, MultibodyPlant
 from pydrake.multibody.tree import Frame
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem
@@ -107,8 +107,6 @@ class MeshcatHand(LeafSystem):
         self._p_BG = X_BG.translation().copy()
         self._R_BG = X_BG.rotation()
         self._poses = self.DeclareAbstractInputPort("body_poses", AbstractValue.Make([RigidTransform()]))
-        self._vels = self.DeclareAbstractInputPort("body_spatial_velocities",
-                                                   AbstractValue.Make([SpatialVelocity()]))
         self._x = self.DeclareDiscreteState(_Layout.SIZE)
         self.DeclarePeriodicDiscreteUpdateEvent(self._T, 0.0, self._update)
         self.DeclareAbstractOutputPort(
@@ -124,15 +122,6 @@ class MeshcatHand(LeafSystem):
         meshcat.AddSlider(FORCE_SLIDER, 0.0, float(max_force), 1.0, float(min(force, max_force)),
                           "BracketLeft", "BracketRight")
         meshcat.AddSlider(TORQUE_SLIDER, 0.0, float(max_torque), 0.1, float(min(torque, max_torque)))
-
-    def remove_controls(self) -> None:
-        """Deletes the hand's buttons and sliders from the page."""
-        for label, _, _, _ in PUSH_KEYS:
-            self._mc.DeleteButton(label)
-        self._mc.DeleteButton(WEIGHT_BUTTON[0])
-        self._mc.DeleteButton(HANDOVER_BUTTON[0])
-        self._mc.DeleteSlider(FORCE_SLIDER)
-        self._mc.DeleteSlider(TORQUE_SLIDER)
 
     # ----------------------------------------------------------------- helpers
     def _grip(self, context: Context) -> tuple[np.ndarray, np.ndarray]:
@@ -213,7 +202,5 @@ def add_meshcat_hand(builder, plant: MultibodyPlant, grip_frame: Frame, meshcat:
     """Adds a MeshcatHand on `grip_frame`, wired to `plant` as add_hand wires the scripted hand."""
     hand = builder.AddNamedSystem(name, MeshcatHand(plant, grip_frame, meshcat, **kwargs))
     builder.Connect(plant.get_body_poses_output_port(), hand.GetInputPort("body_poses"))
-    builder.Connect(plant.get_body_spatial_velocities_output_port(),
-                    hand.GetInputPort("body_spatial_velocities"))
     builder.Connect(hand.GetOutputPort("applied_forces"), plant.get_applied_spatial_force_input_port())
     return hand
