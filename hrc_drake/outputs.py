@@ -14,19 +14,25 @@ from typing import Any, Sequence
 
 import numpy as np
 from pydrake.systems.framework import Context, DiagramBuilder, OutputPort
-from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
+from pydrake.systems.primitives import LogVectorOutput, VectorLogSink, ZeroOrderHold
 
 
 class SignalRecorder:
     """Logs named vector output ports of one group at a fixed period.
 
-    Row k of every signal belongs to controller tick t_k = k·period. Drake publishes a periodic
-    log at the end of the step that reaches t_k, before the discrete updates at t_k run, so a port
-    that outputs a controller's *discrete state* shows at t_k the value computed at t_(k−1). Add
-    such ports with `held=True`: their samples are moved one row earlier, so that the row of t_k
-    holds the value computed at t_k from the measurements at t_k (the last row, not yet computed,
-    is dropped from every signal). Ports computed directly from the plant state (measurements,
-    kinematics, feedthrough) are added with `held=False`.
+    Row k of every signal belongs to controller tick t_k = k·period and holds the value the tick
+    computed or read at t_k. Drake publishes a periodic log at the end of the step that reaches
+    t_k, before the discrete updates at t_k run, so a port that outputs a controller's *discrete
+    state* shows at t_k the value computed at t_(k−1). Add such ports with `held=True`: their
+    samples are moved one row earlier, so that the row of t_k holds the value computed at t_k from
+    the measurements at t_k (the last row, not yet computed, is dropped from every signal).
+
+    Every other port (measurements, kinematics, a level's feedthrough output) is sampled by a
+    ZeroOrderHold updated at the ticks (Drake's C++ primitive) and logged as held: the sample is
+    taken in the tick's own discrete update, from the same context the controller evaluates, so
+    the logged value is the one the controller used and the log reads no Python system again
+    (without it, the publish before the update would evaluate the kinematics, the levels and
+    the solver once more per tick, at the state before the plant's update).
 
     Args:
         builder: the diagram builder the sinks are added to.
@@ -45,6 +51,11 @@ class SignalRecorder:
         """Logs `port` (or the `indices` of it) as GROUP/name; `held` for discrete-state outputs."""
         if name in self._sinks or name == "time":
             raise ValueError(f"signal {self.group}/{name} added twice")
+        if not held:
+            zoh = self._builder.AddSystem(ZeroOrderHold(self.period, port.size()))
+            zoh.set_name(f"sample_{self.group}_{name}")
+            self._builder.Connect(port, zoh.get_input_port())
+            port, held = zoh.get_output_port(), True
         sink = LogVectorOutput(port, self._builder, publish_period=self.period)
         sink.set_name(f"log_{self.group}_{name}")
         self._sinks[name] = (sink, None if indices is None else list(indices), held)

@@ -55,3 +55,37 @@ def reach_tick_fixture():
 @pytest.fixture(scope="session", name="run_tick_updates")
 def run_tick_updates_fixture():
     return run_tick_updates
+
+
+# --- the suite's wall time, for `hrc-drake bench` (goal "test suite": `make test` under 6 min)
+_SUITE_T0: list[float] = []
+
+
+def pytest_sessionstart(session):
+    import time
+
+    _SUITE_T0.append(time.perf_counter())
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """The controller process (not an xdist worker) writes runs/test-suite.json: wall seconds of
+    the whole session, the numbers of tests and workers, the exit status."""
+    import json
+    import os
+    import time
+    from pathlib import Path
+
+    if hasattr(session.config, "workerinput") or not _SUITE_T0:
+        return
+    reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+    stats = {k: len(v) for k, v in (reporter.stats.items() if reporter else []) if k in ("passed", "failed", "skipped", "error")}
+    record = {"wall_seconds": time.perf_counter() - _SUITE_T0[0], "exit_status": int(exitstatus),
+              "workers": getattr(session.config.option, "numprocesses", None) or 0,
+              "selected": session.testscollected, "outcomes": stats,
+              "args": list(session.config.invocation_params.args), "finished_at": time.time(),
+              "cpu_count": os.cpu_count()}
+    out = Path(session.config.rootpath) / "runs" / "test-suite.json"
+    if session.testscollected < 500 or session.config.option.keyword or session.config.option.markexpr:
+        return  # only whole-suite runs are the suite's time (not a file or a -k selection)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(record, indent=2) + "\n")

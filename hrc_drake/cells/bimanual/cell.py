@@ -121,6 +121,19 @@ def str_levels(cfg: BimanualCellConfig) -> list[tuple[str, object]]:
     ]
 
 
+def add_plant_and_scene(builder: DiagramBuilder, cfg: BimanualCellConfig):
+    """The cell's simulation plant (discrete, SAP, hydroelastic with fallback) with its scene,
+    finalized: (plant, scene_graph, BimanualScene). Also the physics floor's
+    (cells/bimanual/physics_floor.py)."""
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=cfg.plant_dt, discrete_contact_approximation="sap",
+        contact_model="hydroelastic_with_fallback"), builder)
+    plant.set_name("plant")
+    scene = add_bimanual_scene(plant, scene_graph, cfg.scene)
+    plant.Finalize()
+    return plant, scene_graph, scene
+
+
 def build_bimanual_cell(cfg: BimanualCellConfig, meshcat: Meshcat | None = None, seed: int = 0,
                         teleop: str | None = None) -> Cell:
     """Builds the bimanual diagram (module docstring); cfg validated here. teleop ("gamepad" |
@@ -130,12 +143,7 @@ def build_bimanual_cell(cfg: BimanualCellConfig, meshcat: Meshcat | None = None,
     if teleop is not None and meshcat is None:
         raise ValueError("live teleoperation needs a Meshcat")
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
-        time_step=cfg.plant_dt, discrete_contact_approximation="sap",
-        contact_model="hydroelastic_with_fallback"), builder)
-    plant.set_name("plant")
-    scene = add_bimanual_scene(plant, scene_graph, cfg.scene)
-    plant.Finalize()
+    plant, scene_graph, scene = add_plant_and_scene(builder, cfg)
     wr_cp, wr_frame = build_wr_control_plant(cfg.scene)
     str_cp, tcp = build_str_control_plant()
     q_w0, q_s0 = start_configurations(cfg, (wr_cp, wr_frame), (str_cp, tcp))

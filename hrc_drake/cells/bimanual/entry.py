@@ -7,6 +7,7 @@ from pydrake.systems.framework import Diagram
 
 from hrc_drake.cells.bimanual.benchmarks import cases
 from hrc_drake.cells.bimanual.cell import build_bimanual_cell
+from hrc_drake.cells.bimanual.physics_floor import build_bimanual_physics_floor
 from hrc_drake.cells.bimanual.config import BimanualCellConfig
 from hrc_drake.experiments.cell_entry import CellEntry
 
@@ -25,4 +26,6 @@ def _experiments() -> list:
     return experiments()
 
 
-CELL = CellEntry(name="bimanual_cell", experiments=_experiments, diagram=default_diagram, bench_cases=cases)
+CELL = CellEntry(name="bimanual_cell", experiments=_experiments, diagram=default_diagram, bench_cases=cases,
+                 physics_floor=build_bimanual_physics_floor, floor_experiment="bimanual-teleop",
+                 floor_overrides=())

@@ -97,6 +97,27 @@ def _bump_position_O(cfg: GuidedCellConfig, center: np.ndarray) -> np.ndarray:
     return (X_WO.inverse() @ p_W)[:2]
 
 
+def add_plant_and_scene(builder: DiagramBuilder, cfg: GuidedCellConfig, control_plant, tcp_out):
+    """The cell's simulation plant (discrete, SAP, hydroelastic with fallback) with its scene
+    (and the bump of the circle path when configured), finalized, the support's held-phase PD
+    gains set: (plant, scene_graph, GuidedScene). Also the physics floor's
+    (cells/guided/physics_floor.py)."""
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=cfg.plant_dt, discrete_contact_approximation="sap",
+        contact_model="hydroelastic_with_fallback"), builder)
+    plant.set_name("plant")
+    scene = add_guided_scene(plant, scene_graph, GuidedSceneParams(
+        tool_modulus=cfg.contact.face_modulus, head_stiffness=cfg.contact.head_stiffness))
+    if cfg.path.enabled and cfg.path.bump_height > 0:
+        circle_center = _circle_center(cfg, control_plant, tcp_out)
+        add_bump(plant, scene_graph, scene, _bump_position_O(cfg, circle_center),
+                 cfg.path.bump_height, cfg.path.bump_radius)
+    plant.Finalize()
+    # the held phase's gains (model values in pydrake 1.51; unused while the joints are locked)
+    set_support_gains(plant, scene.support, cfg.plate.held_kp, cfg.plate.held_kd)
+    return plant, scene_graph, scene
+
+
 def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
                       operator_script: OperatorScript | None = None, seed: int = 0,
                       live_hand: bool = False) -> Cell:
@@ -109,20 +130,9 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
     operator_script.validate()
     T_s, n = cfg.T_s, NUM_JOINTS
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
-        time_step=cfg.plant_dt, discrete_contact_approximation="sap",
-        contact_model="hydroelastic_with_fallback"), builder)
-    plant.set_name("plant")
-    scene = add_guided_scene(plant, scene_graph, GuidedSceneParams(
-        tool_modulus=cfg.contact.face_modulus, head_stiffness=cfg.contact.head_stiffness))
     control_plant, tcp_out = build_control_plant()
+    plant, scene_graph, scene = add_plant_and_scene(builder, cfg, control_plant, tcp_out)
     circle_center = _circle_center(cfg, control_plant, tcp_out)
-    if cfg.path.enabled and cfg.path.bump_height > 0:
-        add_bump(plant, scene_graph, scene, _bump_position_O(cfg, circle_center),
-                 cfg.path.bump_height, cfg.path.bump_radius)
-    plant.Finalize()
-    # the held phase's gains (model values in pydrake 1.51; unused while the joints are locked)
-    set_support_gains(plant, scene.support, cfg.plate.held_kp, cfg.plate.held_kd)
     q0 = np.asarray(cfg.robot.q0, float)
 
     # --- the sensors (§7.1: Nano25 guide sensor above the handle, treatment sensor above the tool)

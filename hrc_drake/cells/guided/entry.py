@@ -7,6 +7,7 @@ from pydrake.systems.framework import Diagram
 
 from hrc_drake.cells.guided.benchmarks import cases
 from hrc_drake.cells.guided.cell import build_guided_cell
+from hrc_drake.cells.guided.physics_floor import build_guided_physics_floor
 from hrc_drake.cells.guided.config import GuidedCellConfig
 from hrc_drake.experiments.cell_entry import CellEntry
 
@@ -26,4 +27,6 @@ def _experiments() -> list:
     return [GuidedTreatment(), GuidedChattering()]
 
 
-CELL = CellEntry(name="guided_cell", experiments=_experiments, diagram=default_diagram, bench_cases=cases)
+CELL = CellEntry(name="guided_cell", experiments=_experiments, diagram=default_diagram, bench_cases=cases,
+                 physics_floor=build_guided_physics_floor, floor_experiment="guided-treatment",
+                 floor_overrides=())

@@ -78,13 +78,7 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     relocation_script.validate()
     T_s = cfg.T_s
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
-        time_step=cfg.plant_dt, discrete_contact_approximation="sap",
-        contact_model="hydroelastic_with_fallback"), builder)
-    plant.set_name("plant")
-    scene = add_sanding_scene(plant, scene_graph, cfg)
-    plant.Finalize()
-    set_stand_gains(plant, scene.stand, cfg.workpiece.stand_kp, cfg.workpiece.stand_kd)
+    plant, scene_graph, scene = add_plant_and_scene(builder, cfg)
     mesh, panel_body = door_panel(), plant.GetBodyByName("door_panel", scene.panel)
     control_plant, tcp_c = build_control_plant()
     stand_q0 = np.asarray(relocation_script.initial, float)
@@ -148,6 +142,20 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
                 initial_positions=[(scene.robot, q0), (scene.stand, stand_q0)],
                 initializers=[pose_src.initialize] if pose_src.initialize else [], meshcat=meshcat,
                 recording_fps=cfg.visualization.recording_fps, systems=systems, chunk_seconds=5.0)
+
+
+def add_plant_and_scene(builder: DiagramBuilder, cfg: SandingCellConfig):
+    """The cell's simulation plant (discrete, SAP, hydroelastic with fallback) with its scene,
+    finalized, the stand's PD gains set: (plant, scene_graph, SandingScene). Also the physics
+    floor's (cells/sanding/physics_floor.py)."""
+    plant, scene_graph = AddMultibodyPlant(MultibodyPlantConfig(
+        time_step=cfg.plant_dt, discrete_contact_approximation="sap",
+        contact_model="hydroelastic_with_fallback"), builder)
+    plant.set_name("plant")
+    scene = add_sanding_scene(plant, scene_graph, cfg)
+    plant.Finalize()
+    set_stand_gains(plant, scene.stand, cfg.workpiece.stand_kp, cfg.workpiece.stand_kd)
+    return plant, scene_graph, scene
 
 
 def sanding_levels(cfg: SandingCellConfig, R_WN: RotationMatrix) -> list[tuple[str, PriorityLevel]]:

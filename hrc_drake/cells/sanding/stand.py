@@ -32,10 +32,16 @@ def add_stand_drive(builder: DiagramBuilder, plant: MultibodyPlant, stand: Model
     lifted mass (z joint); returns the trajectory system ("desired_state", "stand_q")."""
     traj = builder.AddNamedSystem("workpiece_stand", WorkpieceStandTrajectory(script))
     builder.Connect(traj.GetOutputPort("desired_state"), plant.get_desired_state_input_port(stand))
+    ff = builder.AddNamedSystem("stand_gravity_feedforward",
+                                ConstantVectorSource(stand_gravity_feedforward(plant, stand, panel_body)))
+    builder.Connect(ff.get_output_port(), plant.get_actuation_input_port(stand))
+    return traj
+
+
+def stand_gravity_feedforward(plant: MultibodyPlant, stand: ModelInstanceIndex, panel_body: RigidBody) -> np.ndarray:
+    """The stand's actuation feed-forward: the weight of what its z joint lifts (the z and yaw
+    links and the panel) on the z actuator, zero on x, y and yaw."""
     lift_mass = sum(plant.get_body(b).default_mass() for b in plant.GetBodyIndices(stand)
                     if plant.get_body(b).name() in _LIFTED) + panel_body.default_mass()
     g = float(-plant.gravity_field().gravity_vector()[2])
-    ff = builder.AddNamedSystem("stand_gravity_feedforward",
-                                ConstantVectorSource(np.array([0.0, 0.0, lift_mass * g, 0.0])))
-    builder.Connect(ff.get_output_port(), plant.get_actuation_input_port(stand))
-    return traj
+    return np.array([0.0, 0.0, lift_mass * g, 0.0])

@@ -1,0 +1,80 @@
+"""The physics floor of a cell: its plant, scene and contact with every controller replaced by a
+constant joint command, the cost no controller can beat (`hrc-drake bench`, goal "physics").
+
+A cell's floor (cells/<cell>/physics_floor.py) builds the same MultibodyPlant (same
+MultibodyPlantConfig: time step, SAP, hydroelastic with fallback), the same scene, collision
+filters and PD gains as the cell's builder, and then, for each arm, the same joint tracking
+loop (hrc_drake/systems/controller/joint_tracking.py: the plant's implicit PD actuators and the
+model feed-forward) fed a constant desired state [q0, 0] instead of the priority controller's
+command. Fixtures (the sanding stand, the guided cell's support) get their constant
+reference. Nothing else: no kinematics, levels, solver or integrator, no sensors, no operator,
+no vision, no loggers. `hrc-drake bench` runs the cell's experiment and its floor for the
+same simulated time and reports both simulated seconds per wall second and their ratio.
+
+The arms stay at their start configuration, so the floor has the contacts of the start pose
+only (none for the sanding and guided tools, which start above the workpiece; the bimanual
+brush starts on the board): it is the floor of the stepping itself, not of a contact phase.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import ModelInstanceIndex
+from pydrake.systems.framework import Context, DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from hrc_drake.cells.common.runtime import Cell
+from hrc_drake.systems.controller.joint_tracking import add_joint_tracking
+
+
+@dataclass(frozen=True)
+class HeldArm:
+    """One arm of the floor: its instance in the plant, its control plant (robot + tool, for the
+    feed-forward), the constant command q0 and the joint servo gains the cell uses."""
+
+    name: str
+    instance: ModelInstanceIndex
+    control_plant: MultibodyPlant
+    q0: np.ndarray
+    kp: Sequence[float] | None
+    kd: Sequence[float] | None
+    T_s: float
+
+
+def hold_arm(builder: DiagramBuilder, plant: MultibodyPlant, arm: HeldArm) -> None:
+    """The cell's joint tracking loop of `arm` with the constant desired state [q0, 0]."""
+    q0 = np.asarray(arm.q0, float)
+    tracking = add_joint_tracking(builder, plant, arm.instance, arm.control_plant, arm.kp, arm.kd,
+                                  command_period=arm.T_s, name=f"{arm.name}.joint_tracking")
+    command = builder.AddNamedSystem(f"{arm.name}.constant_command",
+                                     ConstantVectorSource(np.concatenate([q0, np.zeros(q0.size)])))
+    builder.Connect(command.get_output_port(), tracking.GetInputPort("desired_state"))
+
+
+def hold_fixture(builder: DiagramBuilder, plant: MultibodyPlant, instance: ModelInstanceIndex, name: str,
+                 q: Sequence[float], feedforward: Sequence[float]) -> None:
+    """A PD-actuated fixture (stand, support) at the constant reference q with its actuation
+    feed-forward."""
+    q = np.asarray(q, float)
+    ref = builder.AddNamedSystem(f"{name}.constant_reference",
+                                 ConstantVectorSource(np.concatenate([q, np.zeros(q.size)])))
+    builder.Connect(ref.get_output_port(), plant.get_desired_state_input_port(instance))
+    ff = builder.AddNamedSystem(f"{name}.feedforward", ConstantVectorSource(np.asarray(feedforward, float)))
+    builder.Connect(ff.get_output_port(), plant.get_actuation_input_port(instance))
+
+
+def floor_cell(builder: DiagramBuilder, plant: MultibodyPlant, name: str,
+               initial_positions: list[tuple[ModelInstanceIndex, np.ndarray]],
+               arms: Sequence[HeldArm], initializers: Sequence[Callable[[Context], None]] = ()) -> Cell:
+    """Builds the floor's diagram into a Cell (no recorders) with the cell's initial state; the
+    arms' control plants are kept in `Cell.systems` (the feed-forward systems hold them by
+    reference only)."""
+    diagram = builder.Build()
+    diagram.set_name(f"{name}_physics_floor")
+    return Cell(diagram=diagram, recorders=[], plant=plant, initial_positions=list(initial_positions),
+                initializers=list(initializers), chunk_seconds=0.0,
+                systems={f"{arm.name}.control_plant": arm.control_plant for arm in arms})

@@ -1,0 +1,34 @@
+"""The guided cell's physics floor (hrc_drake/cells/common/physics_floor.py): the cell's plant
+and scene (cell.add_plant_and_scene: Sawyer + two-sensor tool, the plate's support on the table,
+SAP, hydroelastic with fallback), the Sawyer's joint loop at a constant command, the support
+locked on the table as at the start of every run."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import DiagramBuilder
+
+from hrc_drake.cells.common.physics_floor import HeldArm, floor_cell, hold_arm, hold_fixture
+from hrc_drake.cells.common.runtime import Cell
+from hrc_drake.cells.guided.cell import add_plant_and_scene, build_control_plant
+from hrc_drake.cells.guided.config import GuidedCellConfig
+from hrc_drake.cells.guided.scene import ON_TABLE, lock_support, support_gravity_feedforward
+
+
+def build_guided_physics_floor(cfg: GuidedCellConfig, cell: Cell) -> Cell:
+    """The floor of `cell` (built from `cfg`): the same plant and scene and initial state."""
+    builder = DiagramBuilder()
+    control_plant, tcp_out = build_control_plant()
+    plant, _, scene = add_plant_and_scene(builder, cfg, control_plant, tcp_out)
+    start = {int(instance): np.asarray(q, float) for instance, q in cell.initial_positions}
+    # the cell's joint command is q̇_c to a velocity loop (kd; kp the integral gain, 0 = none)
+    q0 = start[int(scene.robot)]
+    kp = cfg.robot.kp if cfg.robot.kp else np.zeros(q0.size)
+    arm = HeldArm("robot", scene.robot, control_plant, q0, kp, cfg.robot.kd, cfg.T_s)
+    hold_arm(builder, plant, arm)
+    hold_fixture(builder, plant, scene.support, "plate_support", ON_TABLE.q, support_gravity_feedforward(plant, scene))
+
+    def on_table(root_context) -> None:
+        lock_support(plant, plant.GetMyMutableContextFromRoot(root_context), scene.support, True, ON_TABLE.q)
+
+    return floor_cell(builder, plant, "guided_cell", cell.initial_positions, [arm], [on_table])
