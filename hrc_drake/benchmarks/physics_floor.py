@@ -1,7 +1,8 @@
 """The physics-floor goal of `hrc-drake bench`: for each cell, the whole diagram without vision
 against its physics floor (hrc_drake/cells/common/physics_floor.py: the same plant, scene and
-contact with constant joint commands instead of the controllers), both in simulated seconds per
-wall second over the same simulated time, in one run. Goal: whole / floor >= 0.8 (the physics is
+contact, the arms replaying the joint commands the controllers gave in that run, by C++
+trajectory sources instead of the controllers), both in simulated seconds per wall second over
+the same simulated time, in one bench run. Goal: whole / floor >= 0.8 (the physics is
 the only real cost)."""
 
 from __future__ import annotations
@@ -16,13 +17,14 @@ FLOOR_RATIO_GOAL = 0.8
 FLOOR_SECONDS = {"quick": 1.0, "full": 4.0}
 
 
-def _rate(cell, seconds: float) -> float:
+def _run(cell, seconds: float):
+    """(simulated s per wall s, signals) of `seconds` of `cell` from its initial state."""
     from hrc_drake.cells.common.runtime import simulate_cell
 
     t0 = time.perf_counter()
     out = simulate_cell(cell, seconds)
     wall = out.wall_seconds if out.wall_seconds > 0 else time.perf_counter() - t0
-    return out.duration / wall
+    return out.duration / wall, out.signals
 
 
 def floor_rows(quick: bool, only: tuple[str, ...] = ()) -> list[dict]:
@@ -43,8 +45,8 @@ def floor_rows(quick: bool, only: tuple[str, ...] = ()) -> list[dict]:
         cfg = resolve_config(exp, list(entry.floor_overrides))
         with tempfile.TemporaryDirectory() as tmp:
             cell = exp.build(RunContext(config=cfg, duration=seconds, seed=0, out_dir=Path(tmp), replay=False))
-            whole = _rate(cell, seconds)
-            floor = _rate(entry.physics_floor(cfg, cell), seconds)
+            whole, signals = _run(cell, seconds)
+            floor, _ = _run(entry.physics_floor(cfg, cell, signals), seconds)
         ratio = whole / floor
         rows.append({"cell": entry.name, "experiment": entry.floor_experiment,
                      "overrides": list(entry.floor_overrides), "simulated_seconds": seconds,

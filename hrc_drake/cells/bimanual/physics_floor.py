@@ -5,6 +5,8 @@ command, the board on the adapter as at the start of every run."""
 
 from __future__ import annotations
 
+from typing import Mapping
+
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 
@@ -12,21 +14,22 @@ from hrc_drake.cells.bimanual.cell import add_plant_and_scene
 from hrc_drake.cells.bimanual.config import BimanualCellConfig
 from hrc_drake.cells.bimanual.scene import (BOARD_BODY, X_W_board_start, build_str_control_plant,
                                             build_wr_control_plant)
-from hrc_drake.cells.common.physics_floor import HeldArm, floor_cell, hold_arm
+from hrc_drake.cells.common.physics_floor import HeldArm, floor_cell, hold_arm, recorded_command
 from hrc_drake.cells.common.runtime import Cell
 
 
-def build_bimanual_physics_floor(cfg: BimanualCellConfig, cell: Cell) -> Cell:
-    """The floor of `cell` (built from `cfg`): the same plant and scene and initial state."""
+def build_bimanual_physics_floor(cfg: BimanualCellConfig, cell: Cell, signals: Mapping[str, np.ndarray] | None = None) -> Cell:
+    """The floor of `cell` (built from `cfg`): the same plant and scene and initial state;
+    with `signals` of a run of it, the arms replay that run's joint commands."""
     builder = DiagramBuilder()
     plant, _, scene = add_plant_and_scene(builder, cfg)
     start = {int(instance): np.asarray(q, float) for instance, q in cell.initial_positions}
     wr_cp, _ = build_wr_control_plant(cfg.scene)
     str_cp, _ = build_str_control_plant()
     arms = [HeldArm("wr", scene.wr_robot, wr_cp, start[int(scene.wr_robot)], cfg.wr.arm.kp, cfg.wr.arm.kd,
-                    cfg.wr.T_w),
+                    cfg.wr.T_w, recorded_command(signals, "wr")),
             HeldArm("str", scene.str_robot, str_cp, start[int(scene.str_robot)], cfg.str.arm.kp, cfg.str.arm.kd,
-                    cfg.str.T_s)]
+                    cfg.str.T_s, recorded_command(signals, "str"))]
     for arm in arms:
         hold_arm(builder, plant, arm)
     board_body = plant.GetBodyByName(BOARD_BODY, scene.board)

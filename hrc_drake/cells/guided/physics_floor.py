@@ -5,18 +5,21 @@ locked on the table as at the start of every run."""
 
 from __future__ import annotations
 
+from typing import Mapping
+
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 
-from hrc_drake.cells.common.physics_floor import HeldArm, floor_cell, hold_arm, hold_fixture
+from hrc_drake.cells.common.physics_floor import HeldArm, floor_cell, hold_arm, recorded_command, hold_fixture
 from hrc_drake.cells.common.runtime import Cell
 from hrc_drake.cells.guided.cell import add_plant_and_scene, build_control_plant
 from hrc_drake.cells.guided.config import GuidedCellConfig
 from hrc_drake.cells.guided.scene import ON_TABLE, lock_support, support_gravity_feedforward
 
 
-def build_guided_physics_floor(cfg: GuidedCellConfig, cell: Cell) -> Cell:
-    """The floor of `cell` (built from `cfg`): the same plant and scene and initial state."""
+def build_guided_physics_floor(cfg: GuidedCellConfig, cell: Cell, signals: Mapping[str, np.ndarray] | None = None) -> Cell:
+    """The floor of `cell` (built from `cfg`): the same plant and scene and initial state;
+    with `signals` of a run of it, the arms replay that run's joint commands."""
     builder = DiagramBuilder()
     control_plant, tcp_out = build_control_plant()
     plant, _, scene = add_plant_and_scene(builder, cfg, control_plant, tcp_out)
@@ -24,7 +27,8 @@ def build_guided_physics_floor(cfg: GuidedCellConfig, cell: Cell) -> Cell:
     # the cell's joint command is q̇_c to a velocity loop (kd; kp the integral gain, 0 = none)
     q0 = start[int(scene.robot)]
     kp = cfg.robot.kp if cfg.robot.kp else np.zeros(q0.size)
-    arm = HeldArm("robot", scene.robot, control_plant, q0, kp, cfg.robot.kd, cfg.T_s)
+    arm = HeldArm("robot", scene.robot, control_plant, q0, kp, cfg.robot.kd, cfg.T_s,
+                  recorded_command(signals, "robot"))
     hold_arm(builder, plant, arm)
     hold_fixture(builder, plant, scene.support, "plate_support", ON_TABLE.q, support_gravity_feedforward(plant, scene))
 
