@@ -91,7 +91,8 @@ def print_goals(goals: dict, stream) -> None:
               f"{v.get('pos_mm_max', float('nan')):.2f} mm ({v.get('accuracy_verdict', '?')})   {v['verdict'].upper()}",
               file=stream)
     for s in goals.get("scaling", []):
-        print(f"  5 scaling {s['what']}: {s['verdict']}", file=stream)
+        verdict = str(s["verdict"]).replace("\n", "\n      ")
+        print(f"  5 scaling {s['what']}:\n      {verdict}", file=stream)
     t = goals.get("suite")
     if t:
         wall = "not measured" if t["wall_seconds"] is None else f"{t['wall_seconds']:.0f} s"

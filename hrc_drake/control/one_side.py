@@ -114,6 +114,7 @@ def solve_with_one_side_rows(
     n: int,
     sv_threshold: float = 1e-6,
     sv_relative: bool = False,
+    solve: Callable[..., TaskPriorityResult] = solve_task_priority,
 ) -> tuple[TaskPriorityResult, list[np.ndarray]]:
     """The priority stack (000 Eqs 4-6) with predictive activation of the one-side rows.
 
@@ -123,6 +124,8 @@ def solve_with_one_side_rows(
             ``predictive_rows``); any further rows are kept as given.
         one_side: per level, its OneSideRows or None.
         n, sv_threshold, sv_relative: as ``solve_task_priority``.
+        solve: the stack solver (default the numpy reference, solve_task_priority; the Drake
+            system passes the compiled one, hrc_drake/control/compiled/task_priority.py).
 
     Returns:
         (result, active): the solution and, per level, the boolean mask of its one-side rows
@@ -144,7 +147,7 @@ def solve_with_one_side_rows(
         return out
 
     total = sum(0 if r is None else r.phi.shape[0] for r in one_side)
-    result = solve_task_priority(assemble(), n, sv_threshold, sv_relative)
+    result = solve(assemble(), n, sv_threshold, sv_relative)
     for _ in range(total):
         added = False
         for i, rows in enumerate(one_side):
@@ -156,5 +159,5 @@ def solve_with_one_side_rows(
                 added = True
         if not added:
             break
-        result = solve_task_priority(assemble(), n, sv_threshold, sv_relative)
+        result = solve(assemble(), n, sv_threshold, sv_relative)
     return result, active

@@ -1,8 +1,10 @@
 """Task-priority solver system: ordered task equations -> commanded joint accelerations.
 
 Resolves the stack A_i q̈_c = b_i, i = 1..K (level 1 = highest priority) with the recursion of
-000 Eqs 4-6 (Table 1 lines 27-31; 001 Eqs 5-7), implemented in
-hrc_drake.control.task_priority.solve_task_priority. The system knows nothing about robots: it
+000 Eqs 4-6 (Table 1 lines 27-31; 001 Eqs 5-7), by the compiled kernel
+hrc_drake.control.compiled.task_priority.solve_task_priority_compiled (numba; equal to the numpy
+reference hrc_drake.control.task_priority.solve_task_priority to rounding, tests/control/
+test_compiled_task_priority.py). The system knows nothing about robots: it
 reads K abstract `TaskEquation` inputs and outputs q̈_c and each level's contribution.
 
 One-side rows (hrc_drake/control/one_side.py): a TaskEquation that carries `one_side` (the
@@ -28,7 +30,8 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem, ValueProducer
 
 from hrc_drake.control.one_side import solve_with_one_side_rows
-from hrc_drake.control.task_priority import TaskPriorityResult, solve_task_priority
+from hrc_drake.control.compiled.task_priority import solve_task_priority_compiled
+from hrc_drake.control.task_priority import TaskPriorityResult
 from hrc_drake.systems.controller.types import TaskEquation
 
 
@@ -131,9 +134,10 @@ class TaskPrioritySolver(LeafSystem):
             pairs.append((A, b))
             one_side.append(rows)
         if any(r is not None for r in one_side):
-            result, active = solve_with_one_side_rows(pairs, one_side, n, self._thr, self._rel)
+            result, active = solve_with_one_side_rows(pairs, one_side, n, self._thr, self._rel,
+                                                      solve=solve_task_priority_compiled)
         else:
-            result = solve_task_priority(pairs, n, self._thr, self._rel)
+            result = solve_task_priority_compiled(pairs, n, self._thr, self._rel)
             active = [np.zeros(0, dtype=bool)] * self._K
         flags = []
         for i, k in enumerate(self._one_side_rows):
