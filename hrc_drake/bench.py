@@ -19,6 +19,7 @@ from typing import Sequence
 
 import numpy as np
 
+from hrc_drake.benchmarks import compiled as compiled_cases
 from hrc_drake.benchmarks import control as control_cases
 from hrc_drake.benchmarks import systems as systems_cases
 from hrc_drake.benchmarks import vision as vision_cases
@@ -51,7 +52,7 @@ def time_case(case: BenchCase, quick: bool) -> dict:
 def collect_cases(quick: bool, only: Sequence[str] = ()) -> list[BenchCase]:
     """The generic cases (control laws, systems, vision), then every registered cell's."""
     cases: list[BenchCase] = []
-    for generic in (control_cases, systems_cases, vision_cases):
+    for generic in (control_cases, compiled_cases, systems_cases, vision_cases):
         cases.extend(generic.cases(quick))
     for cell in cells().values():
         cases.extend(cell.bench_cases(quick))
@@ -130,7 +131,9 @@ def _vision_figure(rows: dict, path: Path) -> None:
     import matplotlib.pyplot as plt
     from hrc_drake.benchmarks.vision import GOALS
 
-    names = list(rows)
+    from hrc_drake.benchmarks.vision import SUMMARY_KEY
+
+    names = [n for n in rows if n != SUMMARY_KEY]
     y = np.arange(len(names))
     fig, axes = plt.subplots(1, 4, figsize=(16, 2.4 + 0.9 * len(names)), sharey=True)
     panels = [("pos_mm", "pose error, position (mm)", GOALS["pos_mm"]),
@@ -172,6 +175,38 @@ def _vision_figure(rows: dict, path: Path) -> None:
     plt.close(fig)
 
 
+def measure_goals(quick: bool, only: Sequence[str], results: list[dict], vision: dict | None, stream) -> dict:
+    """The performance goals (hrc_drake/benchmarks/goals.py) from this run's timings, plus the
+    physics floors and the scaling runs they need; printed as a table with verdicts."""
+    from hrc_drake.benchmarks import compiled as compiled_cases
+    from hrc_drake.benchmarks import goals as goal_defs
+    from hrc_drake.benchmarks.physics_floor import floor_rows
+
+    out: dict = {}
+    out["compiled"] = compiled_cases.goal_rows(results)
+    out["systems"] = goal_defs.systems_rows(results, out["compiled"])
+    if _wants(only, "floor", "physics", "experiments"):
+        out["physics_floor"] = floor_rows(quick)
+    if vision and "goal_update_p99" in vision:
+        out["vision"] = vision["goal_update_p99"]   # the worst sanding experiment
+    scaling = []
+    if _wants(only, "scaling", "compiled"):
+        tick = compiled_cases.tick_scaling(quick)
+        out["tick_scaling"] = tick
+        scaling.append({"what": "task-priority solve vs levels (1-8) and joints (6, 7, 14)",
+                        "verdict": compiled_cases.scaling_verdict(tick)})
+    if _wants(only, "scaling", "vision"):
+        from hrc_drake.benchmarks.vision import scaling_verdict, vision_scaling
+
+        vis = vision_scaling(quick)
+        out["vision_scaling"] = vis
+        scaling.append({"what": "camera update vs cameras (1-6) and points", "verdict": scaling_verdict(vis)})
+    out["scaling"] = scaling
+    out["suite"] = goal_defs.suite_row(Path.cwd())
+    goal_defs.print_goals(out, stream)
+    return out
+
+
 def _wants(only: Sequence[str], *keys: str) -> bool:
     return not only or any(o == k or k in o for o in only for k in keys)
 
@@ -208,9 +243,10 @@ def run_bench(quick: bool = False, out: Path = Path("runs/bench/bench.json"),
 
         print("", file=stream)
         vision = vision_report(quick, stream)
+    goals = measure_goals(quick, only, results, vision, stream)
     report = {"quick": quick, "python": platform.python_version(), "machine": platform.machine(),
               "processor": platform.processor(), "paper_tick_us": PAPER_TICK_US,
-              "cases": results, "experiments": experiments, "vision_sanding": vision}
+              "cases": results, "experiments": experiments, "vision_sanding": vision, "goals": goals}
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(report, indent=2) + "\n")

@@ -76,6 +76,9 @@ def print_goals(goals: dict, stream) -> None:
     """The goal table: one line per measured item, its value, its limit and the verdict."""
     print("\nperformance goals (limits fixed before the run)", file=stream)
     for c in goals.get("compiled", []):
+        if c["verdict"] == "missing":
+            print(f"  1 compiled {c['controller']:<8} not timed in this run (--only)", file=stream)
+            continue
         print(f"  1 compiled {c['controller']:<8} {c['compiled_us']:8.2f} µs per tick (numpy {c['reference_us']:.1f}, "
               f"DoDiffIK {c['diff_ik_us']:.1f}: {c['speedup_vs_diff_ik']:.1f}x)   goal <= {c['goal_us']:g} µs and "
               f">= 3x DoDiffIK   {c['verdict'].upper()}", file=stream)

@@ -352,20 +352,58 @@ def report(quick: bool = False, stream=sys.stdout, duration: float | None = None
             e = s["workpiece/pose_error"][m]
             row[label] = {"pos_mm": _stats(1e3 * e[:, 0]), "rot_deg": _stats(np.degrees(e[:, 1])),
                           "usable_fraction": float(np.mean(s["workpiece/est_valid"][(t >= window[0]) & (t < window[1])]))}
-        # Per camera update (one row per frame; the first rows hold the acquisition before the run).
-        s = on["signals"]
-        rows_v = s["vision/time"] > 0.1
-        rc = s["vision/render_cloud_ms"][rows_v]
-        icp_ms = s["vision/icp_ms"][rows_v]
-        row["update_ms"] = {"render": _stats(s["vision/render_ms"][rows_v]), "render_cloud": _stats(rc),
-                            "icp": _stats(icp_ms), "total": _stats(rc + icp_ms),
-                            "wait": _stats(s["vision/wait_ms"][rows_v]) if "vision/wait_ms" in s else None,
-                            "over_frame_fraction": float(np.mean(rc + icp_ms > GOALS["update_ms"]))
-                            if icp_ms.size else float("nan"),
-                            "frames": int(np.sum(rows_v))}
+        # Per camera update (one row per frame; the first rows hold the acquisition before the run),
+        # with the panel still (the "on" run) and while it moves.
+        row["update_ms"] = _update_stats(on["signals"])
+        row["update_ms_moving"] = _update_stats(mv["signals"])
+        row["goal_update_p99"] = goal_update_p99(row)
         rows[exp.name] = row
     _print_report(rows, quick, stream)
-    return rows
+    out = dict(rows)
+    g = [r["goal_update_p99"] for r in rows.values()]
+    worst = max(g, key=lambda q: q["p99_ms"])
+    out[SUMMARY_KEY] = dict(
+        worst, experiment=[n for n, r in rows.items() if r["goal_update_p99"] is worst][0],
+        pos_mm_max=max(q["pos_mm_max"] for q in g), rot_deg_max=max(q["rot_deg_max"] for q in g),
+        verdict="pass" if all(q["verdict"] == "pass" for q in g) else "fail",
+        accuracy_verdict="pass" if all(q["accuracy_verdict"] == "pass" for q in g) else "fail")
+    return out
+
+
+#: the summary entry of `report`'s result beside the experiments' rows
+SUMMARY_KEY = "goal_update_p99"
+
+
+def _update_stats(s: dict) -> dict:
+    """Wall ms of each camera update of one run's "vision" signals (rows after t = 0.1 s):
+    median / p95 / max of render, render + cloud, ICP, total (= render + cloud + ICP) and what the
+    simulation waited, the total's p99, the fraction of updates over one frame and the count."""
+    rows_v = s["vision/time"] > 0.1
+    rc = s["vision/render_cloud_ms"][rows_v]
+    icp_ms = s["vision/icp_ms"][rows_v]
+    total = rc + icp_ms
+    return {"render": _stats(s["vision/render_ms"][rows_v]), "render_cloud": _stats(rc),
+            "icp": _stats(icp_ms), "total": _stats(total),
+            "total_p99": float(np.percentile(total, 99)) if total.size else float("nan"),
+            "wait": _stats(s["vision/wait_ms"][rows_v]) if "vision/wait_ms" in s else None,
+            "over_frame_fraction": float(np.mean(total > GOALS["update_ms"])) if total.size else float("nan"),
+            "frames": int(np.sum(rows_v))}
+
+
+def goal_update_p99(row: dict) -> dict:
+    """The issue's per-update goal for one experiment's report row: the p99 of the update wall
+    time (render + cloud + ICP), over the still and the moving run, within one Kinect frame
+    (GOALS["update_ms"]), with the pose accuracy kept (position max <= GOALS["pos_mm"] and
+    rotation max <= GOALS["rot_deg"], still and moving)."""
+    g = GOALS
+    ups = [row[k] for k in ("update_ms", "update_ms_moving") if k in row]
+    p99 = max(u.get("total_p99", u["total"][2]) for u in ups)
+    over = max(u["over_frame_fraction"] for u in ups)
+    pos = max(row["static"]["pos_mm"][2], row["moving"]["pos_mm"][2])
+    rot = max(row["static"]["rot_deg"][2], row["moving"]["rot_deg"][2])
+    return {"p99_ms": p99, "limit_ms": g["update_ms"], "verdict": "pass" if p99 <= g["update_ms"] else "fail",
+            "over_frame_fraction": over, "pos_mm_max": pos, "rot_deg_max": rot,
+            "accuracy_verdict": "pass" if (pos <= g["pos_mm"] and rot <= g["rot_deg"]) else "fail"}
 
 
 def _print_report(rows: dict, quick: bool, stream) -> None:
@@ -388,11 +426,19 @@ def _print_report(rows: dict, quick: bool, stream) -> None:
             e = r[label]
             say(f"    {label:7s} pose error {f3(e['pos_mm'])} mm, {f3(e['rot_deg'])} deg "
                 f"(usable {100 * e['usable_fraction']:.0f} %)")
-        u = r["update_ms"]
-        say(f"    per update ({u['frames']} frames): render {f1(u['render'])} ms, render + cloud "
-            f"{f1(u['render_cloud'])} ms, ICP {f1(u['icp'])} ms, total {f1(u['total'])} ms"
-            + (f", simulation waited {f1(u['wait'])} ms" if u["wait"] else "")
-            + f"; {100 * u['over_frame_fraction']:.0f} % of the updates over {GOALS['update_ms']:g} ms")
+        for key, label in (("update_ms", "still"), ("update_ms_moving", "moving")):
+            u = r.get(key)
+            if u is None:
+                continue
+            say(f"    per update, {label} panel ({u['frames']} frames): render {f1(u['render'])} ms, render + cloud "
+                f"{f1(u['render_cloud'])} ms, ICP {f1(u['icp'])} ms, total {f1(u['total'])} ms, p99 "
+                f"{u.get('total_p99', float('nan')):.1f} ms"
+                + (f", simulation waited {f1(u['wait'])} ms" if u["wait"] else "")
+                + f"; {100 * u['over_frame_fraction']:.1f} % of the updates over {GOALS['update_ms']:g} ms")
+        if "goal_update_p99" in r:
+            q = r["goal_update_p99"]
+            say(f"    goal p99 update <= {q['limit_ms']:g} ms: p99 {q['p99_ms']:.1f} ms -> {q['verdict']}; "
+                f"accuracy (max {q['pos_mm_max']:.3f} mm, {q['rot_deg_max']:.3f} deg) -> {q['accuracy_verdict']}")
         say(f"    sim s / wall s: vision on {r['realtime_factor_vision_on']:.2f} (moving panel "
             f"{r['realtime_factor_vision_moving']:.2f}), vision off {r['realtime_factor_vision_off']:.2f}")
         v = goal_verdicts(r)
@@ -596,14 +642,181 @@ def sensitivity(seeds: int = 4, stream=sys.stdout) -> list[tuple[str, float, flo
     return rows
 
 
+# ----------------------------------------------------------------------------- scaling
+#: Camera azimuths (deg, on the sanding cell's ring) of the scaling runs with 1..6 cameras: the
+#: cell's three (0 = facing the robot across the door, ±135 = the corners behind the robot),
+#: then between them (±67.5) and behind the robot (180).
+SCALING_AZIMUTHS_DEG = (0.0, 135.0, -135.0, 67.5, -67.5, 180.0)
+
+
+def _linear_verdict(x: Sequence[float], y: Sequence[float], what: str, unit: str, tol: float = 0.15,
+                    yunit: str = "ms", per: float = 1.0, floor: float = 0.5) -> dict:
+    """Least-squares line y = a + b x and whether the points lie on it (every residual within
+    tol of its value, or `floor`); names the worst point otherwise. The slope is printed per
+    `per` units of x."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    if len(x) < 2 or np.ptp(x) == 0:
+        return {"what": what, "intercept_ms": float(y.mean()) if len(y) else float("nan"), "slope_ms": 0.0,
+                "max_rel_dev": 0.0, "linear": True, "verdict": f"{what}: one point only"}
+    b, a = np.polyfit(x, y, 1)
+    res = y - (a + b * x)
+    rel = np.abs(res) / np.maximum(np.abs(y), 1e-9)
+    ok = (np.abs(res) <= np.maximum(tol * np.abs(y), floor))
+    k = int(np.argmax(rel))
+    per_txt = f"{per:g} {unit}s" if per != 1 else unit
+    text = f"{what}: {a:.1f} {yunit} + {b * per:.3g} {yunit} per {per_txt}"
+    if ok.all():
+        text += f", linear (within {100 * rel.max():.0f} %)"
+    else:
+        text += (f", not linear: at {x[k]:g} {unit}(s) {y[k]:.1f} {yunit} against {a + b * x[k]:.1f} of the line "
+                 f"({'above' if res[k] > 0 else 'below'} it by {100 * rel[k]:.0f} %)")
+    return {"what": what, "intercept_ms": float(a), "slope_ms": float(b), "max_rel_dev": float(rel.max()),
+            "linear": bool(ok.all()), "verdict": text}
+
+
+def _worker_frames(client, sid: str, spec, req, frames: int, period: float, X_true: np.ndarray) -> dict:
+    """`frames` + 2 (warm-up) camera frames of one scene through the vision worker (tracking from
+    req.prior, the panel still); medians of the worker's wall times and the pose error."""
+    from hrc_drake.perception.vision_worker import _KEYS
+
+    state = req.prior
+    rec = {k: [] for k in ("render", "cloud", "icp", "total", "points", "pos_mm", "accepted")}
+    for k in range(frames + 2):
+        r = replace(req, key=(sid, next(_KEYS)), frame=req.frame + 1 + k, t_capture=req.t_capture + (1 + k) * period,
+                    t_now=req.t_capture + (2 + k) * period, prior=state)
+        res = client.result(sid, spec, r)
+        state = res.state if res.state.valid else state
+        if k < 2:
+            continue
+        c = res.cloud
+        rec["render"].append(1e3 * c.render_wall_time)
+        rec["cloud"].append(1e3 * (c.wall_time - c.render_wall_time))
+        rec["icp"].append(1e3 * res.state.wall_time)
+        rec["total"].append(1e3 * (c.wall_time + res.state.wall_time))
+        rec["points"].append(res.state.num_points)
+        rec["accepted"].append(bool(res.state.valid))
+        rec["pos_mm"].append(1e3 * float(np.linalg.norm(state.X_WO[:3, 3] - X_true[:3, 3])))
+    t = np.array(rec["total"])
+    return {"points": int(np.median(rec["points"])), "render_ms": float(np.median(rec["render"])),
+            "cloud_ms": float(np.median(rec["cloud"])), "icp_ms": float(np.median(rec["icp"])),
+            "total_ms": float(np.median(t)), "total_p95_ms": float(np.percentile(t, 95)),
+            "pos_mm_max": float(np.max(rec["pos_mm"])), "accepted_fraction": float(np.mean(rec["accepted"])),
+            "frames": frames}
+
+
+def vision_scaling(quick: bool = True, cameras: Sequence[int] | None = None, voxels: Sequence[float] | None = None,
+                   frames: int | None = None, stream=sys.stdout) -> list[dict]:
+    """Wall time of one camera update of the sanding cell's vision worker (render + cloud + ICP,
+    the panel still, tracking) against the number of cameras and the number of points given to
+    ICP (the registration voxel), with a verdict per axis on whether it grows linearly.
+
+    Cameras: 1..6 (`cameras`) on the cell's ring at SCALING_AZIMUTHS_DEG[:n], each a sanding-
+    boundary cell built with them (its worker scene and model, acquisition by global
+    registration). Points: the 3-camera cell with registration voxel `voxels` (default 6-20 mm;
+    quick 8 / 10 / 15 mm). `frames` per setting (default 20; quick 8) after 2 warm-up frames.
+    The worker runs single-threaded on the other core while this process waits, so the numbers
+    are the worker's work without the simulation's contention.
+
+    Returns rows: {"axis": "cameras" | "points", the setting ("cameras", "azimuths_deg" or
+    "voxel"), "points" (merged cloud), "render_ms", "cloud_ms", "icp_ms", "total_ms" (medians),
+    "total_p95_ms", "pos_mm_max" (held estimate vs the true pose), "accepted_fraction", "frames"},
+    then one {"axis": ..., "kind": "verdict", "fits": [...], "verdict": text} per axis."""
+    from hrc_drake.cells.sanding.experiments import SandingBoundary
+    from hrc_drake.perception.vision_worker import worker_client
+
+    cams = list(cameras) if cameras is not None else list(range(1, len(SCALING_AZIMUTHS_DEG) + 1))
+    if any(not 1 <= n <= len(SCALING_AZIMUTHS_DEG) for n in cams):
+        raise ValueError(f"cameras: 1..{len(SCALING_AZIMUTHS_DEG)} (got {cams})")
+    vox = list(voxels) if voxels is not None else ([0.008, 0.01, 0.015] if quick else [0.006, 0.008, 0.01, 0.014, 0.02])
+    nf = int(frames) if frames is not None else (8 if quick else 20)
+    client = worker_client()
+    exp = SandingBoundary()
+    rows: list[dict] = []
+
+    built: dict = {}
+
+    def cell_request(az):
+        if tuple(az) in built:
+            return built[tuple(az)]
+        sets = ["vision.mode=cameras", "vision.cameras.pipeline=process",
+                "vision.cameras.ring.azimuths_deg=[" + ",".join(f"{a:g}" for a in az) + "]"]
+        cfg, cell = _sanding_cell(exp, sets)
+        ctx = cell.create_context()          # acquisition (global registration) in the worker
+        vp = cell.diagram.GetSubsystemByName("vision_pipeline")
+        vctx = vp.GetMyContextFromRoot(ctx)
+        mon = cell.diagram.GetSubsystemByName("workpiece_pose_error")
+        p = mon.GetOutputPort("X_true").Eval(mon.GetMyContextFromRoot(ctx))
+        X_true = RigidTransform(RollPitchYaw(p[3:]), p[:3]).GetAsMatrix4()
+        req = vp._request(vctx, vp.tracker_state(vctx), vctx.get_time())
+        built[tuple(az)] = (vp, req, X_true, cfg.camera_config().period)
+        return built[tuple(az)]
+
+    for n in cams:
+        az = SCALING_AZIMUTHS_DEG[:n]
+        vp, req, X_true, period = cell_request(az)
+        r = _worker_frames(client, vp._sid, vp._spec, req, nf, period, X_true)
+        rows.append({"axis": "cameras", "cameras": n, "azimuths_deg": list(az), **r})
+    if vox:
+        vp, req, X_true, period = cell_request(SCALING_AZIMUTHS_DEG[:3])
+        for v in vox:
+            cfg = vp._spec.cfg
+            spec = replace(vp._spec, cfg=replace(cfg, registration=replace(cfg.registration, voxel=float(v))))
+            sid = f"{vp._sid}-voxel{v:g}"
+            client.init(sid, spec)
+            r = _worker_frames(client, sid, spec, req, nf, period, X_true)
+            rows.append({"axis": "points", "voxel": float(v), **r})
+    cam_rows = [r for r in rows if r["axis"] == "cameras"]
+    pt_rows = sorted((r for r in rows if r["axis"] == "points"), key=lambda r: r["points"])
+    if cam_rows:
+        x = [r["cameras"] for r in cam_rows]
+        fits = [_linear_verdict(x, [r[k] for r in cam_rows], k.replace("_ms", ""), "camera")
+                for k in ("total_ms", "render_ms", "cloud_ms", "icp_ms")]
+        fits.append(_linear_verdict(x, [r["points"] for r in cam_rows], "merged points", "camera", yunit="points",
+                                    floor=200.0))
+        rows.append({"axis": "cameras", "kind": "verdict", "fits": fits,
+                     "verdict": "; ".join(f["verdict"] for f in fits)})
+    if pt_rows:
+        x = [r["points"] for r in pt_rows]
+        fits = [_linear_verdict(x, [r[k] for r in pt_rows], k.replace("_ms", ""), "point", per=1000.0)
+                for k in ("icp_ms", "cloud_ms", "total_ms")]
+        rows.append({"axis": "points", "kind": "verdict", "fits": fits,
+                     "verdict": "; ".join(f["verdict"] for f in fits)})
+    _print_scaling(rows, stream)
+    return rows
+
+
+def scaling_verdict(rows: list[dict]) -> str:
+    """The axes' verdicts of `vision_scaling`'s rows, one line each."""
+    return "\n".join(f"{r['axis']}: {r['verdict']}" for r in rows if r.get("kind") == "verdict")
+
+
+def _print_scaling(rows: list[dict], stream) -> None:
+    def say(*a):
+        print(*a, file=stream)
+
+    say("vision scaling: one camera update of the sanding cell's worker (render + cloud + ICP; medians, ms)")
+    for r in rows:
+        if r.get("kind") == "verdict":
+            say(f"  verdict ({r['axis']}): {r['verdict']}")
+            continue
+        what = f"{r['cameras']} camera(s)" if r["axis"] == "cameras" else f"voxel {1e3 * r['voxel']:g} mm"
+        say(f"  {what:16s} {r['points']:6d} points: render {r['render_ms']:5.1f}, cloud {r['cloud_ms']:5.1f}, "
+            f"ICP {r['icp_ms']:5.1f}, total {r['total_ms']:5.1f} (p95 {r['total_p95_ms']:5.1f}); "
+            f"max error {r['pos_mm_max']:.3f} mm, accepted {100 * r['accepted_fraction']:.0f} %")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--sensitivity", action="store_true", help="also the calibration / bias / noise table")
     ap.add_argument("--sanding", action="store_true", help="only the sanding-cell report")
+    ap.add_argument("--scaling", action="store_true", help="only vision_scaling (cameras, points)")
     a = ap.parse_args(argv)
     if a.sanding:
         report(a.quick)
+        return 0
+    if a.scaling:
+        vision_scaling(a.quick)
         return 0
     measure(a.quick)
     if a.sensitivity:

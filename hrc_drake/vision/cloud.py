@@ -110,19 +110,21 @@ class CameraProjector:
         `mask`: optional (H, W) bool of pixels that give no depth (occlusion fault injection).
         The crop uses the true depth; the noise is then applied along each kept pixel's ray.
         """
-        d = depth.reshape(-1)[self.pixels]
-        valid = (d >= self.z_in) & (d <= self.z_out)  # false for inf, nan and 0 ("too close")
-        if mask is not None:
-            valid &= ~mask.reshape(-1)[self.pixels]
-        k = np.flatnonzero(valid)
+        from hrc_drake.vision.kernels import backproject, crop_indices
+
+        flat = np.ascontiguousarray(depth).reshape(-1)
+        use_mask = mask is not None
+        m = np.ascontiguousarray(mask).reshape(-1) if use_mask else np.zeros(1, bool)
+        # depth in [z_in, z_out] (false for inf, nan and 0 = "too close"), not masked
+        k = crop_indices(flat, self.pixels, self.z_in, self.z_out, m, use_mask)
         if len(k) == 0:
             return np.zeros((0, 3))
-        z = d[k].astype(np.float64)
-        rays = self.rays_W[k]
+        pix = self.pixels[k]
+        z = flat[pix].astype(np.float64)
         if noise is not None and noise.enabled and rng is not None:
-            keep, z = apply_depth_noise(z, self.pixels[k], depth, noise, rng)
-            rays, z = rays[keep], z[keep]
-        return rays * z[:, None] + self.origin
+            keep, z = apply_depth_noise(z, pix, depth, noise, rng)
+            k, z = k[keep], z[keep]
+        return backproject(self.rays_W, k, z, self.origin)
 
 
 def depth_to_world_points(depth: np.ndarray, intr: PinholeIntrinsics, X_WC: np.ndarray,
@@ -134,7 +136,13 @@ def depth_to_world_points(depth: np.ndarray, intr: PinholeIntrinsics, X_WC: np.n
 
 
 def voxel_downsample(points: np.ndarray, voxel: float) -> np.ndarray:
-    """Centroid per occupied voxel (open3d `voxel_down_sample`); voxel <= 0 returns the input."""
+    """Centroid per occupied voxel (open3d `voxel_down_sample`); voxel <= 0 returns the input.
+
+    Kept on open3d (~2 ms for a sanding-cell frame) although a compiled hash-table version
+    gave the same centroids in ~0.4 ms: its points came in another order, and global
+    registration (RANSAC over the cloud, hrc_drake/vision/global_registration.py) depends on
+    the order of its input, so the sanding-boundary cell then re-acquired the door 180° turned
+    (a symmetric fit with 95 % fitness)."""
     if voxel <= 0 or len(points) == 0:
         return np.asarray(points, float)
     import open3d as o3d

@@ -68,7 +68,17 @@ def frame_rng(seed: int, camera: int, frame: int) -> np.random.Generator:
 
 def edge_pixels(depth: np.ndarray, flat_index: np.ndarray, jump: float) -> np.ndarray:
     """True where pixel k (row-major index into `depth`) differs from a 4-neighbour by more than
-    `jump`; an invalid neighbour (inf, 0, nan) counts as a jump; image borders count as edges."""
+    `jump`; an invalid neighbour (inf, 0, nan) counts as a jump; image borders count as edges.
+    (Compiled: hrc_drake/vision/kernels.py edge_flags; `edge_pixels_reference` in numpy.)"""
+    from hrc_drake.vision.kernels import edge_flags
+
+    H, W = depth.shape
+    return edge_flags(np.ascontiguousarray(depth).reshape(-1), H, W,
+                      np.ascontiguousarray(flat_index, dtype=np.int64), float(jump))
+
+
+def edge_pixels_reference(depth: np.ndarray, flat_index: np.ndarray, jump: float) -> np.ndarray:
+    """`edge_pixels` in numpy (the reference of the compiled version)."""
     H, W = depth.shape
     d = depth.reshape(-1)
     k = np.asarray(flat_index, np.int64)

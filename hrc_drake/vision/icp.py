@@ -98,7 +98,58 @@ def icp(model: WorkpieceModel, points_W: np.ndarray, T_OW0: np.ndarray,
     subset of at most `coarse_points` points, the last one at most `fine_points` (0: all; a cap
     of 6000 on the door panel saved ~1 ms and raised the worst error from 0.24 to 0.31 mm, so
     none by default); the evaluation uses all.
+
+    The per-point work of each iteration and of the evaluation is one compiled pass
+    (hrc_drake/vision/kernels.py); `icp_reference` is the same algorithm in numpy.
     """
+    from hrc_drake.vision import kernels as K
+
+    P_all = np.ascontiguousarray(points_W, dtype=float)
+    T = np.array(T_OW0, float)
+    g = np.ascontiguousarray(model.centroid, dtype=float)
+    gk = _grid_args(model.grid)
+    if len(P_all):
+        margin = max(st.gate for st in stages) if stages else 0.0
+        P_all = P_all[K.box_mask(P_all, np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]),
+                                 model.grid.origin - margin, model.grid.upper + margin)]
+    iters = 0
+    converged = False
+    H = np.zeros((6, 6))
+    b = np.zeros(6)
+    for i_st, st in enumerate(stages):
+        last = i_st == len(stages) - 1
+        cap = fine_points if last else coarse_points
+        P = P_all if cap <= 0 or len(P_all) <= cap else np.ascontiguousarray(P_all[::int(np.ceil(len(P_all) / cap))])
+        for _ in range(st.iterations):
+            n_w = K.gauss_newton_system(P, np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]), *gk, g,
+                                        st.gate * st.gate, st.kernel, H, b)
+            if n_w < min_points:
+                break
+            lam = 1e-9 * np.trace(H) + 1e-12
+            xi = np.linalg.solve(H + lam * np.eye(6), b)
+            R = so3_exp(xi[:3])
+            T_inc = np.eye(4)
+            T_inc[:3, :3] = R
+            T_inc[:3, 3] = g - R @ g + xi[3:]
+            T = T_inc @ T
+            iters += 1
+            converged = bool(np.linalg.norm(xi[:3]) < tol and np.linalg.norm(xi[3:]) < tol)
+            if converged:
+                break
+    res = evaluate(model, P_all, T, stages[-1], iterations=iters, converged=converged)
+    res.num_points = len(points_W)
+    return res
+
+
+def _grid_args(grid) -> tuple:
+    """The closest-point grid's arrays in the order the kernels take them."""
+    return (grid._origin_padded, 1.0 / grid.spacing, grid._max_ijk, grid._strides, grid._flat, grid._data)
+
+
+def icp_reference(model: WorkpieceModel, points_W: np.ndarray, T_OW0: np.ndarray,
+                  stages: tuple[IcpStage, ...] = TRACKING_STAGES, tol: float = 1e-5,
+                  min_points: int = 30, coarse_points: int = 3000, fine_points: int = 0) -> IcpResult:
+    """`icp` in numpy (the reference of the compiled version; ~8× slower on the door panel)."""
     P_all = np.asarray(points_W, float)
     T = np.array(T_OW0, float)
     g = model.centroid
@@ -137,7 +188,7 @@ def icp(model: WorkpieceModel, points_W: np.ndarray, T_OW0: np.ndarray,
             converged = bool(np.linalg.norm(xi[:3]) < tol and np.linalg.norm(xi[3:]) < tol)
             if converged:
                 break
-    res = evaluate(model, P_all, T, stages[-1], iterations=iters, converged=converged)
+    res = evaluate_reference(model, P_all, T, stages[-1], iterations=iters, converged=converged)
     res.num_points = len(points_W)
     return res
 
@@ -193,6 +244,25 @@ def _near_grid(model: WorkpieceModel, P_W: np.ndarray, T_OW: np.ndarray, margin:
 def evaluate(model: WorkpieceModel, points_W: np.ndarray, T_OW: np.ndarray, stage: IcpStage,
              iterations: int = 0, converged: bool = False) -> IcpResult:
     """Fitness, inlier rmse and Gauss-Newton matrix of the registration T_OW (inlier: |r| < kernel, within gate)."""
+    from hrc_drake.vision import kernels as K
+
+    P = np.ascontiguousarray(points_W, dtype=float).reshape(-1, 3)
+    T_OW = np.asarray(T_OW, float)
+    g = np.ascontiguousarray(model.centroid, dtype=float)
+    H = np.zeros((6, 6))
+    n_near, n_in, sr2, sl2 = K.evaluate_registration(
+        P, np.ascontiguousarray(T_OW[:3, :3]), np.ascontiguousarray(T_OW[:3, 3]), *_grid_args(model.grid), g,
+        model.grid.origin, model.grid.upper, stage.gate ** 2, stage.kernel, H)
+    return IcpResult(
+        T_OW=T_OW, fitness=n_in / n_near if n_near else 0.0,
+        inlier_rmse=float(np.sqrt(sr2 / n_in)) if n_in else float("inf"),
+        num_points=len(P), num_near=int(n_near), num_inliers=int(n_in), iterations=iterations,
+        converged=converged, hessian=H, lever=float(np.sqrt(sl2 / n_in)) if n_in else 1.0)
+
+
+def evaluate_reference(model: WorkpieceModel, points_W: np.ndarray, T_OW: np.ndarray, stage: IcpStage,
+             iterations: int = 0, converged: bool = False) -> IcpResult:
+    """`evaluate` in numpy (the reference of the compiled version)."""
     P = np.asarray(points_W, float)
     q = P @ T_OW[:3, :3].T + T_OW[:3, 3]
     near = _in_grid_box(model, q, 0.0)

@@ -50,8 +50,10 @@ SUPER_TWISTING_L1_L3 = ["level1.phi_scale=[2.667,0.0483,0.0483]", "level1.switch
                         "level1.switching.k1=0.671", "level1.switching.k2=11",
                         "level3.switching.name=super_twisting", "level3.switching.k1=1", "level3.switching.k2=1"]
 #: the claims that do not hold with it either (README: the strokes' decelerations, a reversal
-#: after the first release)
-ST_NOT_HOLDING = {"guided_along_force", "no_reversal_after_release1"}
+#: after each release). The reversal after the second release is rounding-sensitive: the numpy
+#: and the compiled task-priority solver, equal within 4e-14 on every stack of this run, give
+#: -0.27 and -5.8 mm/s (limit -1 mm/s); the controllers run the compiled one.
+ST_NOT_HOLDING = {"guided_along_force", "no_reversal_after_release1", "no_reversal_after_release2"}
 
 
 def test_guided_treatment_shortened_with_super_twisting_in_levels_1_and_3(tmp_path):
