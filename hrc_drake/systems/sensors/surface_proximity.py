@@ -31,6 +31,8 @@ runs at most once per controller tick (Drake caches the output per context).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import open3d as o3d
 from pydrake.common.value import AbstractValue
@@ -109,6 +111,8 @@ class MeshProximityQuery:
         closest points c_O (k, 3)."""
         p = np.atleast_2d(np.asarray(p_O, float))
         res = self._scene.compute_closest_points(o3d.core.Tensor(p.astype(np.float32)), nthreads=1)
+        if p.shape[0] == 1:
+            return self._one(p[0], res)
         tri = res["primitive_ids"].numpy().astype(np.int64)
         # open3d works in float32: ~6e-8 m resolution at the panel's size (|p_O| < 1.5 m).
         c = res["points"].numpy().astype(float)
@@ -128,6 +132,32 @@ class MeshProximityQuery:
             u = np.where(safe[:, None], delta / np.where(safe, dist, 1.0)[:, None], -n_tri)
             u = np.where(inside[:, None] & safe[:, None], -u, u)
         return d, u, c
+
+
+    def _one(self, p: np.ndarray, res) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """`query` for one point (the controller's tool point at every tick) in scalar
+        arithmetic: the same formulas without the vectorized path's small-array overheads."""
+        tri = int(res["primitive_ids"].numpy()[0])
+        c = res["points"].numpy()[0].astype(float)
+        dx, dy, dz = c[0] - p[0], c[1] - p[1], c[2] - p[2]
+        dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+        nx, ny, nz = self._tri_normals[tri]
+        inside = -(dx * nx + dy * ny + dz * nz) < 0.0
+        d = -dist if inside else dist
+        if self._corner_normals is not None:
+            u1, u2 = (float(v) for v in res["primitive_uvs"].numpy()[0])
+            b = [min(max(1.0 - u1 - u2, 0.0), 1.0), min(max(u1, 0.0), 1.0), min(max(u2, 0.0), 1.0)]
+            total = b[0] + b[1] + b[2]
+            cn = self._corner_normals[tri]
+            ns = (b[0] / total) * cn[0] + (b[1] / total) * cn[1] + (b[2] / total) * cn[2]
+            u = -ns / max(math.sqrt(float(ns @ ns)), 1e-300)
+        elif dist > 1e-9:
+            u = np.array([dx, dy, dz]) / dist
+            if inside:
+                u = -u
+        else:
+            u = -self._tri_normals[tri]
+        return np.array([d]), u[None, :], c[None, :]
 
 
 class SurfaceProximity(LeafSystem):
@@ -163,20 +193,22 @@ class SurfaceProximity(LeafSystem):
 
     def _calc_cache(self, context: Context, out) -> None:
         X_WO: RigidTransform = self._X_port.Eval(context)
-        p_W = np.asarray(self._p_port.Eval(context), float)
+        p_W = self._p_port.Eval(context)
         res = np.full(10, np.nan)
         res[4] = 0.0
         M = X_WO.GetAsMatrix4()
-        if np.all(np.isfinite(M)) and np.all(np.isfinite(p_W)):
-            X_OW = X_WO.inverse()
-            p_O = X_OW.multiply(p_W)
+        # one reduction each: a NaN / inf anywhere makes the sum non-finite
+        if math.isfinite(float(M.sum())) and math.isfinite(float(p_W.sum())):
+            R_WO, p_WO = M[:3, :3], M[:3, 3]
+            p_O = R_WO.T @ (p_W - p_WO)
             d, u_O, c_O = self._query.query(p_O[None, :])
-            R_WO = X_WO.rotation().matrix()
-            n_W = R_WO @ u_O[0]
-            c_W = X_WO.multiply(c_O[0])
-            vals = np.concatenate([[d[0]], n_W, [1.0], c_W])
-            if np.all(np.isfinite(vals)):
-                res[:8] = vals
+            res[0] = d[0]
+            res[1:4] = R_WO @ u_O[0]
+            res[4] = 1.0
+            res[5:8] = R_WO @ c_O[0] + p_WO
+            if not math.isfinite(float(res[:8].sum())):
+                res[:8] = np.nan
+                res[4] = 0.0
         out.set_value(res)
 
     def query_world(self, X_WO: RigidTransform, p_W: np.ndarray) -> tuple[float, np.ndarray]:

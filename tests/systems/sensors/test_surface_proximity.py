@@ -35,3 +35,22 @@ def test_surface_proximity_distance_normal_and_invalid_inputs():
     sp.GetInputPort("tool_p_W").FixValue(ctx, np.array([np.nan, 0.0, 0.0]))
     assert sp.GetOutputPort("valid").Eval(ctx)[0] == 0.0
     assert not np.isfinite(sp.GetOutputPort("d").Eval(ctx)[0])
+
+
+@pytest.mark.parametrize("mode", ["smooth", "geometric"])
+def test_one_point_query_equals_the_vectorized_query(mode):
+    """The controller's one-point path (scalar arithmetic) gives what the vectorized path gives
+    for the same point, inside and outside the panel, in both normal modes."""
+    from hrc_drake.systems.sensors.surface_proximity import MeshProximityQuery
+
+    m = door_panel()
+    q = MeshProximityQuery(m.vertices, m.triangles, mode)
+    rng = np.random.default_rng(3)
+    P = np.c_[rng.uniform(-0.5, 0.5, (300, 2)), rng.uniform(-0.1, 0.2, 300)]
+    d_all, u_all, c_all = q.query(P)
+    assert (d_all < 0).any() and (d_all > 0).any()
+    for i in range(P.shape[0]):
+        d, u, c = q.query(P[i])
+        np.testing.assert_allclose(d, d_all[i:i + 1], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(u, u_all[i:i + 1], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(c, c_all[i:i + 1], rtol=0, atol=1e-15)
