@@ -55,6 +55,32 @@ class TaskPriorityResult:
     null_dims: list[int] = field(default_factory=list)
 
 
+def checked_threshold(n: int, sv_threshold: float) -> float:
+    """float(sv_threshold), after the argument checks of solve_task_priority (shared with the
+    compiled wrapper). Raises ValueError: n < 0, sv_threshold < 0 or NaN."""
+    if n < 0:
+        raise ValueError(f"n must be >= 0, got {n}")
+    thr = float(sv_threshold)
+    if not thr >= 0.0:
+        raise ValueError(f"sv_threshold must be >= 0, got {sv_threshold!r}")
+    return thr
+
+
+def level_arrays(i: int, A_in: np.ndarray, b_in: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(A (m, n), b (m,)) float arrays of level i (0-based) with the shape rules of
+    solve_task_priority (a 1-D A_i of length n is one row, a scalar b_i one entry; shared with
+    the compiled wrapper). Raises ValueError naming the level on a shape mismatch."""
+    A = np.asarray(A_in, dtype=float)
+    if A.ndim == 1:
+        A = A.reshape(1, -1) if A.size else A.reshape(0, n)
+    b = np.asarray(b_in, dtype=float).reshape(-1)
+    if A.ndim != 2 or A.shape[1] != n or b.shape[0] != A.shape[0]:
+        raise ValueError(
+            f"level {i + 1}: A must be (m, {n}) and b (m,), got A {A.shape}, b {b.shape}"
+        )
+    return A, b
+
+
 def solve_task_priority(
     tasks: Sequence[tuple[np.ndarray, np.ndarray]],
     n: int,
@@ -77,11 +103,7 @@ def solve_task_priority(
     Raises:
         ValueError: shape mismatch or non-finite A_i / b_i.
     """
-    if n < 0:
-        raise ValueError(f"n must be >= 0, got {n}")
-    thr_abs = float(sv_threshold)
-    if not thr_abs >= 0.0:
-        raise ValueError(f"sv_threshold must be >= 0, got {sv_threshold!r}")
+    thr_abs = checked_threshold(n, sv_threshold)
     x = np.zeros(n)
     contributions: list[np.ndarray] = []
     ranks: list[int] = []
@@ -90,15 +112,8 @@ def solve_task_priority(
     k = n
     M = len(tasks)
     for i, (A_in, b_in) in enumerate(tasks):
-        A = np.asarray(A_in, dtype=float)
-        if A.ndim == 1:
-            A = A.reshape(1, -1) if A.size else A.reshape(0, n)
-        b = np.asarray(b_in, dtype=float).reshape(-1)
+        A, b = level_arrays(i, A_in, b_in, n)
         m = A.shape[0]
-        if A.ndim != 2 or A.shape[1] != n or b.shape[0] != m:
-            raise ValueError(
-                f"level {i + 1}: A must be (m, {n}) and b (m,), got A {A.shape}, b {b.shape}"
-            )
         # One reduction per level: a NaN/inf anywhere makes the sum non-finite (a finite-input
         # overflow to inf would only come from absurd magnitudes, also rejected).
         if m and not math.isfinite(A.sum() + b.sum()):

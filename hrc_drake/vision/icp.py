@@ -112,33 +112,57 @@ def icp(model: WorkpieceModel, points_W: np.ndarray, T_OW0: np.ndarray,
         margin = max(st.gate for st in stages) if stages else 0.0
         P_all = P_all[K.box_mask(P_all, np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]),
                                  model.grid.origin - margin, model.grid.upper + margin)]
-    iters = 0
-    converged = False
     H = np.zeros((6, 6))
     b = np.zeros(6)
-    for i_st, st in enumerate(stages):
-        last = i_st == len(stages) - 1
-        cap = fine_points if last else coarse_points
-        P = P_all if cap <= 0 or len(P_all) <= cap else np.ascontiguousarray(P_all[::int(np.ceil(len(P_all) / cap))])
-        for _ in range(st.iterations):
-            n_w = K.gauss_newton_system(P, np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]), *gk, g,
-                                        st.gate * st.gate, st.kernel, H, b)
-            if n_w < min_points:
-                break
-            lam = 1e-9 * np.trace(H) + 1e-12
-            xi = np.linalg.solve(H + lam * np.eye(6), b)
-            R = so3_exp(xi[:3])
-            T_inc = np.eye(4)
-            T_inc[:3, :3] = R
-            T_inc[:3, 3] = g - R @ g + xi[3:]
-            T = T_inc @ T
-            iters += 1
-            converged = bool(np.linalg.norm(xi[:3]) < tol and np.linalg.norm(xi[3:]) < tol)
-            if converged:
-                break
+
+    def system(P, T, st):
+        n_w = K.gauss_newton_system(P, np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]), *gk, g,
+                                    st.gate * st.gate, st.kernel, H, b)
+        return n_w, H, b
+
+    T, iters, converged = _iterate_stages(system, P_all, T, g, stages, tol, min_points, coarse_points,
+                                          fine_points, subset=np.ascontiguousarray)
     res = evaluate(model, P_all, T, stages[-1], iterations=iters, converged=converged)
     res.num_points = len(points_W)
     return res
+
+
+def _iterate_stages(system, P_all: np.ndarray, T: np.ndarray, g: np.ndarray, stages: tuple[IcpStage, ...],
+                    tol: float, min_points: int, coarse_points: int, fine_points: int,
+                    subset=lambda P: P) -> tuple[np.ndarray, int, bool]:
+    """The coarse-to-fine loop of `icp` and `icp_reference`: per stage the strided subset of
+    P_all (passed through `subset`), per iteration ``system(P, T, stage)`` -> (points with a
+    non-zero weight, H, b) and, with at least `min_points` of them, one Gauss-Newton update.
+    Returns (T, iterations run, converged)."""
+    iters = 0
+    converged = False
+    for i_st, st in enumerate(stages):
+        last = i_st == len(stages) - 1
+        cap = fine_points if last else coarse_points
+        P = P_all if cap <= 0 or len(P_all) <= cap else subset(P_all[::int(np.ceil(len(P_all) / cap))])
+        for _ in range(st.iterations):
+            n_w, H, b = system(P, T, st)
+            if n_w < min_points:
+                break
+            T, converged = _gauss_newton_update(T, H, b, g, tol)
+            iters += 1
+            if converged:
+                break
+    return T, iters, converged
+
+
+def _gauss_newton_update(T: np.ndarray, H: np.ndarray, b: np.ndarray, g: np.ndarray,
+                         tol: float) -> tuple[np.ndarray, bool]:
+    """One damped Gauss-Newton step: ξ = (H + λI)⁻¹ b (λ = 1e-9 tr H + 1e-12) applied about the
+    model centroid g (q' = g + Exp(ω)(q − g) + v) to T; returns (the new T, both parts of ξ
+    below tol)."""
+    lam = 1e-9 * np.trace(H) + 1e-12
+    xi = np.linalg.solve(H + lam * np.eye(6), b)
+    R = so3_exp(xi[:3])
+    T_inc = np.eye(4)
+    T_inc[:3, :3] = R
+    T_inc[:3, 3] = g - R @ g + xi[3:]
+    return T_inc @ T, bool(np.linalg.norm(xi[:3]) < tol and np.linalg.norm(xi[3:]) < tol)
 
 
 def _grid_args(grid) -> tuple:
@@ -155,39 +179,25 @@ def icp_reference(model: WorkpieceModel, points_W: np.ndarray, T_OW0: np.ndarray
     g = model.centroid
     grid = model.grid
     P_all = P_all[_near_grid(model, P_all, T, max(st.gate for st in stages) if stages else 0.0)]
-    iters = 0
-    converged = False
-    H = np.zeros((6, 6))
-    for i_st, st in enumerate(stages):
-        last = i_st == len(stages) - 1
-        cap = fine_points if last else coarse_points
-        P = P_all if cap <= 0 or len(P_all) <= cap else P_all[::int(np.ceil(len(P_all) / cap))]
-        for _ in range(st.iterations):
-            q = P @ T[:3, :3].T + T[:3, 3]
-            c, n, ok = grid.lookup(q)
-            d = q - c
-            r = np.einsum("ij,ij->i", d, n)
-            w = tukey_weights(r, st.kernel)
-            w *= ok & (np.einsum("ij,ij->i", d, d) <= st.gate * st.gate)
-            if np.count_nonzero(w) < min_points:
-                break
-            J = np.empty((len(q), 6))
-            J[:, :3] = _cross(q - g, n)
-            J[:, 3:] = n
-            Jw = J * w[:, None]
-            H = Jw.T @ J
-            b = -(Jw.T @ r)
-            lam = 1e-9 * np.trace(H) + 1e-12
-            xi = np.linalg.solve(H + lam * np.eye(6), b)
-            R = so3_exp(xi[:3])
-            T_inc = np.eye(4)
-            T_inc[:3, :3] = R
-            T_inc[:3, 3] = g - R @ g + xi[3:]
-            T = T_inc @ T
-            iters += 1
-            converged = bool(np.linalg.norm(xi[:3]) < tol and np.linalg.norm(xi[3:]) < tol)
-            if converged:
-                break
+
+    def system(P, T, st):
+        q = P @ T[:3, :3].T + T[:3, 3]
+        c, n, ok = grid.lookup(q)
+        d = q - c
+        r = np.einsum("ij,ij->i", d, n)
+        w = tukey_weights(r, st.kernel)
+        w *= ok & (np.einsum("ij,ij->i", d, d) <= st.gate * st.gate)
+        n_w = np.count_nonzero(w)
+        if n_w < min_points:
+            return n_w, None, None
+        J = np.empty((len(q), 6))
+        J[:, :3] = _cross(q - g, n)
+        J[:, 3:] = n
+        Jw = J * w[:, None]
+        return n_w, Jw.T @ J, -(Jw.T @ r)
+
+    T, iters, converged = _iterate_stages(system, P_all, T, g, stages, tol, min_points, coarse_points,
+                                          fine_points)
     res = evaluate_reference(model, P_all, T, stages[-1], iterations=iters, converged=converged)
     res.num_points = len(points_W)
     return res

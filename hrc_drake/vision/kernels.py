@@ -55,6 +55,71 @@ def box_mask(P, R, t, lo, hi):
     return out
 
 
+#: the 21 sums of the upper triangle of H, row by row (h00 .. h05, h11 .. h15, .., h55)
+_ZERO_SUMS = (0.0,) * 21
+
+
+@njit(cache=True, fastmath=False)
+def _moved(R, t, p0, p1, p2):
+    """R p + t of one point."""
+    return (R[0, 0] * p0 + R[0, 1] * p1 + R[0, 2] * p2 + t[0],
+            R[1, 0] * p0 + R[1, 1] * p1 + R[1, 2] * p2 + t[1],
+            R[2, 0] * p0 + R[2, 1] * p1 + R[2, 2] * p2 + t[2])
+
+
+@njit(cache=True, fastmath=False)
+def _plane_match(q0, q1, q2, origin, inv_spacing, max_ijk, strides, flat, data, gate2):
+    """(found, r, n0, n1, n2) of the moved point q against the grid: found is False without a
+    grid match or when |q − c|² > gate2; else r = n · (q − c), n the matched normal."""
+    idx = _cell(q0, q1, q2, origin, inv_spacing, max_ijk, strides, flat)
+    if idx < 0:
+        return False, 0.0, 0.0, 0.0, 0.0
+    d0, d1, d2 = q0 - data[idx, 0], q1 - data[idx, 1], q2 - data[idx, 2]
+    if d0 * d0 + d1 * d1 + d2 * d2 > gate2:
+        return False, 0.0, 0.0, 0.0, 0.0
+    n0, n1, n2 = data[idx, 3], data[idx, 4], data[idx, 5]
+    return True, d0 * n0 + d1 * n1 + d2 * n2, n0, n1, n2
+
+
+@njit(cache=True, fastmath=False)
+def _lever_cross(q0, q1, q2, g, n0, n1, n2):
+    """(a, (q − g) × n) with a = q − g: the lever arm and the rotation part of the Jacobian row."""
+    a0, a1, a2 = q0 - g[0], q1 - g[1], q2 - g[2]
+    return a0, a1, a2, a1 * n2 - a2 * n1, a2 * n0 - a0 * n2, a0 * n1 - a1 * n0
+
+
+@njit(cache=True, fastmath=False)
+def _add_outer(h, w, J0, J1, J2, J3, J4, J5):
+    """The 21 upper-triangle sums h (_ZERO_SUMS order) plus those of w J Jᵀ."""
+    (h00, h01, h02, h03, h04, h05, h11, h12, h13, h14, h15,
+     h22, h23, h24, h25, h33, h34, h35, h44, h45, h55) = h
+    wj = w * J0
+    h00 += wj * J0; h01 += wj * J1; h02 += wj * J2; h03 += wj * J3; h04 += wj * J4; h05 += wj * J5
+    wj = w * J1
+    h11 += wj * J1; h12 += wj * J2; h13 += wj * J3; h14 += wj * J4; h15 += wj * J5
+    wj = w * J2
+    h22 += wj * J2; h23 += wj * J3; h24 += wj * J4; h25 += wj * J5
+    wj = w * J3
+    h33 += wj * J3; h34 += wj * J4; h35 += wj * J5
+    wj = w * J4
+    h44 += wj * J4; h45 += wj * J5
+    wj = w * J5
+    h55 += wj * J5
+    return (h00, h01, h02, h03, h04, h05, h11, h12, h13, h14, h15,
+            h22, h23, h24, h25, h33, h34, h35, h44, h45, h55)
+
+
+@njit(cache=True, fastmath=False)
+def _store_symmetric(H, h):
+    """H (6, 6) <- the symmetric matrix of the 21 upper-triangle sums h (_ZERO_SUMS order)."""
+    k = 0
+    for i in range(6):
+        for j in range(i, 6):
+            H[i, j] = h[k]
+            H[j, i] = h[k]
+            k += 1
+
+
 @njit(cache=True)
 def gauss_newton_system(P, R, t, origin, inv_spacing, max_ijk, strides, flat, data, g, gate2, kernel, H, b):
     """Fills H (6, 6) = Σ w J Jᵀ and b (6) = −Σ w J r of the points P (N, 3) moved by (R, t)
@@ -62,87 +127,27 @@ def gauss_newton_system(P, R, t, origin, inv_spacing, max_ijk, strides, flat, da
     J = [(q − g) × n, n], Tukey weight w of r with width `kernel`, only for |q − c|² <= gate2);
     returns the number of points with a non-zero weight. (The 21 + 6 sums are local scalars:
     accumulating into H directly was 3× slower.)"""
-    h00 = h01 = h02 = h03 = h04 = h05 = 0.0
-    h11 = h12 = h13 = h14 = h15 = 0.0
-    h22 = h23 = h24 = h25 = 0.0
-    h33 = h34 = h35 = h44 = h45 = h55 = 0.0
+    h = _ZERO_SUMS
     b0 = b1 = b2 = b3 = b4 = b5 = 0.0
     count = 0
     for i in range(P.shape[0]):
-        p0, p1, p2 = P[i, 0], P[i, 1], P[i, 2]
-        q0 = R[0, 0] * p0 + R[0, 1] * p1 + R[0, 2] * p2 + t[0]
-        q1 = R[1, 0] * p0 + R[1, 1] * p1 + R[1, 2] * p2 + t[1]
-        q2 = R[2, 0] * p0 + R[2, 1] * p1 + R[2, 2] * p2 + t[2]
-        idx = _cell(q0, q1, q2, origin, inv_spacing, max_ijk, strides, flat)
-        if idx < 0:
+        q0, q1, q2 = _moved(R, t, P[i, 0], P[i, 1], P[i, 2])
+        found, r, n0, n1, n2 = _plane_match(q0, q1, q2, origin, inv_spacing, max_ijk, strides, flat, data, gate2)
+        if not found:
             continue
-        d0, d1, d2 = q0 - data[idx, 0], q1 - data[idx, 1], q2 - data[idx, 2]
-        if d0 * d0 + d1 * d1 + d2 * d2 > gate2:
-            continue
-        n0, n1, n2 = data[idx, 3], data[idx, 4], data[idx, 5]
-        r = d0 * n0 + d1 * n1 + d2 * n2
         u = r / kernel
         if not abs(u) < 1.0:
             continue
         w = (1.0 - u * u) ** 2
         if w == 0.0:
             continue
-        a0, a1, a2 = q0 - g[0], q1 - g[1], q2 - g[2]
-        J0 = a1 * n2 - a2 * n1
-        J1 = a2 * n0 - a0 * n2
-        J2 = a0 * n1 - a1 * n0
+        _, _, _, J0, J1, J2 = _lever_cross(q0, q1, q2, g, n0, n1, n2)
         J3, J4, J5 = n0, n1, n2
         wr = w * r
         b0 -= wr * J0; b1 -= wr * J1; b2 -= wr * J2; b3 -= wr * J3; b4 -= wr * J4; b5 -= wr * J5
-        wj = w * J0
-        h00 += wj * J0; h01 += wj * J1; h02 += wj * J2; h03 += wj * J3; h04 += wj * J4; h05 += wj * J5
-        wj = w * J1
-        h11 += wj * J1; h12 += wj * J2; h13 += wj * J3; h14 += wj * J4; h15 += wj * J5
-        wj = w * J2
-        h22 += wj * J2; h23 += wj * J3; h24 += wj * J4; h25 += wj * J5
-        wj = w * J3
-        h33 += wj * J3; h34 += wj * J4; h35 += wj * J5
-        wj = w * J4
-        h44 += wj * J4; h45 += wj * J5
-        wj = w * J5
-        h55 += wj * J5
+        h = _add_outer(h, w, J0, J1, J2, J3, J4, J5)
         count += 1
-    H[0, 0] = h00
-    H[0, 1] = h01
-    H[1, 0] = h01
-    H[0, 2] = h02
-    H[2, 0] = h02
-    H[0, 3] = h03
-    H[3, 0] = h03
-    H[0, 4] = h04
-    H[4, 0] = h04
-    H[0, 5] = h05
-    H[5, 0] = h05
-    H[1, 1] = h11
-    H[1, 2] = h12
-    H[2, 1] = h12
-    H[1, 3] = h13
-    H[3, 1] = h13
-    H[1, 4] = h14
-    H[4, 1] = h14
-    H[1, 5] = h15
-    H[5, 1] = h15
-    H[2, 2] = h22
-    H[2, 3] = h23
-    H[3, 2] = h23
-    H[2, 4] = h24
-    H[4, 2] = h24
-    H[2, 5] = h25
-    H[5, 2] = h25
-    H[3, 3] = h33
-    H[3, 4] = h34
-    H[4, 3] = h34
-    H[3, 5] = h35
-    H[5, 3] = h35
-    H[4, 4] = h44
-    H[4, 5] = h45
-    H[5, 4] = h45
-    H[5, 5] = h55
+    _store_symmetric(H, h)
     b[0], b[1], b[2], b[3], b[4], b[5] = b0, b1, b2, b3, b4, b5
     return count
 
@@ -153,90 +158,29 @@ def evaluate_registration(P, R, t, origin, inv_spacing, max_ijk, strides, flat, 
     """Scores the points P (N, 3) moved by (R, t): returns (points inside the grid box [box_lo,
     box_hi], inliers (a grid match, |q − c|² <= gate2, |r| < kernel), Σ r² of the inliers,
     Σ |q − g|² of the inliers) and fills H (6, 6) = Σ w J Jᵀ over the inliers (Tukey weights)."""
-    h00 = h01 = h02 = h03 = h04 = h05 = 0.0
-    h11 = h12 = h13 = h14 = h15 = 0.0
-    h22 = h23 = h24 = h25 = 0.0
-    h33 = h34 = h35 = h44 = h45 = h55 = 0.0
+    h = _ZERO_SUMS
     n_near = 0
     n_in = 0
     sr2 = 0.0
     sl2 = 0.0
     for i in range(P.shape[0]):
-        p0, p1, p2 = P[i, 0], P[i, 1], P[i, 2]
-        q0 = R[0, 0] * p0 + R[0, 1] * p1 + R[0, 2] * p2 + t[0]
-        q1 = R[1, 0] * p0 + R[1, 1] * p1 + R[1, 2] * p2 + t[1]
-        q2 = R[2, 0] * p0 + R[2, 1] * p1 + R[2, 2] * p2 + t[2]
+        q0, q1, q2 = _moved(R, t, P[i, 0], P[i, 1], P[i, 2])
         if (q0 >= box_lo[0] and q0 <= box_hi[0] and q1 >= box_lo[1] and q1 <= box_hi[1]
                 and q2 >= box_lo[2] and q2 <= box_hi[2]):
             n_near += 1
-        idx = _cell(q0, q1, q2, origin, inv_spacing, max_ijk, strides, flat)
-        if idx < 0:
+        found, r, n0, n1, n2 = _plane_match(q0, q1, q2, origin, inv_spacing, max_ijk, strides, flat, data, gate2)
+        if not found:
             continue
-        d0, d1, d2 = q0 - data[idx, 0], q1 - data[idx, 1], q2 - data[idx, 2]
-        if d0 * d0 + d1 * d1 + d2 * d2 > gate2:
-            continue
-        n0, n1, n2 = data[idx, 3], data[idx, 4], data[idx, 5]
-        r = d0 * n0 + d1 * n1 + d2 * n2
         if not abs(r) < kernel:
             continue
         n_in += 1
         sr2 += r * r
-        a0, a1, a2 = q0 - g[0], q1 - g[1], q2 - g[2]
-        J0 = a1 * n2 - a2 * n1
-        J1 = a2 * n0 - a0 * n2
-        J2 = a0 * n1 - a1 * n0
-        J3, J4, J5 = n0, n1, n2
+        a0, a1, a2, J0, J1, J2 = _lever_cross(q0, q1, q2, g, n0, n1, n2)
         sl2 += a0 * a0 + a1 * a1 + a2 * a2
         u = r / kernel
         w = (1.0 - u * u) ** 2
-        wj = w * J0
-        h00 += wj * J0; h01 += wj * J1; h02 += wj * J2; h03 += wj * J3; h04 += wj * J4; h05 += wj * J5
-        wj = w * J1
-        h11 += wj * J1; h12 += wj * J2; h13 += wj * J3; h14 += wj * J4; h15 += wj * J5
-        wj = w * J2
-        h22 += wj * J2; h23 += wj * J3; h24 += wj * J4; h25 += wj * J5
-        wj = w * J3
-        h33 += wj * J3; h34 += wj * J4; h35 += wj * J5
-        wj = w * J4
-        h44 += wj * J4; h45 += wj * J5
-        wj = w * J5
-        h55 += wj * J5
-    H[0, 0] = h00
-    H[0, 1] = h01
-    H[1, 0] = h01
-    H[0, 2] = h02
-    H[2, 0] = h02
-    H[0, 3] = h03
-    H[3, 0] = h03
-    H[0, 4] = h04
-    H[4, 0] = h04
-    H[0, 5] = h05
-    H[5, 0] = h05
-    H[1, 1] = h11
-    H[1, 2] = h12
-    H[2, 1] = h12
-    H[1, 3] = h13
-    H[3, 1] = h13
-    H[1, 4] = h14
-    H[4, 1] = h14
-    H[1, 5] = h15
-    H[5, 1] = h15
-    H[2, 2] = h22
-    H[2, 3] = h23
-    H[3, 2] = h23
-    H[2, 4] = h24
-    H[4, 2] = h24
-    H[2, 5] = h25
-    H[5, 2] = h25
-    H[3, 3] = h33
-    H[3, 4] = h34
-    H[4, 3] = h34
-    H[3, 5] = h35
-    H[5, 3] = h35
-    H[4, 4] = h44
-    H[4, 5] = h45
-    H[5, 4] = h45
-    H[5, 5] = h55
+        h = _add_outer(h, w, J0, J1, J2, n0, n1, n2)
+    _store_symmetric(H, h)
     return n_near, n_in, sr2, sl2
 
 

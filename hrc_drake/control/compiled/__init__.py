@@ -9,9 +9,11 @@ the compiled results agree with them to 1e-12.
 
 Modules (one concept per file):
   small_svd        one-sided Jacobi (Hestenes) SVD of the tiny matrices of a priority stack
-  laws             scalar kernels of the constraint functions / switching the ticks share
-  task_priority    the recursion of 000 Eqs 4-6 / 001 Eqs 5-7 on a packed stack, and a wrapper
-                   with the signature of hrc_drake.control.task_priority.solve_task_priority
+  laws             scalar kernels of the constraint functions / switching the ticks share, and
+                   their common rows (force, tracking, home), integration and status codes
+  task_priority    the recursion of 000 Eqs 4-6 / 001 Eqs 5-7 on a packed stack, the ticks' solve
+                   (solve_levels_into), and a wrapper with the signature of
+                   hrc_drake.control.task_priority.solve_task_priority
   sanding_tick     000 Table 1 (KR6, 3 levels)
   guided_tick      001 §6 Table (Sawyer, 4 levels)
   wr_tick          003 Table 1 (workpiece robot, iiwa, 4 levels)

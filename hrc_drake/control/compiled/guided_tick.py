@@ -24,8 +24,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from hrc_drake.control.compiled.laws import lateral_force_constraint, sign
-from hrc_drake.control.compiled.task_priority import solve_packed_into
+from hrc_drake.control.compiled.laws import (ERR_PHI, ERR_SOLVER, OK, error_message,
+                                             force_level_rows, home_rows, lateral_force_constraint,
+                                             raise_on_error, sign, tick_buffers)
+from hrc_drake.control.compiled.task_priority import solve_levels_into
 
 IN_F_T = 0           # 6: treatment wrench F_t (tool frame)
 IN_F_T_PREV = 6      # 6
@@ -44,11 +46,6 @@ AUX_PHI1 = 0         # 3
 AUX_SIGMA2, AUX_PHI2, AUX_F_L = 3, 4, 5
 AUX_RANKS = 6        # 4
 AUX_SIZE = 10
-OK = 0
-ERR_PHI = 2
-ERR_SOLVER = 10
-#: rows v_z, ω_x, ω_y of H_1 (001 Eq 30)
-H1_ROWS = (2, 3, 4)
 
 
 def input_size(n: int) -> int:
@@ -67,19 +64,9 @@ def guided_tick(J, J_n, q, qd, pd, inp, prm, qdd, cmd, aux):
     R = 3 + 1 + 6 + n
     A = np.empty((R, n))
     b = np.empty(R)
-    # Level 1 (lines 4, 6, 8-9)
-    u1 = prm[PRM_U1]
-    for k in range(3):
-        row = H1_ROWS[k]
-        F = inp[IN_F_T + row]
-        Fd = (F - inp[IN_F_T_PREV + row]) / T_s
-        sigma = F - prm[PRM_F_Z_REF] if k == 0 else F
-        K = prm[PRM_K1 + k]
-        phi = sigma + K * Fd
-        for j in range(n):
-            A[k, j] = K * J_n[row, j]
-        b[k] = -prm[PRM_W1 + k] * sign(phi) * u1
-        aux[AUX_PHI1 + k] = phi
+    # Level 1 (lines 4, 6, 8-9): the rows v_z, ω_x, ω_y of H_1 (001 Eq 30)
+    force_level_rows(A, b, 0, J_n, inp, IN_F_T, IN_F_T_PREV, prm[PRM_F_Z_REF], T_s, prm,
+                     PRM_K1, PRM_W1, prm[PRM_U1], aux, AUX_PHI1)
     # Level 2 (lines 5, 7, 10-11)
     Fx = inp[IN_F_G]
     Fy = inp[IN_F_G + 1]
@@ -103,30 +90,14 @@ def guided_tick(J, J_n, q, qd, pd, inp, prm, qdd, cmd, aux):
             A[4 + i, j] = J[i, j]
         b[4 + i] = -prm[PRM_K3V + i] * pd[i] - sign(pd[i]) * u3
     # Level 4 (lines 14-15)
-    o_kv = PRM_N
-    o_kp = PRM_N + n
-    o_q0 = PRM_N + 2 * n
-    for i in range(n):
-        for j in range(n):
-            A[10 + i, j] = 1.0 if i == j else 0.0
-        b[10 + i] = -prm[o_kv + i] * qd[i] + prm[o_kp + i] * (prm[o_q0 + i] - q[i])
+    home_rows(A, b, 10, q, qd, prm, PRM_N)
     # lines 16-22
-    rows = np.empty(4, dtype=np.int64)
-    rows[0] = 3
-    rows[1] = 1
-    rows[2] = 6
-    rows[3] = n
-    ranks = np.empty(4, dtype=np.int64)
-    null_dims = np.empty(4, dtype=np.int64)
-    contrib = np.empty((4, n))
-    bad = solve_packed_into(A, b, rows, prm[PRM_SV], False, qdd, ranks, null_dims, contrib)
+    bad = solve_levels_into(A, b, (3, 1, 6, n), prm[PRM_SV], qdd, aux, AUX_RANKS)
     if bad >= 0:
         return ERR_SOLVER + bad
     # line 23
     for j in range(n):
         cmd[j] = inp[IN_QD_C_PREV + j] + T_s * qdd[j]
-    for i in range(4):
-        aux[AUX_RANKS + i] = ranks[i]
     return OK
 
 
@@ -155,10 +126,7 @@ class GuidedTickPacker:
         prm[PRM_N + 2 * n:PRM_N + 3 * n] = cfg.q0()
         self.n = n
         self.prm = prm
-        self.inp = np.zeros(input_size(n))
-        self.qdd = np.zeros(n)
-        self.cmd = np.zeros(n)
-        self.aux = np.zeros(AUX_SIZE)
+        self.inp, self.qdd, self.cmd, self.aux = tick_buffers(n, input_size(n), n, AUX_SIZE)
 
     def set_inputs(self, F_t, F_t_prev, F_g, F_g_prev, qd_c_prev) -> None:
         x = self.inp
@@ -173,16 +141,8 @@ class GuidedTickPacker:
                            self.qdd, self.cmd, self.aux)
 
     def tick(self, kin) -> tuple[np.ndarray, np.ndarray]:
-        status = self.call(kin)
-        if status != OK:
-            raise ValueError(error_message(status))
+        raise_on_error(self.call(kin), error_message)
         return self.qdd, self.cmd
-
-
-def error_message(status: int) -> str:
-    if status == ERR_PHI:
-        return "one_side_smc: non-finite phi"
-    return f"level {status - ERR_SOLVER + 1}: non-finite entries in A or b"
 
 
 __all__ = ["guided_tick", "GuidedTickPacker", "input_size", "param_size", "error_message", "OK"]

@@ -14,6 +14,20 @@ so that the compiled ticks agree with the numpy reference ticks to rounding:
   wrap_deviation                orientation_limits.wrap_deviation, −wrap_[−π,π)(−d) ∈ (−π, π]
   lateral_force_constraint      lateral_force.lateral_force_constraint (001 Eqs 35-38)
 
+and the rows and steps the ticks have in common (each exactly the arithmetic of the tick it came
+from):
+
+  gradient_row                  a one-side row v2m(pos(φ)) K gᵀ J_v, −pos(φ) u⁺ (000 Eq 17,
+                                003 Eqs 35, 50)
+  force_level_rows              the force rows K H J_n, −W̄ sign(φ) u⁺ of 001 Eq 33 / 003 Eq 56
+  tracking_rhs                  p̈_ref + K_v ė + K_p e + sign(ė + K_p/K_v e) u⁺ (000 Eq 19,
+                                003 Eqs 43, 58)
+  home_rows                     A = I, b = −K_v q̇ + K_p (q_0 − q) (001 Eq 41, 003 Eq 44)
+  integrate_twice               q̇_c = q̇_c,prev + T q̈_c, q_c = q_c,prev + T q̇_c
+  OK, ERR_PHI, ERR_SOLVER, error_message
+                                the ticks' status codes and the reference's ValueError texts
+  tick_buffers, raise_on_error  the packers' preallocated arrays and their status check
+
 All write their vector results into caller-provided arrays (no allocation on the hot path).
 """
 
@@ -21,11 +35,19 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 #: lateral_force.MIN_FORCE (N): below it the force direction is undefined
 MIN_FORCE = 1e-9
 TWO_PI = 2.0 * math.pi
+#: tick status codes: OK, a non-finite φ (one_side_smc), ERR_SOLVER + level index (a level
+#: with non-finite A_i / b_i, solve_task_priority)
+OK = 0
+ERR_PHI = 2
+ERR_SOLVER = 10
+#: the wrench rows F_z, F_α, F_β of the force levels (H_1 of 001 Eq 30, H_s2 of 003 Eq 55)
+FORCE_ROWS = (2, 3, 4)
 
 
 @njit(cache=True, fastmath=False)
@@ -150,6 +172,85 @@ def lateral_force_constraint(Fx, Fy, Fdx, Fdy, J_n, F_max, K, Lg_out):
     return sigma, phi
 
 
+@njit(cache=True, fastmath=False)
+def gradient_row(A, b, row, K, g0, g1, g2, J, phi, u):
+    """A[row] <- K (g0 J[0] + g1 J[1] + g2 J[2]) where φ > 0, else 0 (v2m(pos(φ)) K gᵀ J_v);
+    b[row] <- −pos(φ) u⁺."""
+    act = phi > 0.0
+    for j in range(A.shape[1]):
+        A[row, j] = (K * (g0 * J[0, j] + g1 * J[1, j] + g2 * J[2, j])) if act else 0.0
+    b[row] = -1.0 * (1.0 if act else 0.0) * u
+
+
+@njit(cache=True, fastmath=False)
+def force_level_rows(A, b, r0, J_n, inp, o_F, o_F_prev, F_ref, T, prm, o_K, o_W, u, aux, o_aux):
+    """The three force rows r0..r0+2 of the wrench components FORCE_ROWS (F_z, F_α, F_β): φ_k =
+    σ_k + K_k Ḟ_k (σ = F − [F_ref, 0, 0], Ḟ by the backward difference over T), A[r0 + k] <-
+    K_k J_n[row], b[r0 + k] <- −W_k sign(φ_k) u⁺, aux[o_aux + k] <- φ_k. The wrench at
+    inp[o_F:], its previous sample at inp[o_F_prev:], K_k at prm[o_K + k], W_k at prm[o_W + k]."""
+    for k in range(3):
+        row = FORCE_ROWS[k]
+        f = inp[o_F + row]
+        Fd = (f - inp[o_F_prev + row]) / T
+        sigma = f - F_ref if k == 0 else f
+        K = prm[o_K + k]
+        phi = sigma + K * Fd
+        for j in range(A.shape[1]):
+            A[r0 + k, j] = K * J_n[row, j]
+        b[r0 + k] = -prm[o_W + k] * sign(phi) * u
+        aux[o_aux + k] = phi
+
+
+@njit(cache=True, fastmath=False)
+def tracking_rhs(xdd, ed, e, kp, kd, u):
+    """(b, s) of a tracking row: s = ė + (K_p/K_v) e, b = ẍ_ref + K_v ė + K_p e + sign(s) u⁺."""
+    s = ed + (kp / kd) * e
+    return xdd + kd * ed + kp * e + sign(s) * u, s
+
+
+@njit(cache=True, fastmath=False)
+def home_rows(A, b, r0, q, qd, prm, o_kv):
+    """Rows r0..r0+n−1 of the home configuration: A = I, b = −K_v q̇ + K_p (q_0 − q), with K_v,
+    K_p, q_0 (n each) at prm[o_kv:], prm[o_kv + n:], prm[o_kv + 2n:]."""
+    n = A.shape[1]
+    o_kp = o_kv + n
+    o_q0 = o_kv + 2 * n
+    for i in range(n):
+        for j in range(n):
+            A[r0 + i, j] = 1.0 if i == j else 0.0
+        b[r0 + i] = -prm[o_kv + i] * qd[i] + prm[o_kp + i] * (prm[o_q0 + i] - q[i])
+
+
+@njit(cache=True, fastmath=False)
+def integrate_twice(cmd, inp, o_qd_prev, o_q_prev, qdd, T):
+    """cmd (2n,) <- [q̇_c, q_c]: q̇_c = inp[o_qd_prev:] + T q̈_c, q_c = inp[o_q_prev:] + T q̇_c."""
+    n = qdd.shape[0]
+    for j in range(n):
+        v = inp[o_qd_prev + j] + T * qdd[j]
+        cmd[j] = v
+        cmd[n + j] = inp[o_q_prev + j] + T * v
+
+
+def error_message(status: int) -> str:
+    """The reference's ValueError text of a tick status (ERR_PHI or ERR_SOLVER + level)."""
+    if status == ERR_PHI:
+        return "one_side_smc: non-finite phi"
+    return f"level {status - ERR_SOLVER + 1}: non-finite entries in A or b"
+
+
+
+def tick_buffers(n: int, inp_size: int, cmd_size: int, aux_size: int):
+    """Zeroed (inp, qdd (n,), cmd, aux) of a tick packer."""
+    return np.zeros(inp_size), np.zeros(n), np.zeros(cmd_size), np.zeros(aux_size)
+
+
+def raise_on_error(status: int, message=error_message) -> None:
+    """ValueError(message(status)) unless the tick returned OK (where the reference raises)."""
+    if status != OK:
+        raise ValueError(message(status))
+
+
 __all__ = ["sign", "superellipsoid_constraint", "modified_superellipse_constraint",
            "orientation_of_vector", "wrap_pi_closed", "wrap_deviation", "lateral_force_constraint",
-           "MIN_FORCE"]
+           "gradient_row", "force_level_rows", "tracking_rhs", "home_rows", "integrate_twice",
+           "error_message", "tick_buffers", "raise_on_error", "MIN_FORCE", "FORCE_ROWS", "OK", "ERR_PHI", "ERR_SOLVER"]

@@ -26,8 +26,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from hrc_drake.control.compiled.laws import orientation_of_vector, sign, superellipsoid_constraint
-from hrc_drake.control.compiled.task_priority import solve_packed_into
+from hrc_drake.control.compiled.laws import (ERR_PHI, ERR_SOLVER, OK, gradient_row,
+                                             integrate_twice, orientation_of_vector,
+                                             raise_on_error, sign, superellipsoid_constraint,
+                                             tick_buffers, tracking_rhs)
+from hrc_drake.control.compiled.laws import error_message as _tick_error_message
+from hrc_drake.control.compiled.task_priority import solve_levels_into
 
 # --- inputs (per tick) ---------------------------------------------------------------------
 IN_N_W = 0          # 3: surface normal n in world (vision)
@@ -59,11 +63,8 @@ AUX_S2 = 7          # 2: ė_o + K_p2/K_d2 e_o (argument of sign, Eq 19)
 AUX_S3 = 9          # 6: C_3 J_n q̇ − F (argument of sign, Eq 22)
 AUX_RANKS = 15      # 3
 AUX_SIZE = 18
-# --- error codes ---------------------------------------------------------------------------
-OK = 0
+# --- error codes (besides laws.OK, ERR_PHI, ERR_SOLVER) -------------------------------------
 ERR_NORMAL = 1      # n non-finite or of zero length (orientation_of_vector)
-ERR_PHI = 2         # non-finite φ (one_side_smc)
-ERR_SOLVER = 10     # + level index: non-finite A_i / b_i (solve_task_priority)
 
 
 def input_size(n: int) -> int:
@@ -129,13 +130,8 @@ def sanding_tick(J, J_n, qd, p, p_WT, inp, prm, qdd, cmd, aux):
     A = np.empty((R, n))
     b = np.empty(R)
     # Level 1 (lines 16-17), pos activation
-    act_d = phi_d > 0.0
-    act_b = phi_b > 0.0
-    for j in range(n):
-        A[0, j] = (K_d1 * (n0 * J[0, j] + n1 * J[1, j] + n2 * J[2, j])) if act_d else 0.0
-        A[1, j] = (K_b1 * (g_W[0] * J[0, j] + g_W[1] * J[1, j] + g_W[2] * J[2, j])) if act_b else 0.0
-    b[0] = -1.0 * (1.0 if act_d else 0.0) * u1
-    b[1] = -1.0 * (1.0 if act_b else 0.0) * u1
+    gradient_row(A, b, 0, K_d1, n0, n1, n2, J, phi_d, u1)
+    gradient_row(A, b, 1, K_b1, g_W[0], g_W[1], g_W[2], J, phi_b, u1)
     # Level 2 (lines 18-19)
     u2 = prm[PRM_U2]
     for k in range(2):
@@ -143,10 +139,7 @@ def sanding_tick(J, J_n, qd, p, p_WT, inp, prm, qdd, cmd, aux):
         odd = (od - inp[IN_OD_PREV + k]) / T_s
         e = o_ref[k] - p[3 + k]
         ed = od - pd[3 + k]
-        kp = prm[PRM_K_P2 + k]
-        kd = prm[PRM_K_D2 + k]
-        s2 = ed + (kp / kd) * e
-        b[2 + k] = odd + kd * ed + kp * e + sign(s2) * u2
+        b[2 + k], s2 = tracking_rhs(odd, ed, e, prm[PRM_K_P2 + k], prm[PRM_K_D2 + k], u2)
         for j in range(n):
             A[2 + k, j] = J[3 + k, j]
         aux[AUX_O_REF + k] = o_ref[k]
@@ -163,26 +156,14 @@ def sanding_tick(J, J_n, qd, p, p_WT, inp, prm, qdd, cmd, aux):
         b[4 + i] = f - Cv - sign(Cv - f) * u3
         aux[AUX_S3 + i] = Cv - f
     # lines 27-31
-    rows = np.empty(3, dtype=np.int64)
-    rows[0] = 2
-    rows[1] = 2
-    rows[2] = 6
-    ranks = np.empty(3, dtype=np.int64)
-    null_dims = np.empty(3, dtype=np.int64)
-    contrib = np.empty((3, n))
-    bad = solve_packed_into(A, b, rows, prm[PRM_SV], False, qdd, ranks, null_dims, contrib)
+    bad = solve_levels_into(A, b, (2, 2, 6), prm[PRM_SV], qdd, aux, AUX_RANKS)
     if bad >= 0:
         return ERR_SOLVER + bad
     # lines 32-33
-    for j in range(n):
-        v = inp[IN_Q_C_PREV + n + j] + qdd[j] * T_s
-        cmd[j] = v
-        cmd[n + j] = inp[IN_Q_C_PREV + j] + v * T_s
+    integrate_twice(cmd, inp, IN_Q_C_PREV + n, IN_Q_C_PREV, qdd, T_s)
     aux[AUX_PHI_D] = phi_d
     aux[AUX_PHI_B] = phi_b
     aux[AUX_SIGMA_B] = sigma_b
-    for i in range(3):
-        aux[AUX_RANKS + i] = ranks[i]
     return OK
 
 
@@ -215,10 +196,7 @@ class SandingTickPacker:
         prm[PRM_R_NW:PRM_R_NW + 9] = np.asarray(R_WN, float).T.reshape(-1)
         self.n = n
         self.prm = prm
-        self.inp = np.zeros(input_size(n))
-        self.qdd = np.zeros(n)
-        self.cmd = np.zeros(2 * n)
-        self.aux = np.zeros(AUX_SIZE)
+        self.inp, self.qdd, self.cmd, self.aux = tick_buffers(n, input_size(n), 2 * n, AUX_SIZE)
 
     def set_inputs(self, n_W, d, F, o_prev, od_prev, p_WO, R_WO, q_c_prev, qd_c_prev) -> None:
         """Pack one tick's inputs (vision n_W, d; wrench F; the previous samples; X_WO as
@@ -241,9 +219,7 @@ class SandingTickPacker:
 
     def tick(self, kin) -> tuple[np.ndarray, np.ndarray]:
         """(q̈_c, q_c); ValueError where the reference raises."""
-        status = self.call(kin)
-        if status != OK:
-            raise ValueError(error_message(status))
+        raise_on_error(self.call(kin), error_message)
         return self.qdd, self.cmd[self.n:]
 
 
@@ -251,9 +227,7 @@ def error_message(status: int) -> str:
     """The reference's ValueError text for a status code."""
     if status == ERR_NORMAL:
         return "n must be a finite 3-vector of nonzero length"
-    if status == ERR_PHI:
-        return "one_side_smc: non-finite phi"
-    return f"level {status - ERR_SOLVER + 1}: non-finite entries in A or b"
+    return _tick_error_message(status)
 
 
 __all__ = ["sanding_tick", "SandingTickPacker", "input_size", "error_message", "OK"]

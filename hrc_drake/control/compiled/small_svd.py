@@ -35,6 +35,24 @@ MAX_SWEEPS = 60
 
 
 @njit(cache=True, fastmath=False)
+def _set_identity(V, q):
+    """V[:q, :q] <- I."""
+    for i in range(q):
+        for j in range(q):
+            V[i, j] = 0.0
+        V[i, i] = 1.0
+
+
+@njit(cache=True, fastmath=False)
+def _column_norm2(G, j, r0, r1):
+    """Σ_{r0 <= r < r1} G[r, j]², summed in row order."""
+    acc = 0.0
+    for r in range(r0, r1):
+        acc += G[r, j] * G[r, j]
+    return acc
+
+
+@njit(cache=True, fastmath=False)
 def hestenes_svd(G, V, p, q):
     """One-sided Jacobi on the first p rows and q columns of G, in place (module docstring).
 
@@ -47,18 +65,12 @@ def hestenes_svd(G, V, p, q):
     Returns:
         s (q,): the singular values (column norms of the result), unsorted.
     """
-    for i in range(q):
-        for j in range(q):
-            V[i, j] = 0.0
-        V[i, i] = 1.0
+    _set_identity(V, q)
     # squared column norms, recomputed after each rotation (the cheaper update α' = α − tγ,
     # β' = β + tγ cancels, even below zero, for tiny columns)
     norms = np.empty(q)
     for j in range(q):
-        acc = 0.0
-        for r in range(p):
-            acc += G[r, j] * G[r, j]
-        norms[j] = acc
+        norms[j] = _column_norm2(G, j, 0, p)
     for _sweep in range(MAX_SWEEPS):
         rotated = False
         for i in range(q - 1):
@@ -99,10 +111,7 @@ def hestenes_svd(G, V, p, q):
             break
     sv = np.empty(q)
     for j in range(q):
-        acc = 0.0
-        for r in range(p):
-            acc += G[r, j] * G[r, j]
-        sv[j] = math.sqrt(acc)
+        sv[j] = math.sqrt(_column_norm2(G, j, 0, p))
     return sv
 
 
@@ -112,16 +121,11 @@ def orthonormal_complement(P, k, r, Q):
     complement of the columns of P[:k, :r] (r ≤ k, P of full column rank, e.g. orthogonal
     columns). Householder QR of P: Q = H_1 ··· H_r, the last k − r columns of Q are the basis.
     P is overwritten."""
-    for i in range(k):
-        for j in range(k):
-            Q[i, j] = 0.0
-        Q[i, i] = 1.0
+    _set_identity(Q, k)
     vbuf = np.empty(k)
     for c in range(r):
         # Householder vector of P[c:k, c]
-        norm2 = 0.0
-        for i in range(c, k):
-            norm2 += P[i, c] * P[i, c]
+        norm2 = _column_norm2(P, c, c, k)
         nrm = math.sqrt(norm2)
         if nrm == 0.0:
             continue

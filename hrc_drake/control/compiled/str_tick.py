@@ -27,8 +27,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from hrc_drake.control.compiled.laws import modified_superellipse_constraint, sign
-from hrc_drake.control.compiled.task_priority import solve_packed_into
+from hrc_drake.control.compiled.laws import (ERR_PHI, ERR_SOLVER, OK, error_message,
+                                             force_level_rows, gradient_row, integrate_twice,
+                                             modified_superellipse_constraint, raise_on_error,
+                                             tick_buffers, tracking_rhs)
+from hrc_drake.control.compiled.task_priority import solve_levels_into
 
 IN_F = 0             # 6: treatment wrench (tool frame)
 IN_F_PREV = 6        # 6
@@ -57,11 +60,6 @@ AUX_PHI2 = 6         # 3
 AUX_S3 = 9           # 2
 AUX_RANKS = 11       # 3
 AUX_SIZE = 14
-OK = 0
-ERR_PHI = 2
-ERR_SOLVER = 10
-#: rows F_z, F_α, F_β of H_s2 (003 Eq 55)
-FORCE_ROWS = (2, 3, 4)
 
 
 def input_size(n: int) -> int:
@@ -96,23 +94,10 @@ def str_tick(J, J_n, p_WT, inp, prm, qdd, cmd, aux):
     if not np.isfinite(phi1):
         return ERR_PHI
     # lines 15-16
-    act1 = phi1 > 0.0
-    for j in range(n):
-        A[0, j] = (K1 * (g_W[0] * J[0, j] + g_W[1] * J[1, j] + g_W[2] * J[2, j])) if act1 else 0.0
-    b[0] = -1.0 * (1.0 if act1 else 0.0) * prm[PRM_U1]
-    # lines 8, 14, 17-18
-    u2 = prm[PRM_U2]
-    for k in range(3):
-        row = FORCE_ROWS[k]
-        F = inp[IN_F + row]
-        Fd = (F - inp[IN_F_PREV + row]) / T
-        sigma = F - prm[PRM_F_Z_REF] if k == 0 else F
-        K = prm[PRM_K2 + k]
-        phi = sigma + K * Fd
-        for j in range(n):
-            A[1 + k, j] = K * J_n[row, j]
-        b[1 + k] = -prm[PRM_W2 + k] * sign(phi) * u2
-        aux[AUX_PHI2 + k] = phi
+    gradient_row(A, b, 0, K1, g_W[0], g_W[1], g_W[2], J, phi1, prm[PRM_U1])
+    # lines 8, 14, 17-18: the rows F_z, F_α, F_β of H_s2 (003 Eq 55)
+    force_level_rows(A, b, 1, J_n, inp, IN_F, IN_F_PREV, prm[PRM_F_Z_REF], T, prm, PRM_K2,
+                     PRM_W2, prm[PRM_U2], aux, AUX_PHI2)
     # lines 9-11, 19-20
     u3 = prm[PRM_U3]
     for i in range(2):
@@ -122,35 +107,20 @@ def str_tick(J, J_n, p_WT, inp, prm, qdd, cmd, aux):
         xdd = (xd - inp[IN_PD_REF_PREV + i]) / T
         e = inp[IN_P_REF + i] - p_sb
         ed = xd - pd_sb
-        kp = prm[PRM_K3P + i]
-        kd = prm[PRM_K3V + i]
-        s3 = ed + (kp / kd) * e
-        b[4 + i] = xdd + kd * ed + kp * e + sign(s3) * u3
+        b[4 + i], s3 = tracking_rhs(xdd, ed, e, prm[PRM_K3P + i], prm[PRM_K3V + i], u3)
         for j in range(n):
             A[4 + i, j] = R_BW[i, 0] * J[0, j] + R_BW[i, 1] * J[1, j] + R_BW[i, 2] * J[2, j]
         aux[AUX_P_SB + i] = p_sb
         aux[AUX_PD_REF + i] = xd
         aux[AUX_S3 + i] = s3
     # lines 21-25
-    rows = np.empty(3, dtype=np.int64)
-    rows[0] = 1
-    rows[1] = 3
-    rows[2] = 2
-    ranks = np.empty(3, dtype=np.int64)
-    null_dims = np.empty(3, dtype=np.int64)
-    contrib = np.empty((3, n))
-    bad = solve_packed_into(A, b, rows, prm[PRM_SV], False, qdd, ranks, null_dims, contrib)
+    bad = solve_levels_into(A, b, (1, 3, 2), prm[PRM_SV], qdd, aux, AUX_RANKS)
     if bad >= 0:
         return ERR_SOLVER + bad
     # lines 26-27
-    for j in range(n):
-        v = inp[IN_QD_C_PREV + j] + T * qdd[j]
-        cmd[j] = v
-        cmd[n + j] = inp[IN_QD_C_PREV + n + j] + T * v
+    integrate_twice(cmd, inp, IN_QD_C_PREV, IN_QD_C_PREV + n, qdd, T)
     aux[AUX_SIGMA1] = sigma1
     aux[AUX_PHI1] = phi1
-    for i in range(3):
-        aux[AUX_RANKS + i] = ranks[i]
     return OK
 
 
@@ -179,10 +149,7 @@ class STRTickPacker:
         prm[PRM_SV] = cfg.sv_threshold
         self.n = n
         self.prm = prm
-        self.inp = np.zeros(input_size(n))
-        self.qdd = np.zeros(n)
-        self.cmd = np.zeros(2 * n)
-        self.aux = np.zeros(AUX_SIZE)
+        self.inp, self.qdd, self.cmd, self.aux = tick_buffers(n, input_size(n), 2 * n, AUX_SIZE)
 
     def set_inputs(self, F, F_prev, p_WB, R_WB, p_sb_prev, sigma1_prev, p_ref, p_ref_prev,
                    pd_ref_prev, qd_c_prev, q_c_prev) -> None:
@@ -203,16 +170,8 @@ class STRTickPacker:
         return str_tick(kin.J, kin.J_n, kin.p_WT, self.inp, self.prm, self.qdd, self.cmd, self.aux)
 
     def tick(self, kin) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        status = self.call(kin)
-        if status != OK:
-            raise ValueError(error_message(status))
+        raise_on_error(self.call(kin), error_message)
         return self.qdd, self.cmd[:self.n], self.cmd[self.n:]
-
-
-def error_message(status: int) -> str:
-    if status == ERR_PHI:
-        return "one_side_smc: non-finite phi"
-    return f"level {status - ERR_SOLVER + 1}: non-finite entries in A or b"
 
 
 __all__ = ["str_tick", "STRTickPacker", "input_size", "error_message", "OK"]

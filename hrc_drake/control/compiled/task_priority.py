@@ -43,7 +43,27 @@ import numpy as np
 from numba import njit
 
 from hrc_drake.control.compiled.small_svd import hestenes_svd, orthonormal_complement
-from hrc_drake.control.task_priority import TaskPriorityResult
+from hrc_drake.control.task_priority import TaskPriorityResult, checked_threshold, level_arrays
+
+
+@njit(cache=True, fastmath=False)
+def _kept_step(s, nsv, U, V, m, k, thr, res, keep, y):
+    """The level's step in the current coordinates: for each singular value j < nsv above thr
+    (keep[j] set, the rest cleared), y (k,) += V[:k, j] (U[:m, j]ᵀ res) / s_j², where one of
+    the columns U[:, j], V[:, j] is the unit singular vector and the other s_j times the unit
+    one (the G of hestenes_svd), so that y += v_j (u_jᵀ res) / s_j. Returns the rank kept."""
+    r = 0
+    for j in range(nsv):
+        keep[j] = s[j] > thr
+        if keep[j]:
+            r += 1
+            acc = 0.0
+            for rr in range(m):
+                acc += U[rr, j] * res[rr]
+            coef = acc / s[j] / s[j]
+            for c in range(k):
+                y[c] += coef * V[c, j]
+    return r
 
 
 @njit(cache=True, fastmath=False)
@@ -130,33 +150,14 @@ def solve_packed_into(A, b, level_rows, thr_abs, relative, x, ranks, null_dims, 
                     G[rr, c] = v
         for c in range(k):
             y[c] = 0.0
-        r = 0
         if not transposed:
             # G = U S, Vq = V (k x k)
             s = hestenes_svd(G, Vq, m, k)
-            for j in range(k):
-                keep[j] = s[j] > thr
-                if keep[j]:
-                    r += 1
-                    acc = 0.0
-                    for rr in range(m):
-                        acc += G[rr, j] * res[rr]
-                    coef = acc / s[j] / s[j]
-                    for c in range(k):
-                        y[c] += coef * Vq[c, j]
+            r = _kept_step(s, k, G, Vq, m, k, thr, res, keep, y)
         else:
             # G = (A_i Z)ᵀ: G = V S, Vq = U (m x m)
             s = hestenes_svd(G, Vq, k, m)
-            for j in range(m):
-                keep[j] = s[j] > thr
-                if keep[j]:
-                    r += 1
-                    acc = 0.0
-                    for rr in range(m):
-                        acc += Vq[rr, j] * res[rr]
-                    coef = acc / s[j] / s[j]
-                    for c in range(k):
-                        y[c] += coef * G[c, j]
+            r = _kept_step(s, m, Vq, G, m, k, thr, res, keep, y)
         if r:
             for l in range(n):
                 if full:
@@ -222,21 +223,34 @@ def solve_packed(A, b, level_rows, thr_abs, relative):
     return x, ranks
 
 
+@njit(cache=True, fastmath=False)
+def solve_levels_into(A, b, level_rows, thr_abs, x, aux, aux_ranks):
+    """The ticks' solve: solve_packed_into with an absolute threshold and the level row counts
+    as a tuple (e.g. ``(3, 1, 6, n)``), x (n,) out; on success the ranks go to
+    aux[aux_ranks:aux_ranks + M] (as floats). Returns -1 or the index of the first level with
+    non-finite entries (aux untouched then)."""
+    M = len(level_rows)
+    rows = np.empty(M, dtype=np.int64)
+    for i in range(M):
+        rows[i] = level_rows[i]
+    ranks = np.empty(M, dtype=np.int64)
+    null_dims = np.empty(M, dtype=np.int64)
+    contrib = np.empty((M, x.shape[0]))
+    bad = solve_packed_into(A, b, rows, thr_abs, False, x, ranks, null_dims, contrib)
+    if bad < 0:
+        for i in range(M):
+            aux[aux_ranks + i] = ranks[i]
+    return bad
+
+
 def pack_tasks(tasks: Sequence[tuple[np.ndarray, np.ndarray]], n: int
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(A (R, n), b (R,), level_rows (M,) int64) of (A_i, b_i) pairs, with the reference's shape
     rules (a 1-D A_i of length n is one row, a scalar b_i one entry) and its ValueError."""
     As, bs, rows = [], [], []
     for i, (A_in, b_in) in enumerate(tasks):
-        A = np.asarray(A_in, dtype=float)
-        if A.ndim == 1:
-            A = A.reshape(1, -1) if A.size else A.reshape(0, n)
-        b = np.asarray(b_in, dtype=float).reshape(-1)
+        A, b = level_arrays(i, A_in, b_in, n)
         m = A.shape[0]
-        if A.ndim != 2 or A.shape[1] != n or b.shape[0] != m:
-            raise ValueError(
-                f"level {i + 1}: A must be (m, {n}) and b (m,), got A {A.shape}, b {b.shape}"
-            )
         As.append(A)
         bs.append(b)
         rows.append(m)
@@ -254,11 +268,7 @@ def solve_task_priority_compiled(
     """solve_task_priority (hrc_drake/control/task_priority.py) on the compiled kernel: same
     arguments, same TaskPriorityResult (qdd, contributions, ranks, null_dims), same ValueErrors
     (n < 0, sv_threshold < 0 or NaN, shape mismatch, non-finite A_i / b_i naming the level)."""
-    if n < 0:
-        raise ValueError(f"n must be >= 0, got {n}")
-    thr = float(sv_threshold)
-    if not thr >= 0.0:
-        raise ValueError(f"sv_threshold must be >= 0, got {sv_threshold!r}")
+    thr = checked_threshold(n, sv_threshold)
     A, b, rows = pack_tasks(tasks, n)
     M = rows.shape[0]
     x = np.empty(n)
@@ -272,4 +282,4 @@ def solve_task_priority_compiled(
                               null_dims=[int(d) for d in null_dims])
 
 
-__all__ = ["solve_packed_into", "solve_packed", "pack_tasks", "solve_task_priority_compiled"]
+__all__ = ["solve_packed_into", "solve_packed", "solve_levels_into", "pack_tasks", "solve_task_priority_compiled"]

@@ -27,8 +27,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from hrc_drake.control.compiled.laws import sign, superellipsoid_constraint, wrap_deviation, wrap_pi_closed
-from hrc_drake.control.compiled.task_priority import solve_packed_into
+from hrc_drake.control.compiled.laws import (ERR_PHI, ERR_SOLVER, OK, error_message, gradient_row,
+                                             home_rows, integrate_twice, raise_on_error, sign,
+                                             superellipsoid_constraint, tick_buffers, tracking_rhs,
+                                             wrap_deviation, wrap_pi_closed)
+from hrc_drake.control.compiled.task_priority import solve_levels_into
 
 IN_P_REF = 0         # 6
 IN_P_REF_PREV = 6    # 6
@@ -54,9 +57,6 @@ AUX_PHI2 = 7         # 3
 AUX_S3 = 10          # 6: ė + K_p/K_v e
 AUX_RANKS = 16       # 4
 AUX_SIZE = 20
-OK = 0
-ERR_PHI = 2
-ERR_SOLVER = 10
 
 
 def input_size(n: int) -> int:
@@ -106,10 +106,7 @@ def wr_tick(J, q, qd, p, pd, p_WT, inp, prm, qdd, cmd, aux):
         if not np.isfinite(phi2[i]):
             return ERR_PHI
     # lines 10-13
-    act1 = phi1 > 0.0
-    for j in range(n):
-        A[0, j] = (K1 * (g_W[0] * J[0, j] + g_W[1] * J[1, j] + g_W[2] * J[2, j])) if act1 else 0.0
-    b[0] = -1.0 * (1.0 if act1 else 0.0) * prm[PRM_U1]
+    gradient_row(A, b, 0, K1, g_W[0], g_W[1], g_W[2], J, phi1, prm[PRM_U1])
     for i in range(3):
         act = phi2[i] > 0.0
         K = prm[PRM_K2 + i]
@@ -128,44 +125,22 @@ def wr_tick(J, q, qd, p, pd, p_WT, inp, prm, qdd, cmd, aux):
         if i >= 3:
             e = wrap_pi_closed(e)
         ed = xd - pd[i]
-        kp = prm[PRM_K3P + i]
-        kd = prm[PRM_K3V + i]
-        s3 = ed + (kp / kd) * e
-        b[4 + i] = xdd + kd * ed + kp * e + sign(s3) * u3
+        b[4 + i], s3 = tracking_rhs(xdd, ed, e, prm[PRM_K3P + i], prm[PRM_K3V + i], u3)
         for j in range(n):
             A[4 + i, j] = J[i, j]
         aux[AUX_PD_REF + i] = xd
         aux[AUX_S3 + i] = s3
     # lines 16-17
-    o_kv = PRM_N
-    o_kp = PRM_N + n
-    o_q0 = PRM_N + 2 * n
-    for i in range(n):
-        for j in range(n):
-            A[10 + i, j] = 1.0 if i == j else 0.0
-        b[10 + i] = -prm[o_kv + i] * qd[i] + prm[o_kp + i] * (prm[o_q0 + i] - q[i])
+    home_rows(A, b, 10, q, qd, prm, PRM_N)
     # lines 18-24
-    rows = np.empty(4, dtype=np.int64)
-    rows[0] = 1
-    rows[1] = 3
-    rows[2] = 6
-    rows[3] = n
-    ranks = np.empty(4, dtype=np.int64)
-    null_dims = np.empty(4, dtype=np.int64)
-    contrib = np.empty((4, n))
-    bad = solve_packed_into(A, b, rows, prm[PRM_SV], False, qdd, ranks, null_dims, contrib)
+    bad = solve_levels_into(A, b, (1, 3, 6, n), prm[PRM_SV], qdd, aux, AUX_RANKS)
     if bad >= 0:
         return ERR_SOLVER + bad
     # lines 25-26
-    for j in range(n):
-        v = inp[IN_QD_C_PREV + j] + T * qdd[j]
-        cmd[j] = v
-        cmd[n + j] = inp[IN_QD_C_PREV + n + j] + T * v
+    integrate_twice(cmd, inp, IN_QD_C_PREV, IN_QD_C_PREV + n, qdd, T)
     aux[AUX_PHI1] = phi1
     for i in range(3):
         aux[AUX_PHI2 + i] = phi2[i]
-    for i in range(4):
-        aux[AUX_RANKS + i] = ranks[i]
     return OK
 
 
@@ -201,10 +176,7 @@ class WRTickPacker:
         prm[PRM_N + 2 * n:PRM_N + 3 * n] = np.asarray(q_w0, float)
         self.n = n
         self.prm = prm
-        self.inp = np.zeros(input_size(n))
-        self.qdd = np.zeros(n)
-        self.cmd = np.zeros(2 * n)
-        self.aux = np.zeros(AUX_SIZE)
+        self.inp, self.qdd, self.cmd, self.aux = tick_buffers(n, input_size(n), 2 * n, AUX_SIZE)
 
     def set_inputs(self, p_ref, p_ref_prev, pd_ref_prev, qd_c_prev, q_c_prev) -> None:
         n, x = self.n, self.inp
@@ -219,16 +191,8 @@ class WRTickPacker:
                        self.qdd, self.cmd, self.aux)
 
     def tick(self, kin) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        status = self.call(kin)
-        if status != OK:
-            raise ValueError(error_message(status))
+        raise_on_error(self.call(kin), error_message)
         return self.qdd, self.cmd[:self.n], self.cmd[self.n:]
-
-
-def error_message(status: int) -> str:
-    if status == ERR_PHI:
-        return "one_side_smc: non-finite phi"
-    return f"level {status - ERR_SOLVER + 1}: non-finite entries in A or b"
 
 
 __all__ = ["wr_tick", "WRTickPacker", "input_size", "param_size", "error_message", "OK"]
