@@ -26,6 +26,7 @@ Discrete state (updated every `period`): [active segment index + 1 (0 = none), p
 """
 
 
+import bisect
 import math
 from dataclasses import dataclass, field
 
@@ -35,7 +36,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialForce, SpatialVelocity
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce, MultibodyPlant
 from pydrake.multibody.tree import Frame
-from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem
+from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem, ValueProducer
 
 from hrc_drake.control.min_jerk import min_jerk
 
@@ -214,13 +215,69 @@ class OperatorConfig:
                            yaw_torque=[list(r) for r in seg.yaw_torque], interpolation=seg.interpolation)
 
 
+class _SegmentPath:
+    """A HandSegment's numbers as Python floats, for hand_position and _interp_torque at every
+    plant step (same arithmetic, no numpy)."""
+
+    def __init__(self, seg: HandSegment) -> None:
+        self.t_attach = float(seg.t_attach)
+        self.t_detach = float(seg.t_detach)
+        self.linear = seg.interpolation == "linear"
+        self.waypoints = [(float(w.t), float(w.p[0]), float(w.p[1]), float(w.p[2]), bool(w.absolute))
+                          for w in seg.waypoints]
+        self.torque_t = [float(r[0]) for r in seg.yaw_torque]
+        self.torque_v = [float(r[1]) for r in seg.yaw_torque]
+        self.torque_increasing = all(a < b for a, b in zip(self.torque_t, self.torque_t[1:]))
+        self.yaw_torque = seg.yaw_torque
+
+    def position(self, a0: float, a1: float, a2: float, t: float) -> tuple[tuple, tuple]:
+        """hand_position(seg, [a0, a1, a2], t) as two 3-tuples."""
+        t_prev, p0, p1, p2 = self.t_attach, a0, a1, a2
+        for wt, x, y, z, absolute in self.waypoints:
+            q0, q1, q2 = (x, y, z) if absolute else (a0 + x, a1 + y, a2 + z)
+            if t < wt:
+                dur = wt - t_prev
+                if dur <= 0:
+                    return (q0, q1, q2), (0.0, 0.0, 0.0)
+                if self.linear:
+                    h, hd = (t - t_prev) / dur, 1.0
+                else:
+                    h, hd = min_jerk((t - t_prev) / dur)
+                d0, d1, d2 = q0 - p0, q1 - p1, q2 - p2
+                return (p0 + d0 * h, p1 + d1 * h, p2 + d2 * h), (d0 * hd / dur, d1 * hd / dur, d2 * hd / dur)
+            t_prev, p0, p1, p2 = wt, q0, q1, q2
+        return (p0, p1, p2), (0.0, 0.0, 0.0)
+
+    def torque(self, t: float) -> float:
+        """_interp_torque(seg.yaw_torque, t): np.interp's arithmetic for increasing times."""
+        ts = self.torque_t
+        if not ts or t < ts[0] or t > ts[-1]:
+            return 0.0
+        if not self.torque_increasing or t != t:
+            return _interp_torque(self.yaw_torque, t)
+        j = bisect.bisect_right(ts, t) - 1
+        vs = self.torque_v
+        if j == len(ts) - 1 or ts[j] == t:
+            return vs[j]
+        slope = (vs[j + 1] - vs[j]) / (ts[j + 1] - ts[j])
+        r = slope * (t - ts[j]) + vs[j]
+        if r != r:
+            r = slope * (t - ts[j + 1]) + vs[j + 1]
+            if r != r and vs[j] == vs[j + 1]:
+                r = vs[j]
+        return r
+
+
 class HandModel(LeafSystem):
     """Scripted operator hand + placed weights acting on the tool body (see module docstring).
+
+    The hand's (f, τ, p_h) is computed once per context, in a cache entry that depends on the
+    time, the discrete state and the two inputs, and read by all three outputs.
 
     Args:
         plant: the cell's MultibodyPlant (finalized).
         grip_frame: frame of the tool body where the hand holds it (and weights rest).
-        script: the OperatorScript.
+        script: the OperatorScript (read at construction: later changes to it are not seen).
         params: HandParameters.
     """
 
@@ -236,37 +293,58 @@ class HandModel(LeafSystem):
         self._p_BG = self._X_BG.translation().copy()
         self._z_BG = self._X_BG.rotation().matrix()[:, 2].copy()
         self._body_i = int(self._body_index)
+        # the numbers read at every plant step, as Python floats
+        self._k_pBG = tuple(self._p_BG.tolist())
+        self._k_zBG = tuple(self._z_BG.tolist())
+        self._paths = [_SegmentPath(s) for s in script.segments]
+        self._windows = [(p.t_attach, p.t_detach + self._p.release_time) for p in self._paths]
+        self._weights = [(float(w.t_on), float(w.t_off), w.mass * GRAVITY) for w in script.weights]
+        self._k = (float(self._p.stiffness), float(self._p.damping), float(self._p.max_force),
+                   float(self._p.max_torque), float(self._p.release_time))
+        self._force = force_at(self._body_index, self._p_BG, np.zeros(3), np.zeros(3))  # output template
         self._poses = self.DeclareAbstractInputPort(
             "body_poses", AbstractValue.Make([RigidTransform()]))
         self._vels = self.DeclareAbstractInputPort(
             "body_spatial_velocities", AbstractValue.Make([SpatialVelocity()]))
         self._state = self.DeclareDiscreteState(4)
         self.DeclarePeriodicDiscreteUpdateEvent(self._p.period, 0.0, self._update)
+        inputs = {self.input_port_ticket(self._poses.get_index()),
+                  self.input_port_ticket(self._vels.get_index())}
+        self._hand_cache = self.DeclareCacheEntry(
+            "hand and weights (f_W, tau_W, p_h)",
+            ValueProducer(allocate=lambda: AbstractValue.Make(_NO_HAND), calc=self._calc_hand),
+            {self.time_ticket(), self.xd_ticket()} | inputs)
+        hand = {self._hand_cache.ticket()}
         self.DeclareAbstractOutputPort(
             "applied_forces", lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
-            self._calc_forces)
-        self.DeclareVectorOutputPort("F_hand_W", 6, self._calc_wrench)
-        self.DeclareVectorOutputPort("hand_target_W", 3, self._calc_target)
+            self._calc_forces, prerequisites_of_calc=hand)
+        self.DeclareVectorOutputPort("F_hand_W", 6, self._calc_wrench, prerequisites_of_calc=hand)
+        self.DeclareVectorOutputPort("hand_target_W", 3, self._calc_target,
+                                     prerequisites_of_calc=hand | inputs)
         self.DeclareVectorOutputPort("attached", 1, self._calc_attached,
                                      prerequisites_of_calc={self.time_ticket(), self.xd_ticket()})
 
     # ----------------------------------------------------------------- helpers
-    def _grip(self, context: Context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Grip point G in world: p_WG, its velocity v_WG and the grip frame's z axis (runs at every
-        plant step, so it stays in Drake's compiled RigidTransform / SpatialVelocity operations)."""
-        X_WB: RigidTransform = self._poses.Eval(context)[self._body_i]
-        V_WB: SpatialVelocity = self._vels.Eval(context)[self._body_i]
-        R_WB = X_WB.rotation()
-        p_BG_W = R_WB.multiply(self._p_BG)
-        p_WG = X_WB.translation() + p_BG_W
-        v_WG = V_WB.Shift(p_BG_W).translational()
-        z_W = R_WB.multiply(self._z_BG)
-        return p_WG, v_WG, z_W
+    def _grip(self, context: Context) -> tuple[tuple, tuple, tuple]:
+        """Grip point G in world: p_WG, its velocity v_WG and the grip frame's z axis, as 3-tuples
+        (runs at every plant step: scalar arithmetic on the pose's and velocity's coefficients)."""
+        (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz) = \
+            self._poses.Eval(context)[self._body_i].GetAsMatrix34().tolist()
+        wx, wy, wz, vx, vy, vz = self._vels.Eval(context)[self._body_i].get_coeffs().tolist()
+        g0, g1, g2 = self._k_pBG
+        q0 = r00 * g0 + r01 * g1 + r02 * g2        # p_BG_W = R_WB p_BG
+        q1 = r10 * g0 + r11 * g1 + r12 * g2
+        q2 = r20 * g0 + r21 * g1 + r22 * g2
+        z0, z1, z2 = self._k_zBG
+        return ((px + q0, py + q1, pz + q2),
+                (vx + (wy * q2 - wz * q1), vy + (wz * q0 - wx * q2), vz + (wx * q1 - wy * q0)),  # v + ω x p
+                (r00 * z0 + r01 * z1 + r02 * z2, r10 * z0 + r11 * z1 + r12 * z2,
+                 r20 * z0 + r21 * z1 + r22 * z2))
 
     def _segment_at(self, t: float) -> int:
         """Index of the segment whose [t_attach, t_detach + release) contains t, or -1."""
-        for i, s in enumerate(self._script.segments):
-            if s.t_attach <= t < s.t_detach + self._p.release_time:
+        for i, (t0, t1) in enumerate(self._windows):
+            if t0 <= t < t1:
                 return i
         return -1
 
@@ -283,48 +361,62 @@ class HandModel(LeafSystem):
         discrete_state.get_mutable_vector(0).SetFromVector(x)
 
     def _hand(self, context: Context) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-        """(f_W, τ_W, p_h) of hand + weights at the grip point."""
+        """(f_W, τ_W, p_h) of hand + weights at the grip point (p_h None: no hand holds the tool)."""
+        f, tau, p_h = self._hand_cache.Eval(context)
+        return np.array(f), np.array(tau), (None if p_h is None else np.array(p_h))
+
+    def _calc_hand(self, context: Context, value: AbstractValue) -> None:
+        """The cache entry: ((f_W), (τ_W), p_h or None) as 3-tuples of floats."""
         t = context.get_time()
-        x = context.get_discrete_state(0).get_value()
-        f = np.zeros(3)
-        tau = np.zeros(3)
+        k_, a0, a1, a2 = context.get_discrete_state(0).get_value().tolist()
+        f0 = f1 = f2 = 0.0
+        tau = _ZERO3
         p_h = None
-        k = int(x[0]) - 1
-        need_grip = k >= 0
-        if need_grip:
-            p_WG, v_WG, z_W = self._grip(context)
-            seg = self._script.segments[k]
-            p_h, vel = hand_position(seg, x[1:4], t)
-            f_h = self._p.stiffness * (p_h - p_WG) + self._p.damping * (vel - v_WG)
-            nf = math.sqrt(float(f_h @ f_h))
-            if nf > self._p.max_force:
-                f_h *= self._p.max_force / nf
-            tz = min(max(_interp_torque(seg.yaw_torque, t), -self._p.max_torque), self._p.max_torque)
+        k = int(k_) - 1
+        if k >= 0:
+            (g0, g1, g2), (u0, u1, u2), (z0, z1, z2) = self._grip(context)
+            seg = self._paths[k]
+            p_h, (w0, w1, w2) = seg.position(a0, a1, a2, t)
+            K, D, f_max, tau_max, release = self._k
+            h0, h1, h2 = K * (p_h[0] - g0) + D * (w0 - u0), K * (p_h[1] - g1) + D * (w1 - u1), \
+                K * (p_h[2] - g2) + D * (w2 - u2)
+            nf = math.sqrt(h0 * h0 + h1 * h1 + h2 * h2)
+            if nf > f_max:
+                r = f_max / nf
+                h0, h1, h2 = h0 * r, h1 * r, h2 * r
+            tz = min(max(seg.torque(t), -tau_max), tau_max)
             scale = 1.0
             if t >= seg.t_detach:
-                scale = max(0.0, 1.0 - (t - seg.t_detach) / self._p.release_time)
-            f += scale * f_h
-            tau += scale * tz * z_W
-        for w in self._script.weights:
-            if t >= w.t_on and (w.t_off < 0 or t < w.t_off):
-                f[2] -= w.mass * GRAVITY
-        return f, tau, p_h
+                scale = max(0.0, 1.0 - (t - seg.t_detach) / release)
+            f0, f1, f2 = f0 + scale * h0, f1 + scale * h1, f2 + scale * h2
+            st = scale * tz
+            tau = (0.0 + st * z0, 0.0 + st * z1, 0.0 + st * z2)
+        for t_on, t_off, mg in self._weights:
+            if t >= t_on and (t_off < 0 or t < t_off):
+                f2 -= mg
+        value.set_value(((f0, f1, f2), tau, p_h))
 
     # ----------------------------------------------------------------- outputs
     def _calc_forces(self, context: Context, out: AbstractValue) -> None:
-        f, tau, _ = self._hand(context)
-        out.set_value([force_at(self._body_index, self._p_BG, f, tau)])
+        f, tau, _ = self._hand_cache.Eval(context)
+        force = self._force                     # a template: set_value copies it
+        force.F_Bq_W = SpatialForce(tau + f)    # [τ f]
+        out.set_value([force])
 
     def _calc_wrench(self, context: Context, out: BasicVector) -> None:
-        f, tau, _ = self._hand(context)
-        out.SetFromVector(np.concatenate([f, tau]))
+        f, tau, _ = self._hand_cache.Eval(context)
+        out.SetFromVector(f + tau)
 
     def _calc_target(self, context: Context, out: BasicVector) -> None:
-        _, _, p_h = self._hand(context)
+        p_h = self._hand_cache.Eval(context)[2]
         out.SetFromVector(self._grip(context)[0] if p_h is None else p_h)
 
     def _calc_attached(self, context: Context, out: BasicVector) -> None:
         out.SetFromVector([1.0 if context.get_discrete_state(0).get_value()[0] > 0 else 0.0])
+
+
+_ZERO3 = (0.0, 0.0, 0.0)
+_NO_HAND = (_ZERO3, _ZERO3, None)
 
 
 def add_hand(builder, plant: MultibodyPlant, grip_frame: Frame, script: OperatorScript,

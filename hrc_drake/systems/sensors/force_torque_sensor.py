@@ -102,6 +102,12 @@ class ForceTorqueSensor(LeafSystem):
         "valid" (1): 0 during a "nan" fault or a non-finite reaction.
         "wrench_true" (6): the compensated external wrench of the last sample without bias,
             noise, filter or faults (ground truth for tests and logs).
+
+    The update runs at every plant step in the cells, so it is scalar arithmetic on precomputed
+    constants (equal to the numpy formulation kept in tests/systems/sensors/test_force_torque_sensor.py
+    to 1e-12). With neither the weight nor the inertia compensated the reading does not depend on
+    the tool pose, and "body_poses" is not read (the numpy formulation turned a non-finite pose into
+    a NaN reading through 0·NaN; in a plant the tool pose is non-finite only with its reaction).
     """
 
     def __init__(
@@ -208,6 +214,19 @@ class ForceTorqueSensor(LeafSystem):
         self._bitgen = np.random.Philox(key=self._seed)
         self._rng = np.random.Generator(self._bitgen)
 
+        # the constants of _wrench as Python floats (row-major matrices)
+        self._k_sR = tuple(self._sR_TJc.ravel().tolist())
+        self._k_pPJc = tuple((R_TB @ (X_BJc.translation() - p_BP)).tolist())    # S_PJc = [p_PJc]x
+        self._k_pPcm = tuple((R_TB @ (p_BBcm - p_BP)).tolist())                 # S_PBcm = [p_PBcm]x
+        self._k_RTB = tuple(R_TB.ravel().tolist())
+        self._k_mg = tuple(self._mg_W.tolist())
+        self._k_weight = bool(self._mg_W.any())
+        self._k_pBcm = tuple(self._p_BBcm.tolist())
+        self._k_I = tuple(self._I_cm_B.ravel().tolist())
+        self._k_bias = self._bias.tolist()
+        self._g_any = bool(self._g_W.any())
+        self._inertia_wired = False   # connect_to_plant(compensate_inertia=True) sets it
+
         self._reaction_port = self.DeclareAbstractInputPort(
             "reaction_forces", AbstractValue.Make([SpatialForce()]))
         self._poses_port = self.DeclareAbstractInputPort(
@@ -235,93 +254,172 @@ class ForceTorqueSensor(LeafSystem):
         if compensate_inertia:
             builder.Connect(plant.get_body_spatial_velocities_output_port(), self._vel_port)
             builder.Connect(plant.get_body_spatial_accelerations_output_port(), self._acc_port)
+            self._inertia_wired = True   # _update then skips the HasValue checks
 
     # ------------------------------------------------------------------ physics
     def external_wrench(self, F_reaction: SpatialForce, X_WB: RigidTransform,
                         V_WB: SpatialVelocity | None = None,
                         A_WB: SpatialAcceleration | None = None) -> np.ndarray:
         """F_ext (6,) on the tool about P in T from the weld reaction (pure function)."""
-        # Reaction on the tool, shifted from Jc to P, in T: f_r, t_r = R f + p_PJc x R f.
-        f_r = self._sR_TJc @ F_reaction.translational()
-        t_r = self._sR_TJc @ F_reaction.rotational() + self._S_PJc @ f_r
-        R_WB = X_WB.rotation().matrix()
         inertia = V_WB is not None and A_WB is not None
+        return np.array(self._wrench(
+            F_reaction.get_coeffs().tolist(), X_WB.GetAsMatrix34().tolist(),
+            V_WB.get_coeffs().tolist() if inertia else None,
+            A_WB.get_coeffs().tolist() if inertia else None))
+
+    def _wrench(self, c_F: list, X: list | None, c_V: list | None, c_A: list | None) -> list:
+        """external_wrench in scalar arithmetic (the sensor runs at every plant step; a few
+        dozen 3-vector numpy operations cost more than the arithmetic itself).
+
+        c_F: the reaction's coefficients [τ f] (6); X: X_WB as its 3x4 matrix rows [R | p] (only
+        read for the weight or inertia terms: None when neither is compensated); c_V, c_A: V_WB and
+        A_WB coefficients [ω v], [α a] (both None: no inertia term)."""
+        tx, ty, tz, fx, fy, fz = c_F
+        s00, s01, s02, s10, s11, s12, s20, s21, s22 = self._k_sR
+        # Reaction on the tool, shifted from Jc to P, in T: f_r = sR f, t_r = sR τ + p_PJc x f_r.
+        frx = s00 * fx + s01 * fy + s02 * fz
+        fry = s10 * fx + s11 * fy + s12 * fz
+        frz = s20 * fx + s21 * fy + s22 * fz
+        d0, d1, d2 = self._k_pPJc
+        trx = (s00 * tx + s01 * ty + s02 * tz) + (d1 * frz - d2 * fry)
+        tr_y = (s10 * tx + s11 * ty + s12 * tz) + (d2 * frx - d0 * frz)
+        trz = (s20 * tx + s21 * ty + s22 * tz) + (d0 * fry - d1 * frx)
+        inertia = c_V is not None and c_A is not None
+        if not (self._k_weight or inertia):
+            # f_g = 0: the reading is the reaction alone (-f_r - 0 = -f_r, also for NaN)
+            return [-frx, -fry, -frz, -trx, -tr_y, -trz]
+        (r00, r01, r02, _), (r10, r11, r12, _), (r20, r21, r22, _) = X
         if inertia:
+            wx, wy, wz = c_V[0], c_V[1], c_V[2]
+            ax_, ay_, az_ = c_A[0], c_A[1], c_A[2]
             dt = self._dt
-            w_W = V_WB.rotational()
-            al_W = A_WB.rotational()
             if dt > 0.0:
                 # Back to the pre-step state the reaction was computed at (O(dt^2) accurate):
                 # v0 = v1 - dt a, R0 = exp(-dt ω_mid) R1.
-                R_WB = _rotation_exp(-dt * (w_W - 0.5 * dt * al_W)) @ R_WB
-                w_W = w_W - dt * al_W
-        R_BW = R_WB.T
-        f_g = self._R_TB @ (R_BW @ self._mg_W)
-        out = np.empty(6)
-        out[:3] = -f_r - f_g
-        out[3:] = -t_r - self._S_PBcm @ f_g
+                h = 0.5 * dt
+                q0, q1, q2 = -dt * (wx - h * ax_), -dt * (wy - h * ay_), -dt * (wz - h * az_)
+                a = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2)
+                if not a < 1e-12:
+                    k0, k1, k2 = q0 / a, q1 / a, q2 / a
+                    sa, ca = math.sin(a), 1.0 - math.cos(a)
+                    # E = I + sin(a) K + (1 - cos(a)) K², K = [k]x
+                    e00 = 1.0 + ca * (-k2 * k2 - k1 * k1)
+                    e11 = 1.0 + ca * (-k2 * k2 - k0 * k0)
+                    e22 = 1.0 + ca * (-k1 * k1 - k0 * k0)
+                    kk01, kk02, kk12 = ca * (k1 * k0), ca * (k2 * k0), ca * (k2 * k1)
+                    e01, e10 = -sa * k2 + kk01, sa * k2 + kk01
+                    e02, e20 = sa * k1 + kk02, -sa * k1 + kk02
+                    e12, e21 = -sa * k0 + kk12, sa * k0 + kk12
+                    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = (
+                        (e00 * r00 + e01 * r10 + e02 * r20, e00 * r01 + e01 * r11 + e02 * r21,
+                         e00 * r02 + e01 * r12 + e02 * r22),
+                        (e10 * r00 + e11 * r10 + e12 * r20, e10 * r01 + e11 * r11 + e12 * r21,
+                         e10 * r02 + e11 * r12 + e12 * r22),
+                        (e20 * r00 + e21 * r10 + e22 * r20, e20 * r01 + e21 * r11 + e22 * r21,
+                         e20 * r02 + e21 * r12 + e22 * r22))
+                wx, wy, wz = wx - dt * ax_, wy - dt * ay_, wz - dt * az_
+        # f_g = R_TB R_BW m g_W (R_BW = R_WB^T)
+        m0, m1, m2 = self._k_mg
+        b0 = r00 * m0 + r10 * m1 + r20 * m2
+        b1 = r01 * m0 + r11 * m1 + r21 * m2
+        b2 = r02 * m0 + r12 * m1 + r22 * m2
+        u00, u01, u02, u10, u11, u12, u20, u21, u22 = self._k_RTB
+        gx = u00 * b0 + u01 * b1 + u02 * b2
+        gy = u10 * b0 + u11 * b1 + u12 * b2
+        gz = u20 * b0 + u21 * b1 + u22 * b2
+        c0, c1, c2 = self._k_pPcm
+        ox, oy, oz = -frx - gx, -fry - gy, -frz - gz
+        otx = -trx - (c1 * gz - c2 * gy)
+        oty = -tr_y - (c2 * gx - c0 * gz)
+        otz = -trz - (c0 * gy - c1 * gx)
         if inertia:
-            w = R_BW @ w_W
-            al = R_BW @ al_W
-            a_Bo = R_BW @ A_WB.translational()
-            c = self._p_BBcm
-            a_cm = a_Bo + _cross(al, c) + _cross(w, _cross(w, c))
-            I = self._I_cm_B
-            f_in = self._R_TB @ (self._mass * a_cm)
-            out[:3] += f_in
-            out[3:] += self._R_TB @ (I @ al + _cross(w, I @ w)) + self._S_PBcm @ f_in
-        return out
+            # body-frame ω, α, a_Bo; a_cm = a_Bo + α x c + ω x (ω x c)
+            w0 = r00 * wx + r10 * wy + r20 * wz
+            w1 = r01 * wx + r11 * wy + r21 * wz
+            w2 = r02 * wx + r12 * wy + r22 * wz
+            l0 = r00 * ax_ + r10 * ay_ + r20 * az_
+            l1 = r01 * ax_ + r11 * ay_ + r21 * az_
+            l2 = r02 * ax_ + r12 * ay_ + r22 * az_
+            vx, vy, vz = c_A[3], c_A[4], c_A[5]
+            a0 = r00 * vx + r10 * vy + r20 * vz
+            a1 = r01 * vx + r11 * vy + r21 * vz
+            a2 = r02 * vx + r12 * vy + r22 * vz
+            p0, p1, p2 = self._k_pBcm
+            x0, x1, x2 = w1 * p2 - w2 * p1, w2 * p0 - w0 * p2, w0 * p1 - w1 * p0      # ω x c
+            ac0 = (a0 + (l1 * p2 - l2 * p1)) + (w1 * x2 - w2 * x1)
+            ac1 = (a1 + (l2 * p0 - l0 * p2)) + (w2 * x0 - w0 * x2)
+            ac2 = (a2 + (l0 * p1 - l1 * p0)) + (w0 * x1 - w1 * x0)
+            m = self._mass
+            ac0, ac1, ac2 = m * ac0, m * ac1, m * ac2
+            fi0 = u00 * ac0 + u01 * ac1 + u02 * ac2
+            fi1 = u10 * ac0 + u11 * ac1 + u12 * ac2
+            fi2 = u20 * ac0 + u21 * ac1 + u22 * ac2
+            i00, i01, i02, i10, i11, i12, i20, i21, i22 = self._k_I
+            # I α + ω x (I ω)
+            j0, j1, j2 = i00 * w0 + i01 * w1 + i02 * w2, i10 * w0 + i11 * w1 + i12 * w2, \
+                i20 * w0 + i21 * w1 + i22 * w2
+            n0 = (i00 * l0 + i01 * l1 + i02 * l2) + (w1 * j2 - w2 * j1)
+            n1 = (i10 * l0 + i11 * l1 + i12 * l2) + (w2 * j0 - w0 * j2)
+            n2 = (i20 * l0 + i21 * l1 + i22 * l2) + (w0 * j1 - w1 * j0)
+            ox, oy, oz = ox + fi0, oy + fi1, oz + fi2
+            otx += (u00 * n0 + u01 * n1 + u02 * n2) + (c1 * fi2 - c2 * fi1)
+            oty += (u10 * n0 + u11 * n1 + u12 * n2) + (c2 * fi0 - c0 * fi2)
+            otz += (u20 * n0 + u21 * n1 + u22 * n2) + (c0 * fi1 - c1 * fi0)
+        return [ox, oy, oz, otx, oty, otz]
 
     def _noise(self, k: int) -> np.ndarray:
-        bg = self._bitgen
-        st = bg.state
-        st["state"]["counter"][:] = (k & 0xFFFFFFFFFFFFFFFF, 0, 0, 0)
-        st["buffer_pos"] = 4
-        st["has_uint32"] = 0
-        bg.state = st
+        """The noise of sample k: standard normals of the Philox generator with counter (k, 0, 0,
+        0) and an empty buffer, times noise_std."""
+        _set_philox_counter(self._bitgen, k)
         return self._rng.standard_normal(6) * self._noise_std
 
     def _update(self, context: Context, discrete_state: DiscreteValues) -> None:
-        x = context.get_discrete_state(self._xi).get_value()
-        y = x.copy()
-        t = context.get_time()
-        reactions = self._reaction_port.Eval(context)
-        F_r = reactions[self._joint_index]
-        f_raw = F_r.translational()
-        t_raw = F_r.rotational()
-        if not (f_raw.any() or t_raw.any()) and self._g_W.any():
+        c_F = self._reaction_port.Eval(context)[self._joint_index].get_coeffs().tolist()
+        if self._g_any and not (c_F[0] or c_F[1] or c_F[2] or c_F[3] or c_F[4] or c_F[5]):
             return  # the plant has not stepped yet: no sample (see module docstring)
-        X_WB = self._poses_port.Eval(context)[self._body_index]
-        V = A = None
-        if self._vel_port.HasValue(context) and self._acc_port.HasValue(context):
-            V = self._vel_port.Eval(context)[self._body_index]
-            A = self._acc_port.Eval(context)[self._body_index]
-        w_true = self.external_wrench(F_r, X_WB, V, A)
+        t = context.get_time()
+        c_V = c_A = None
+        if self._inertia_wired:
+            try:
+                c_V = self._vel_port.Eval(context)[self._body_index].get_coeffs().tolist()
+                c_A = self._acc_port.Eval(context)[self._body_index].get_coeffs().tolist()
+            except RuntimeError:   # a context of the sensor alone, without the plant's values
+                c_V = c_A = None
+        if c_V is None and self._vel_port.HasValue(context) and self._acc_port.HasValue(context):
+            c_V = self._vel_port.Eval(context)[self._body_index].get_coeffs().tolist()
+            c_A = self._acc_port.Eval(context)[self._body_index].get_coeffs().tolist()
+        X = (self._poses_port.Eval(context)[self._body_index].GetAsMatrix34().tolist()
+             if (self._k_weight or c_V is not None) else None)
+        w = self._wrench(c_F, X, c_V, c_A)
         kind = None
         for t0, t1, k in self._faults:
             if t0 <= t < t1:
                 kind = k
                 if k == "nan":
                     break
-        if not math.isfinite(float(w_true.sum())):
-            y[_TRUE] = w_true
-            y[_OUT] = np.nan
-            y[_VALID] = 0.0
+        x = context.get_discrete_state(self._xi).get_value().tolist()
+        w0, w1, w2, w3, w4, w5 = w
+        # finite iff numpy's sum of w is (the reference test): below 1e300 each, any order of the
+        # sum is finite; otherwise (NaN, inf, huge values) ask numpy
+        s = abs(w0) + abs(w1) + abs(w2) + abs(w3) + abs(w4) + abs(w5)
+        if not (s < 1e300 or math.isfinite(float(np.array(w).sum()))):
+            y = x[:6] + _NAN6 + [0.0] + w
         else:
-            meas = w_true + self._bias
+            b = self._k_bias
+            m0, m1, m2, m3, m4, m5 = w0 + b[0], w1 + b[1], w2 + b[2], w3 + b[3], w4 + b[4], w5 + b[5]
             if self._noise_std is not None:
-                meas = meas + self._noise(int(round(t / self._period)))
-            filt = x[_Y] + self._alpha * (meas - x[_Y])
-            y[_Y] = filt
-            y[_TRUE] = w_true
+                n0, n1, n2, n3, n4, n5 = self._noise(int(round(t / self._period))).tolist()
+                m0, m1, m2, m3, m4, m5 = m0 + n0, m1 + n1, m2 + n2, m3 + n3, m4 + n4, m5 + n5
+            a = self._alpha
+            y0, y1, y2, y3, y4, y5 = x[0], x[1], x[2], x[3], x[4], x[5]
+            filt = [y0 + a * (m0 - y0), y1 + a * (m1 - y1), y2 + a * (m2 - y2),
+                    y3 + a * (m3 - y3), y4 + a * (m4 - y4), y5 + a * (m5 - y5)]
             if kind == "nan":
-                y[_OUT] = np.nan
-                y[_VALID] = 0.0
+                y = filt + _NAN6 + [0.0] + w
             elif kind == "freeze":
-                pass  # output and valid keep their last values
+                y = filt + x[6:13] + w   # output and valid keep their last values
             else:
-                y[_OUT] = filt
-                y[_VALID] = 1.0
+                y = filt + filt + [1.0] + w
         discrete_state.get_mutable_vector(self._xi).SetFromVector(y)
 
     def _slice(self, sl):
@@ -330,26 +428,21 @@ class ForceTorqueSensor(LeafSystem):
         return calc
 
 
+_NAN6 = [math.nan] * 6
+
+
+def _set_philox_counter(bitgen: np.random.Philox, k: int) -> None:
+    """Philox state: counter (k, 0, 0, 0), empty buffer (through the state dictionary)."""
+    st = bitgen.state
+    st["state"]["counter"][:] = (k & 0xFFFFFFFFFFFFFFFF, 0, 0, 0)
+    st["buffer_pos"] = 4
+    st["has_uint32"] = 0
+    bitgen.state = st
+
+
 def _skew(p: np.ndarray) -> np.ndarray:
     """[p]x, so that [p]x f = p x f."""
     return np.array([[0.0, -p[2], p[1]], [p[2], 0.0, -p[0]], [-p[1], p[0], 0.0]])
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a x b for 3-vectors (np.cross is ~10x slower on 3-vectors)."""
-    a0, a1, a2 = a
-    b0, b1, b2 = b
-    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
-
-
-def _rotation_exp(theta: np.ndarray) -> np.ndarray:
-    """Rotation matrix exp([θ]x) (Rodrigues)."""
-    a = float(np.sqrt(theta @ theta))
-    if a < 1e-12:
-        return np.eye(3)
-    k = theta / a
-    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    return np.eye(3) + math.sin(a) * K + (1.0 - math.cos(a)) * (K @ K)
 
 
 def _vec6(v: ArrayLike, name: str) -> np.ndarray:

@@ -246,3 +246,173 @@ def test_sensor_rejects_bad_arguments():
         ForceTorqueSensor(plant, weld, tool, [0, 0, 0], 1e-3, faults=[(0.1, 0.2, "spike")])
     with pytest.raises(ValueError):
         ForceTorqueSensor(plant, weld, plant.world_body(), [0, 0, 0], 1e-3)  # not on the weld
+
+
+# ---------------------------------------------------------------------------------------------
+# The optimized sensor (scalar arithmetic, constants precomputed) against
+# the straightforward implementation it replaced, kept here as the reference.
+
+def _ref_rotation_exp(theta):
+    a = float(np.sqrt(theta @ theta))
+    if a < 1e-12:
+        return np.eye(3)
+    k = theta / a
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + math.sin(a) * K + (1.0 - math.cos(a)) * (K @ K)
+
+
+def _ref_external_wrench(s, F_reaction, X_WB, V_WB=None, A_WB=None):
+    f_r = s._sR_TJc @ F_reaction.translational()
+    t_r = s._sR_TJc @ F_reaction.rotational() + s._S_PJc @ f_r
+    R_WB = X_WB.rotation().matrix()
+    inertia = V_WB is not None and A_WB is not None
+    if inertia:
+        dt = s._dt
+        w_W = V_WB.rotational()
+        al_W = A_WB.rotational()
+        if dt > 0.0:
+            R_WB = _ref_rotation_exp(-dt * (w_W - 0.5 * dt * al_W)) @ R_WB
+            w_W = w_W - dt * al_W
+    R_BW = R_WB.T
+    f_g = s._R_TB @ (R_BW @ s._mg_W)
+    out = np.empty(6)
+    out[:3] = -f_r - f_g
+    out[3:] = -t_r - s._S_PBcm @ f_g
+    if inertia:
+        w = R_BW @ w_W
+        al = R_BW @ al_W
+        a_Bo = R_BW @ A_WB.translational()
+        c = s._p_BBcm
+        a_cm = a_Bo + np.cross(al, c) + np.cross(w, np.cross(w, c))
+        I = s._I_cm_B
+        f_in = s._R_TB @ (s._mass * a_cm)
+        out[:3] += f_in
+        out[3:] += s._R_TB @ (I @ al + np.cross(w, I @ w)) + s._S_PBcm @ f_in
+    return out
+
+
+def _ref_noise(s, k):
+    bg = np.random.Philox(key=s._seed)
+    st = bg.state
+    st["state"]["counter"][:] = (k & 0xFFFFFFFFFFFFFFFF, 0, 0, 0)
+    st["buffer_pos"] = 4
+    st["has_uint32"] = 0
+    bg.state = st
+    return np.random.Generator(bg).standard_normal(6) * s._noise_std
+
+
+def _ref_update(s, context):
+    """The new discrete state (19,) of the reference _update."""
+    x = context.get_discrete_state(s._xi).get_value()
+    y = x.copy()
+    t = context.get_time()
+    F_r = s.GetInputPort("reaction_forces").Eval(context)[s._joint_index]
+    if not (F_r.translational().any() or F_r.rotational().any()) and s._g_W.any():
+        return y
+    X_WB = s.GetInputPort("body_poses").Eval(context)[s._body_index]
+    V = A = None
+    vp, ap = s.GetInputPort("body_spatial_velocities"), s.GetInputPort("body_spatial_accelerations")
+    if vp.HasValue(context) and ap.HasValue(context):
+        V, A = vp.Eval(context)[s._body_index], ap.Eval(context)[s._body_index]
+    w_true = _ref_external_wrench(s, F_r, X_WB, V, A)
+    kind = None
+    for t0, t1, k in s._faults:
+        if t0 <= t < t1:
+            kind = k
+            if k == "nan":
+                break
+    if not math.isfinite(float(w_true.sum())):
+        y[13:19], y[6:12], y[12] = w_true, np.nan, 0.0
+    else:
+        meas = w_true + s._bias
+        if s._noise_std is not None:
+            meas = meas + _ref_noise(s, int(round(t / s._period)))
+        filt = x[:6] + s._alpha * (meas - x[:6])
+        y[:6], y[13:19] = filt, w_true
+        if kind == "nan":
+            y[6:12], y[12] = np.nan, 0.0
+        elif kind != "freeze":
+            y[6:12], y[12] = filt, 1.0
+    return y
+
+
+def _random_pose(rng, scale=1.0):
+    return RigidTransform(RollPitchYaw(rng.uniform(-np.pi, np.pi, 3)), scale * rng.standard_normal(3))
+
+
+def test_optimized_sensor_equals_the_reference_implementation():
+    """external_wrench and _update (weight on/off, inertia on/off, continuous plant, faults,
+    noise, bias, NaN and not-yet-stepped reactions) equal the straightforward numpy version to
+    1e-12 on random inputs; flags and NaN patterns identical; the noise identical bit for bit."""
+    from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
+
+    rng = np.random.default_rng(7)
+    _, plant, _ = _sensor_rig(True, F_KNOWN)
+    weld, tool = plant.GetJointByName("ft_weld"), plant.GetBodyByName("tool")
+    cont = MultibodyPlant(0.0)   # dt = 0: no step back in the inertia term
+    s_body = cont.AddRigidBody("sensor", SpatialInertia.SolidBoxWithMass(0.3, .05, .05, .02))
+    c_tool = cont.AddRigidBody("tool", SpatialInertia.SolidBoxWithMass(0.8, .1, .1, .15).Shift([0.01, 0, -0.05]))
+    c_weld = cont.AddJoint(WeldJoint("w", s_body.body_frame(), c_tool.body_frame(), RigidTransform([0, 0, -0.02])))
+    cont.Finalize()
+    R_BT = RotationMatrix(RollPitchYaw(0.2, -0.1, 0.4))
+    faults = [(0.010, 0.020, "nan"), (0.015, 0.030, "freeze"), (0.040, 0.050, "freeze")]
+    common = dict(period=1e-3, R_tool_body_to_tool=R_BT, faults=faults)
+    sensors = [
+        ForceTorqueSensor(plant, weld, tool, [0.0, 0.0, 0.1], **common),
+        ForceTorqueSensor(plant, weld, tool, [0.01, -0.02, 0.1], compensate_weight=False, cutoff_hz=30.0,
+                          **common),
+        ForceTorqueSensor(plant, weld, tool, [0.0, 0.0, 0.1], cutoff_hz=50.0, seed=3, bias=[0.3, 0, -1, 0, 0.02, 0],
+                          noise_std=[0.1, 0.1, 0.2, 0.01, 0.01, 0.03], **common),
+        ForceTorqueSensor(cont, c_weld, c_tool, [0.0, 0.01, -0.05], 2e-3, cutoff_hz=20.0, seed=11,
+                          noise_std=0.05),
+    ]
+    for s in sensors:
+        nb, nj = s._body_index + 1, s._joint_index + 1
+        for inertia in (False, True):
+            ctx = s.CreateDefaultContext()
+            for i in range(150):
+                scale = 10.0 ** rng.uniform(-3, 2)
+                F = SpatialForce(scale * rng.standard_normal(3), scale * rng.standard_normal(3))
+                if i % 37 == 5:
+                    F = SpatialForce(np.zeros(3), np.zeros(3))            # the plant has not stepped
+                elif i % 41 == 7:
+                    F = SpatialForce([0.0, np.nan, 0.0], [1.0, 2.0, 3.0])  # diverged
+                X = _random_pose(rng)
+                V = SpatialVelocity(rng.standard_normal(3) * 3, rng.standard_normal(3))
+                A = SpatialAcceleration(rng.standard_normal(3) * 50, rng.standard_normal(3) * 50)
+                if i % 10 == 3:
+                    V, A = SpatialVelocity.Zero(), SpatialAcceleration.Zero()   # exp(0) = I
+                s.GetInputPort("reaction_forces").FixValue(ctx, [F] * nj)
+                s.GetInputPort("body_poses").FixValue(ctx, [X] * nb)
+                if inertia:
+                    s.GetInputPort("body_spatial_velocities").FixValue(ctx, [V] * nb)
+                    s.GetInputPort("body_spatial_accelerations").FixValue(ctx, [A] * nb)
+                ctx.SetTime(1e-3 * i)
+                x = rng.standard_normal(19)
+                x[12] = float(i % 2)
+                ctx.SetDiscreteState(x)
+                ref = _ref_update(s, ctx)
+                new = s.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector(0).CopyToVector()
+                np.testing.assert_allclose(new, ref, rtol=0, atol=1e-12)
+                assert np.array_equal(np.isnan(new), np.isnan(ref)) and new[12] == ref[12]
+                args = (V, A) if inertia else ()
+                np.testing.assert_allclose(s.external_wrench(F, X, *args), _ref_external_wrench(s, F, X, *args),
+                                           rtol=0, atol=1e-12)
+        if s._noise_std is not None:
+            for k in [0, 1, 2, 3, 999, 10**6, 2**64 - 1, 2**64 + 2] + list(rng.integers(0, 2**62, 50)):
+                assert s._noise(int(k)).tobytes() == _ref_noise(s, int(k)).tobytes()
+
+
+def test_sensor_wired_for_inertia_but_evaluated_alone_reads_without_inertia():
+    """connect_to_plant(compensate_inertia=True) lets _update skip the HasValue checks; a context of
+    the sensor alone, without velocities and accelerations, still reads the static wrench."""
+    b, plant, sensor = _sensor_rig(True, F_KNOWN)
+    sensor.connect_to_plant(b, plant, compensate_inertia=True)
+    assert sensor._inertia_wired
+    rng = np.random.default_rng(3)
+    ctx = sensor.CreateDefaultContext()
+    F, X = SpatialForce(rng.standard_normal(3), rng.standard_normal(3)), _random_pose(rng)
+    sensor.GetInputPort("reaction_forces").FixValue(ctx, [F] * plant.num_joints())
+    sensor.GetInputPort("body_poses").FixValue(ctx, [X] * plant.num_bodies())
+    new = sensor.EvalUniquePeriodicDiscreteUpdate(ctx).get_vector(0).CopyToVector()
+    np.testing.assert_allclose(new, _ref_update(sensor, ctx), rtol=0, atol=1e-12)
