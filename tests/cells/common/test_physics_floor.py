@@ -53,9 +53,10 @@ def test_floor_is_the_cells_plant_without_controllers_and_replays_the_arms(entry
         assert f"{group}.replayed_command" in names
         q_run = np.atleast_2d(run.signals[f"{group}/q"])[-1]
         np.testing.assert_allclose(floor.plant.GetPositions(pc, instance), q_run, atol=3e-3)
-    # without the run's signals the arms hold their start configuration
-    still = entry.physics_floor(cfg, cell)
-    assert not any("replayed_command" in s.get_name() for s in still.diagram.GetSystems())
+    # without the run's signals each arm gets the constant command [q0, 0] instead
+    still = [s.get_name() for s in entry.physics_floor(cfg, cell).diagram.GetSystems()]
+    for group in _arms(cell):
+        assert f"{group}.constant_command" in still and f"{group}.replayed_command" not in still
 
 
 def _arms(cell) -> dict:
