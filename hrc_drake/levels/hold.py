@@ -14,6 +14,8 @@ the levels above keep their own (valid) equations.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from hrc_drake.systems.controller.types import Kinematics, TaskEquation
@@ -24,12 +26,21 @@ DEFAULT_HOLD_GAIN: float = 5.0
 
 
 def all_finite(*arrays: object) -> bool:
-    """True when every argument converts to a finite float array."""
+    """True when every argument converts to a finite float array.
+
+    One reduction per argument (every level calls this on every tick): a NaN or an infinity
+    anywhere makes the sum non-finite; only then, or when finite values overflow the sum, are
+    the elements checked one by one."""
     for a in arrays:
-        try:
-            if not np.all(np.isfinite(np.asarray(a, dtype=float))):
+        if isinstance(a, float):
+            if not math.isfinite(a):
                 return False
+            continue
+        try:
+            arr = a if isinstance(a, np.ndarray) and a.dtype == np.float64 else np.asarray(a, dtype=float)
         except (TypeError, ValueError):
+            return False
+        if not math.isfinite(arr.sum()) and not np.isfinite(arr).all():
             return False
     return True
 
