@@ -13,7 +13,6 @@ import json
 import platform
 import sys
 import tempfile
-import time
 from pathlib import Path
 from typing import Sequence
 
@@ -23,7 +22,7 @@ from hrc_drake.benchmarks import compiled as compiled_cases
 from hrc_drake.benchmarks import control as control_cases
 from hrc_drake.benchmarks import systems as systems_cases
 from hrc_drake.benchmarks import vision as vision_cases
-from hrc_drake.benchmarks.base import BenchCase
+from hrc_drake.benchmarks.base import BenchCase, per_call_us
 from hrc_drake.experiments.registry import cells
 
 PAPER_TICK_US = 15.0  # 000 §4.1 ("around 0.015 milliseconds"), 001 §6 ("around 15 microseconds")
@@ -35,15 +34,7 @@ EXPERIMENT_BENCH_SECONDS = {"quick": 2.0, "full": 6.0}
 def time_case(case: BenchCase, quick: bool) -> dict:
     """Median and p95 of the per-call wall time of `case.fn`, in µs."""
     calls = max(20, case.calls // 10) if quick else case.calls
-    for _ in range(min(20, calls)):  # warm-up
-        case.fn()
-    samples = np.empty(calls)
-    clock = time.perf_counter
-    for k in range(calls):
-        t0 = clock()
-        case.fn()
-        samples[k] = clock() - t0
-    us = samples * 1e6
+    us = per_call_us(case.fn, calls)
     return {"group": case.group, "name": case.name, "calls": calls,
             "median_us": float(np.median(us)), "p95_us": float(np.percentile(us, 95)),
             "vs_paper_tick": float(np.median(us) / PAPER_TICK_US)}
@@ -129,9 +120,7 @@ def _vision_figure(rows: dict, path: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from hrc_drake.benchmarks.vision import GOALS
-
-    from hrc_drake.benchmarks.vision import SUMMARY_KEY
+    from hrc_drake.benchmarks.vision import GOALS, SUMMARY_KEY
 
     names = [n for n in rows if n != SUMMARY_KEY]
     y = np.arange(len(names))
@@ -178,7 +167,6 @@ def _vision_figure(rows: dict, path: Path) -> None:
 def measure_goals(quick: bool, only: Sequence[str], results: list[dict], vision: dict | None, stream) -> dict:
     """The performance goals (hrc_drake/benchmarks/goals.py) from this run's timings, plus the
     physics floors and the scaling runs they need; printed as a table with verdicts."""
-    from hrc_drake.benchmarks import compiled as compiled_cases
     from hrc_drake.benchmarks import goals as goal_defs
     from hrc_drake.benchmarks.physics_floor import floor_rows
 
@@ -187,8 +175,10 @@ def measure_goals(quick: bool, only: Sequence[str], results: list[dict], vision:
     out["systems"] = goal_defs.systems_rows(results, out["compiled"])
     if _wants(only, "floor", "physics", "experiments"):
         out["physics_floor"] = floor_rows(quick)
-    if vision and "goal_update_p99" in vision:
-        out["vision"] = vision["goal_update_p99"]   # the worst sanding experiment
+    from hrc_drake.benchmarks.vision import SUMMARY_KEY
+
+    if vision and SUMMARY_KEY in vision:
+        out["vision"] = vision[SUMMARY_KEY]   # the worst sanding experiment
     scaling = []
     if _wants(only, "scaling", "compiled"):
         tick = compiled_cases.tick_scaling(quick)

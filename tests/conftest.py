@@ -77,6 +77,9 @@ def pytest_sessionfinish(session, exitstatus):
 
     if hasattr(session.config, "workerinput") or not _SUITE_T0:
         return
+    whole = session.config.args_source == pytest.Config.ArgsSource.TESTPATHS   # no paths given
+    if not whole or session.config.option.keyword or session.config.option.markexpr:
+        return  # only whole-suite runs are the suite's time (not a file or a -k / -m selection)
     reporter = session.config.pluginmanager.get_plugin("terminalreporter")
     stats = {k: len(v) for k, v in (reporter.stats.items() if reporter else []) if k in ("passed", "failed", "skipped", "error")}
     record = {"wall_seconds": time.perf_counter() - _SUITE_T0[0], "exit_status": int(exitstatus),
@@ -85,7 +88,5 @@ def pytest_sessionfinish(session, exitstatus):
               "args": list(session.config.invocation_params.args), "finished_at": time.time(),
               "cpu_count": os.cpu_count()}
     out = Path(session.config.rootpath) / "runs" / "test-suite.json"
-    if session.testscollected < 500 or session.config.option.keyword or session.config.option.markexpr:
-        return  # only whole-suite runs are the suite's time (not a file or a -k selection)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(record, indent=2) + "\n")

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from typing import Callable
+
+import numpy as np
 
 
 @dataclass
@@ -21,3 +24,16 @@ class BenchCase:
     fn: Callable[[], object]
     calls: int = 2000
     group: str = "control"
+
+
+def per_call_us(fn: Callable[[], object], calls: int) -> np.ndarray:
+    """Wall time of each of `calls` calls of `fn` (µs), after up to 20 warm-up calls."""
+    for _ in range(min(20, calls)):
+        fn()
+    samples = np.empty(calls)
+    clock = time.perf_counter
+    for k in range(calls):
+        t0 = clock()
+        fn()
+        samples[k] = clock() - t0
+    return samples * 1e6

@@ -25,11 +25,10 @@ whether the cost grows linearly in the levels.
 
 from __future__ import annotations
 
-import time
 
 import numpy as np
 
-from hrc_drake.benchmarks.base import BenchCase
+from hrc_drake.benchmarks.base import BenchCase, per_call_us
 
 GROUP = "compiled"
 #: the papers' compiled-C time per iteration (µs) and the required speed-up over Drake's diff IK
@@ -190,15 +189,7 @@ def scaling_stack(n: int, levels: int, rows_per_level: int = 6, seed: int = 0
 
 
 def _median_us(fn, calls: int) -> float:
-    for _ in range(min(20, calls)):
-        fn()
-    samples = np.empty(calls)
-    clock = time.perf_counter
-    for k in range(calls):
-        t0 = clock()
-        fn()
-        samples[k] = clock() - t0
-    return float(np.median(samples) * 1e6)
+    return float(np.median(per_call_us(fn, calls)))
 
 
 def tick_scaling(quick: bool, rows_per_level: int = 6) -> list[dict]:

@@ -1,16 +1,17 @@
 """The performance goals `hrc-drake bench` checks, each a ratio or a limit measured inside the one
 bench run (the machines are shared and noisy: an absolute number is only a sanity check), with
-its verdict. The limits are fixed here, before any run:
+its verdict. The limits are constants, fixed before any run (here, or in the module named):
 
 1. compiled control math of each priority controller (sanding 3 levels, guided 4, WR 4, STR 3):
    <= 15 µs per tick (000 §4.1, 001 §6, 003 §5: 12-15 µs of compiled C) and >= 3x faster than
-   Drake's DoDifferentialInverseKinematics on the same robot (hrc_drake/benchmarks/compiled.py);
+   Drake's DoDifferentialInverseKinematics on the same robot (hrc_drake/benchmarks/compiled.py
+   GOAL_US, GOAL_SPEEDUP);
 2. the same tick as the Drake systems (kinematics, levels, solver, integrator) <= 2x the
    compiled math;
 3. each cell's whole diagram without vision >= 0.8x the simulated s per wall s of its physics
-   floor (hrc_drake/benchmarks/physics_floor.py);
+   floor (hrc_drake/benchmarks/physics_floor.py FLOOR_RATIO_GOAL);
 4. every camera update within the 33 ms frame at p99, the pose error within its goal
-   (hrc_drake/benchmarks/vision.py);
+   (hrc_drake/benchmarks/vision.py GOALS);
 5. scaling: tick against levels and joints, vision against cameras and points (a table and a
    figure; the verdict says where the growth is not linear);
 6. the test suite (`make test`) under 6 minutes: read from runs/test-suite.json, which the last
@@ -22,6 +23,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 from typing import Sequence
+
+from hrc_drake.benchmarks.compiled import GOAL_SPEEDUP
 
 #: Goal 2: the Drake systems tick over the compiled math.
 SYSTEMS_OVER_COMPILED_MAX = 2.0
@@ -81,7 +84,7 @@ def print_goals(goals: dict, stream) -> None:
             continue
         print(f"  1 compiled {c['controller']:<8} {c['compiled_us']:8.2f} µs per tick (numpy {c['reference_us']:.1f}, "
               f"DoDiffIK {c['diff_ik_us']:.1f}: {c['speedup_vs_diff_ik']:.1f}x)   goal <= {c['goal_us']:g} µs and "
-              f">= 3x DoDiffIK   {c['verdict'].upper()}", file=stream)
+              f">= {GOAL_SPEEDUP:g}x DoDiffIK   {c['verdict'].upper()}", file=stream)
     for s in goals.get("systems", []):
         print(f"  2 drake systems {s['controller']:<8} {s['drake_systems_us']:8.1f} µs = {s['ratio']:.1f}x compiled   "
               f"goal <= {s['goal']:g}x   {s['verdict'].upper()}", file=stream)

@@ -33,17 +33,18 @@ levels'), "board" (the board's true pose and the frame the STR reads).
 from __future__ import annotations
 
 import math
+from typing import Callable
 
 import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
+from pydrake.systems.framework import Context, DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, MatrixGain
 
 from hrc_drake.cells.bimanual.config import BimanualCellConfig
 from hrc_drake.cells.bimanual.overlays import BimanualOverlays
-from hrc_drake.cells.bimanual.scene import (BOARD_BODY, BRUSH_BODY, HEAD_BODY, SENSOR_WELD, TCP_FRAME,
+from hrc_drake.cells.bimanual.scene import (BOARD_BODY, BimanualScene, BRUSH_BODY, HEAD_BODY, SENSOR_WELD, TCP_FRAME,
                                             X_W_board_start, X_board_B, add_bimanual_scene,
                                             build_str_control_plant, build_wr_control_plant)
 from hrc_drake.cells.common.runtime import Cell
@@ -132,6 +133,18 @@ def add_plant_and_scene(builder: DiagramBuilder, cfg: BimanualCellConfig):
     scene = add_bimanual_scene(plant, scene_graph, cfg.scene)
     plant.Finalize()
     return plant, scene_graph, scene
+
+
+def board_on_adapter(plant: MultibodyPlant, scene: BimanualScene,
+                     cfg: BimanualCellConfig) -> Callable[[Context], None]:
+    """The initializer of every run: the free board on the WR's adapter, its bushing at rest. Also
+    the physics floor's."""
+    board_body = plant.GetBodyByName(BOARD_BODY, scene.board)
+    X_W_board0 = X_W_board_start(cfg.scene)
+
+    def board_at_start(root_context: Context) -> None:
+        plant.SetFreeBodyPose(plant.GetMyMutableContextFromRoot(root_context), board_body, X_W_board0)
+    return board_at_start
 
 
 def build_bimanual_cell(cfg: BimanualCellConfig, meshcat: Meshcat | None = None, seed: int = 0,
@@ -232,16 +245,9 @@ def build_bimanual_cell(cfg: BimanualCellConfig, meshcat: Meshcat | None = None,
         builder.Connect(st.port("one_side_active"), ov.GetInputPort("str_active"))
     diagram = builder.Build()
     diagram.set_name("bimanual_cell")
-    board_body = plant.GetBodyByName(BOARD_BODY, scene.board)
-    X_W_board0 = X_W_board_start(cfg.scene)
-
-    def board_at_start(root_context) -> None:     # the free board sits on the adapter, bushing at rest
-        pc = plant.GetMyMutableContextFromRoot(root_context)
-        plant.SetFreeBodyPose(pc, board_body, X_W_board0)
-
     return Cell(diagram=diagram, recorders=[wl, sl, bl], plant=plant,
                 initial_positions=[(scene.wr_robot, q_w0), (scene.str_robot, q_s0)],
-                initializers=[board_at_start], meshcat=meshcat,
+                initializers=[board_on_adapter(plant, scene, cfg)], meshcat=meshcat,
                 systems=dict(wr=wr, str=st, sensor=sensor, scene=scene, q_w0=q_w0, q_s0=q_s0,
                              X_W0=X_W0, board_frame=board_frame),
                 chunk_seconds=5.0)

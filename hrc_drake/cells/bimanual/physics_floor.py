@@ -1,7 +1,7 @@
 """The bimanual cell's physics floor (hrc_drake/cells/common/physics_floor.py): the cell's plant
 and scene (cell.add_plant_and_scene: the iiwa WR holding the free board on its adapter, the KR6
-STR with the brush, SAP, hydroelastic with fallback), both arms' joint PD loops at a constant
-command, the board on the adapter as at the start of every run."""
+STR with the brush, SAP, hydroelastic with fallback), both arms' joint PD loops replaying a run's
+commands (or holding q0), the board on the adapter as at the start of every run."""
 
 from __future__ import annotations
 
@@ -10,10 +10,9 @@ from typing import Mapping
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 
-from hrc_drake.cells.bimanual.cell import add_plant_and_scene
+from hrc_drake.cells.bimanual.cell import add_plant_and_scene, board_on_adapter
 from hrc_drake.cells.bimanual.config import BimanualCellConfig
-from hrc_drake.cells.bimanual.scene import (BOARD_BODY, X_W_board_start, build_str_control_plant,
-                                            build_wr_control_plant)
+from hrc_drake.cells.bimanual.scene import build_str_control_plant, build_wr_control_plant
 from hrc_drake.cells.common.physics_floor import HeldArm, floor_cell, hold_arm, recorded_command
 from hrc_drake.cells.common.runtime import Cell
 
@@ -32,10 +31,5 @@ def build_bimanual_physics_floor(cfg: BimanualCellConfig, cell: Cell, signals: M
                     cfg.str.T_s, recorded_command(signals, "str"))]
     for arm in arms:
         hold_arm(builder, plant, arm)
-    board_body = plant.GetBodyByName(BOARD_BODY, scene.board)
-    X_W_board0 = X_W_board_start(cfg.scene)
-
-    def board_at_start(root_context) -> None:
-        plant.SetFreeBodyPose(plant.GetMyMutableContextFromRoot(root_context), board_body, X_W_board0)
-
-    return floor_cell(builder, plant, "bimanual_cell", cell.initial_positions, arms, [board_at_start])
+    return floor_cell(builder, plant, "bimanual_cell", cell.initial_positions, arms,
+                      [board_on_adapter(plant, scene, cfg)])

@@ -30,13 +30,14 @@ phi2, active2), group "operator" (the hand).
 from __future__ import annotations
 
 import math
+from typing import Callable
 
 import numpy as np
 from pydrake.geometry import Meshcat
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
 from pydrake.multibody.tree import FixedOffsetFrame
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import Context, DiagramBuilder
 from pydrake.systems.primitives import Adder, ConstantVectorSource, Gain
 
 from hrc_drake.cells.common.runtime import Cell
@@ -46,8 +47,8 @@ from hrc_drake.cells.guided.config import GuidedCellConfig
 from hrc_drake.cells.guided.checks import force_band
 from hrc_drake.cells.guided.overlays import GuidedOverlays
 from hrc_drake.cells.guided.scene import (GRIP_FRAME, GUIDE_SENSOR_WELD, HANDLE_BODY, ON_TABLE, PLATE_BODY, TCP_FRAME,
-                                          HEAD_BODY, PLATE_FRAME, TREATMENT_SENSOR_WELD, GuidedSceneParams, add_bump,
-                                          add_guided_scene, add_robot_and_tool, lock_support,
+                                          HEAD_BODY, PLATE_FRAME, TREATMENT_SENSOR_WELD, GuidedScene, GuidedSceneParams,
+                                          add_bump, add_guided_scene, add_robot_and_tool, lock_support,
                                           set_support_gains, support_gravity_feedforward)
 from hrc_drake.control.switching import make_switching
 from hrc_drake.levels.guidance import GuidanceLevel
@@ -116,6 +117,14 @@ def add_plant_and_scene(builder: DiagramBuilder, cfg: GuidedCellConfig, control_
     # the held phase's gains (model values in pydrake 1.51; unused while the joints are locked)
     set_support_gains(plant, scene.support, cfg.plate.held_kp, cfg.plate.held_kd)
     return plant, scene_graph, scene
+
+
+def support_on_table(plant: MultibodyPlant, scene: GuidedScene) -> Callable[[Context], None]:
+    """The initializer of every run: the plate's support locked on the table (ON_TABLE). Also the
+    physics floor's."""
+    def on_table(root_context: Context) -> None:
+        lock_support(plant, plant.GetMyMutableContextFromRoot(root_context), scene.support, True, ON_TABLE.q)
+    return on_table
 
 
 def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
@@ -239,14 +248,11 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
     diagram = builder.Build()
     diagram.set_name("guided_cell")
 
-    def on_table(root_context) -> None:
-        lock_support(plant, plant.GetMyMutableContextFromRoot(root_context), scene.support, True, ON_TABLE.q)
-
     def held(root_context) -> None:        # someone takes the plate off the table
         lock_support(plant, plant.GetMyMutableContextFromRoot(root_context), scene.support, False)
 
     return Cell(diagram=diagram, recorders=[log, plate_log, op], plant=plant,
-                initial_positions=[(scene.robot, q0)], initializers=[on_table], meshcat=meshcat,
+                initial_positions=[(scene.robot, q0)], initializers=[support_on_table(plant, scene)], meshcat=meshcat,
                 events=[(plate.lift_time, held)] if lifted else [],
                 systems=dict(controller=ctrl, treatment_sensor=treat, guide_sensor=guide, hand=hand,
                              support_reference=support_ref, lock_support=lambda ctx, locked: lock_support(

@@ -1,6 +1,6 @@
 """The sanding cell's physics floor (hrc_drake/cells/common/physics_floor.py): the cell's plant
 and scene (cell.add_plant_and_scene: KR6 + sanding tool, stand, door panel, SAP, hydroelastic
-with fallback), the KR6's joint PD loop at a constant command, the stand at its initial pose."""
+with fallback), the KR6's joint PD loop replaying a run's command (or holding q0), the stand at its initial pose."""
 
 from __future__ import annotations
 

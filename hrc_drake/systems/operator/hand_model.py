@@ -26,7 +26,6 @@ Discrete state (updated every `period`): [active segment index + 1 (0 = none), p
 """
 
 
-import bisect
 import math
 from dataclasses import dataclass, field
 
@@ -125,31 +124,10 @@ def force_at(body_index, p_BG: np.ndarray, f_W: np.ndarray, tau_W: np.ndarray) -
     return force
 
 
-def hand_position(seg: HandSegment, anchor: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
-    """p_h(t), ṗ_h(t) of a segment: minimum-jerk legs between consecutive waypoints, starting at
-    `anchor` (the grip position when the hand grabbed the tool) at t_attach."""
-    anchor = np.asarray(anchor, float)
-    t_prev, p_prev = seg.t_attach, anchor
-    for w in seg.waypoints:
-        p_w = np.asarray(w.p, float) if w.absolute else anchor + np.asarray(w.p, float)
-        if t < w.t:
-            dur = w.t - t_prev
-            if dur <= 0:
-                return p_w, np.zeros(3)
-            if seg.interpolation == "linear":
-                h, hd = (t - t_prev) / dur, 1.0
-            else:
-                h, hd = min_jerk((t - t_prev) / dur)
-            return p_prev + (p_w - p_prev) * h, (p_w - p_prev) * hd / dur
-        t_prev, p_prev = w.t, p_w
-    return p_prev, np.zeros(3)
-
-
-def _interp_torque(table: list[list[float]], t: float) -> float:
-    if not table or t < table[0][0] or t > table[-1][0]:
+def _interp_torque(ts: np.ndarray, vs: np.ndarray, t: float) -> float:
+    """The yaw torque of a segment's table (times ts, values vs) at t: linear, 0 outside it."""
+    if not ts.size or t < ts[0] or t > ts[-1]:
         return 0.0
-    ts = [r[0] for r in table]
-    vs = [r[1] for r in table]
     return float(np.interp(t, ts, vs, left=0.0, right=0.0))
 
 
@@ -216,8 +194,9 @@ class OperatorConfig:
 
 
 class _SegmentPath:
-    """A HandSegment's numbers as Python floats, for hand_position and _interp_torque at every
-    plant step (same arithmetic, no numpy)."""
+    """A HandSegment read once, for the hand's path at every plant step: p_h(t), ṗ_h(t) are
+    minimum-jerk (or linear) legs between consecutive waypoints, starting at the anchor (the grip
+    position when the hand grabbed the tool) at t_attach; the yaw torque is linear in its table."""
 
     def __init__(self, seg: HandSegment) -> None:
         self.t_attach = float(seg.t_attach)
@@ -225,13 +204,11 @@ class _SegmentPath:
         self.linear = seg.interpolation == "linear"
         self.waypoints = [(float(w.t), float(w.p[0]), float(w.p[1]), float(w.p[2]), bool(w.absolute))
                           for w in seg.waypoints]
-        self.torque_t = [float(r[0]) for r in seg.yaw_torque]
-        self.torque_v = [float(r[1]) for r in seg.yaw_torque]
-        self.torque_increasing = all(a < b for a, b in zip(self.torque_t, self.torque_t[1:]))
-        self.yaw_torque = seg.yaw_torque
+        self.torque_t = np.array([r[0] for r in seg.yaw_torque], float)
+        self.torque_v = np.array([r[1] for r in seg.yaw_torque], float)
 
     def position(self, a0: float, a1: float, a2: float, t: float) -> tuple[tuple, tuple]:
-        """hand_position(seg, [a0, a1, a2], t) as two 3-tuples."""
+        """(p_h, ṗ_h) at t for the anchor (a0, a1, a2), as two 3-tuples."""
         t_prev, p0, p1, p2 = self.t_attach, a0, a1, a2
         for wt, x, y, z, absolute in self.waypoints:
             q0, q1, q2 = (x, y, z) if absolute else (a0 + x, a1 + y, a2 + z)
@@ -249,23 +226,8 @@ class _SegmentPath:
         return (p0, p1, p2), (0.0, 0.0, 0.0)
 
     def torque(self, t: float) -> float:
-        """_interp_torque(seg.yaw_torque, t): np.interp's arithmetic for increasing times."""
-        ts = self.torque_t
-        if not ts or t < ts[0] or t > ts[-1]:
-            return 0.0
-        if not self.torque_increasing or t != t:
-            return _interp_torque(self.yaw_torque, t)
-        j = bisect.bisect_right(ts, t) - 1
-        vs = self.torque_v
-        if j == len(ts) - 1 or ts[j] == t:
-            return vs[j]
-        slope = (vs[j + 1] - vs[j]) / (ts[j + 1] - ts[j])
-        r = slope * (t - ts[j]) + vs[j]
-        if r != r:
-            r = slope * (t - ts[j + 1]) + vs[j + 1]
-            if r != r and vs[j] == vs[j + 1]:
-                r = vs[j]
-        return r
+        """The yaw torque at t (N m, before the hand's saturation)."""
+        return _interp_torque(self.torque_t, self.torque_v, t)
 
 
 class HandModel(LeafSystem):

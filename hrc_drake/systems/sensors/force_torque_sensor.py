@@ -225,7 +225,6 @@ class ForceTorqueSensor(LeafSystem):
         self._k_I = tuple(self._I_cm_B.ravel().tolist())
         self._k_bias = self._bias.tolist()
         self._g_any = bool(self._g_W.any())
-        self._inertia_wired = False   # connect_to_plant(compensate_inertia=True) sets it
 
         self._reaction_port = self.DeclareAbstractInputPort(
             "reaction_forces", AbstractValue.Make([SpatialForce()]))
@@ -254,7 +253,6 @@ class ForceTorqueSensor(LeafSystem):
         if compensate_inertia:
             builder.Connect(plant.get_body_spatial_velocities_output_port(), self._vel_port)
             builder.Connect(plant.get_body_spatial_accelerations_output_port(), self._acc_port)
-            self._inertia_wired = True   # _update then skips the HasValue checks
 
     # ------------------------------------------------------------------ physics
     def external_wrench(self, F_reaction: SpatialForce, X_WB: RigidTransform,
@@ -379,13 +377,7 @@ class ForceTorqueSensor(LeafSystem):
             return  # the plant has not stepped yet: no sample (see module docstring)
         t = context.get_time()
         c_V = c_A = None
-        if self._inertia_wired:
-            try:
-                c_V = self._vel_port.Eval(context)[self._body_index].get_coeffs().tolist()
-                c_A = self._acc_port.Eval(context)[self._body_index].get_coeffs().tolist()
-            except RuntimeError:   # a context of the sensor alone, without the plant's values
-                c_V = c_A = None
-        if c_V is None and self._vel_port.HasValue(context) and self._acc_port.HasValue(context):
+        if self._vel_port.HasValue(context) and self._acc_port.HasValue(context):
             c_V = self._vel_port.Eval(context)[self._body_index].get_coeffs().tolist()
             c_A = self._acc_port.Eval(context)[self._body_index].get_coeffs().tolist()
         X = (self._poses_port.Eval(context)[self._body_index].GetAsMatrix34().tolist()

@@ -61,10 +61,34 @@ def _ref_grip(hand, context):
     return X_WB.translation() + p_BG_W, V_WB.Shift(p_BG_W).translational(), R_WB.multiply(hand._z_BG)
 
 
+def _ref_hand_position(seg, anchor, t):
+    """p_h(t), ṗ_h(t) of a segment with numpy (the implementation the hand had before)."""
+    from hrc_drake.control.min_jerk import min_jerk
+
+    anchor = np.asarray(anchor, float)
+    t_prev, p_prev = seg.t_attach, anchor
+    for w in seg.waypoints:
+        p_w = np.asarray(w.p, float) if w.absolute else anchor + np.asarray(w.p, float)
+        if t < w.t:
+            dur = w.t - t_prev
+            if dur <= 0:
+                return p_w, np.zeros(3)
+            h, hd = ((t - t_prev) / dur, 1.0) if seg.interpolation == "linear" else min_jerk((t - t_prev) / dur)
+            return p_prev + (p_w - p_prev) * h, (p_w - p_prev) * hd / dur
+        t_prev, p_prev = w.t, p_w
+    return p_prev, np.zeros(3)
+
+
+def _ref_torque(table, t):
+    if not table or t < table[0][0] or t > table[-1][0]:
+        return 0.0
+    return float(np.interp(t, [r[0] for r in table], [r[1] for r in table], left=0.0, right=0.0))
+
+
 def _ref_hand(hand, context):
     import math
 
-    from hrc_drake.systems.operator.hand_model import GRAVITY, _interp_torque, hand_position
+    from hrc_drake.systems.operator.hand_model import GRAVITY
 
     p, script = hand._p, hand._script
     t = context.get_time()
@@ -74,12 +98,12 @@ def _ref_hand(hand, context):
     if k >= 0:
         p_WG, v_WG, z_W = _ref_grip(hand, context)
         seg = script.segments[k]
-        p_h, vel = hand_position(seg, x[1:4], t)
+        p_h, vel = _ref_hand_position(seg, x[1:4], t)
         f_h = p.stiffness * (p_h - p_WG) + p.damping * (vel - v_WG)
         nf = math.sqrt(float(f_h @ f_h))
         if nf > p.max_force:
             f_h *= p.max_force / nf
-        tz = min(max(_interp_torque(seg.yaw_torque, t), -p.max_torque), p.max_torque)
+        tz = min(max(_ref_torque(seg.yaw_torque, t), -p.max_torque), p.max_torque)
         scale = 1.0
         if t >= seg.t_detach:
             scale = max(0.0, 1.0 - (t - seg.t_detach) / p.release_time)

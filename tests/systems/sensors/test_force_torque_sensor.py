@@ -404,11 +404,10 @@ def test_optimized_sensor_equals_the_reference_implementation():
 
 
 def test_sensor_wired_for_inertia_but_evaluated_alone_reads_without_inertia():
-    """connect_to_plant(compensate_inertia=True) lets _update skip the HasValue checks; a context of
-    the sensor alone, without velocities and accelerations, still reads the static wrench."""
+    """Wired for inertia compensation, a context of the sensor alone (no velocities and
+    accelerations given) still reads the static wrench."""
     b, plant, sensor = _sensor_rig(True, F_KNOWN)
     sensor.connect_to_plant(b, plant, compensate_inertia=True)
-    assert sensor._inertia_wired
     rng = np.random.default_rng(3)
     ctx = sensor.CreateDefaultContext()
     F, X = SpatialForce(rng.standard_normal(3), rng.standard_normal(3)), _random_pose(rng)
