@@ -6,12 +6,18 @@
                        [--no-figures] [--no-replay] [--meshcat] [--realtime-rate R]
                        [--teleop gamepad|keys] [--interactive]
     hrc-drake compare-activation NAME [--out DIR] [--duration S] [--set dotted.key=value ...]
+    hrc-drake run NAME --trial SEED [--set ...]      (re-runs trial SEED of NAME's campaign)
+    hrc-drake sweep NAME --trials N [--seed S] [--duration D] [--workers K | --scheduler ADDRESS]
+                         [--out DIR] [--resume] [--set dotted.key=value ...] [--keep failed|all|none]
     hrc-drake bench [--quick] [--out FILE]
     hrc-drake reproduce [--runs DIR] [--out DIR] [--jobs N] [--only NAME ...] [--duration S]
     hrc-drake report [--runs DIR] [--out DIR]
 
-Exit codes of `run`: 0 all checks passed, 1 a check failed, 2 bad usage or configuration, 3 a
-registered cell's module does not import (the message names the cell).
+Exit codes of `run`: 0 all checks passed, 1 a check failed (or the simulation failed: what it
+simulated is written), 2 bad usage or configuration, 3 a registered cell's module does not import
+(the message names the cell), 130 interrupted by Ctrl-C (what it simulated is written). `sweep`:
+0 every trial ran and kept every invariant, 1 a violation or a crashed trial, 2 bad input
+(nothing run), 130 interrupted (the finished trials are kept; --resume continues).
 """
 
 from __future__ import annotations
@@ -23,6 +29,7 @@ from typing import Sequence
 
 from hrc_drake.config import ConfigError, dump_config
 from hrc_drake.experiments.registry import CellImportError
+from hrc_drake.sweep.spec import SpecError
 from hrc_drake.experiments.runner import (
     EXIT_CHECK_FAILED,
     EXIT_OK,
@@ -57,6 +64,9 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a configuration value, e.g. --set controller.u_plus=20")
     r.add_argument("--seed", type=int, default=0)
+    r.add_argument("--trial", type=int, default=None, metavar="SEED",
+                   help="re-run trial SEED of the experiment's campaign (hrc-drake sweep): the same drawn "
+                        "configuration and faults, seed SEED, the campaign's trial length unless --duration")
     r.add_argument("--no-figures", action="store_true")
     r.add_argument("--no-replay", action="store_true")
     r.add_argument("--meshcat", action="store_true",
@@ -88,6 +98,21 @@ def _parser() -> argparse.ArgumentParser:
     rr = sub.add_parser("report", help="write the reproduction report from existing runs")
     rr.add_argument("--runs", type=Path, default=Path("runs/reproduction"))
     rr.add_argument("--out", type=Path, default=Path("reports/reproduction"))
+    sw = sub.add_parser("sweep", help="a robustness campaign: N randomized trials on Dask, every safety "
+                                      "invariant monitored (sweeps/NAME.yaml)")
+    sw.add_argument("name")
+    sw.add_argument("--trials", type=int, required=True, help="number of trials (seeds S .. S+N-1)")
+    sw.add_argument("--seed", type=int, default=0, help="first trial seed (default 0)")
+    sw.add_argument("--duration", type=float, default=None, help="simulated s per trial (default: the sweep file's)")
+    sw.add_argument("--workers", type=int, default=None, help="local Dask workers (default: one per core)")
+    sw.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                    help="an existing Dask scheduler, e.g. tcp://10.0.0.5:8786 (its workers run the trials)")
+    sw.add_argument("--out", type=Path, default=None, help="output folder (default: runs/sweep/NAME)")
+    sw.add_argument("--resume", action="store_true", help="continue the campaign in --out (only seeds without a row)")
+    sw.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                    help="applied to every trial after its draw, e.g. --set level1.activation=paper")
+    sw.add_argument("--keep", default="failed", choices=("failed", "all", "none"),
+                    help="which trials keep their signals and summary in DIR/trials/SEED (default: failed)")
     b = sub.add_parser("bench", help="time the control laws, systems and experiments")
     b.add_argument("--quick", action="store_true", help="fewer calls and short experiment runs")
     b.add_argument("--out", type=Path, default=Path("runs/bench/bench.json"), help="JSON file to write")
@@ -114,6 +139,8 @@ def _cmd_show_config(args: argparse.Namespace) -> int:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    if args.trial is not None:
+        return _cmd_run_trial(args)
     out = args.out if args.out is not None else Path("runs") / args.name
     outcome = run_experiment(args.name, out, duration=args.duration, overrides=args.overrides,
                              seed=args.seed, figures=not args.no_figures, replay=not args.no_replay,
@@ -143,10 +170,70 @@ def _cmd_run(args: argparse.Namespace) -> int:
                  if "pad_contact_force_max_N" in m else ""))
     for note in s["notes"]:
         print(f"  note: {note}")
+    if s.get("stopped"):
+        print(f"  the run ended early ({s['stopped']}); the signals and summary hold what was simulated")
     print(f"outputs in {outcome.out_dir.resolve()}: signals.npz, summary.json"
           + (f", {len(s['files']['figures'])} figures in figures/" if s["files"]["figures"] else "")
           + (", replay.html" if s["files"]["replay"] else ""))
     return outcome.exit_code
+
+
+def _cmd_run_trial(args: argparse.Namespace) -> int:
+    """`run NAME --trial SEED`: the campaign's draw of SEED, run and monitored as in the campaign."""
+    import json
+
+    from hrc_drake.sweep.invariants import evaluate
+    from hrc_drake.sweep.spec import load_spec
+    from hrc_drake.sweep.trial import trial_overrides
+
+    if args.interactive or args.meshcat or args.teleop:
+        raise UsageError("--trial: a trial is scripted; it takes no --meshcat, --teleop or --interactive")
+    spec = load_spec(args.name)
+    draw = spec.draw(args.trial)
+    out = args.out if args.out is not None else Path("runs") / f"{args.name}-trial-{args.trial}"
+    duration = args.duration if args.duration is not None else spec.duration
+    print(f"{args.name} trial {args.trial}: " + ", ".join(f"{k} = {v}" for k, v in draw.values.items()))
+    for f in draw.faults:
+        print(f"  fault {f['kind']}" + (f" ({f['camera']})" if "camera" in f else "")
+              + f" during [{f['t_start']:.3f}, {f['t_end']:.3f}) s")
+    outcome = run_experiment(args.name, out, duration=duration, overrides=trial_overrides(draw, args.overrides),
+                             seed=args.trial, figures=not args.no_figures, replay=not args.no_replay)
+    results = evaluate(spec.invariants, outcome.signals, outcome.config, draw.faults, outcome.checks)
+    for r in results:
+        print(f"  [{'PASS' if r.passed else 'FAIL'}] {r.name}: {r.value:.6g} ({r.limit})"
+              + (f" - {r.detail}" if not r.passed and r.detail else ""))
+    summary_path = out / "summary.json"
+    s = json.loads(summary_path.read_text())
+    s["trial"] = {"seed": args.trial, "spec": str(spec.path), "values": draw.values, "faults": draw.faults,
+                  "invariants": [r.__dict__ for r in results], "passed": all(r.passed for r in results)}
+    summary_path.write_text(json.dumps(s, indent=2, default=str))
+    print(f"outputs in {out.resolve()}: signals.npz, summary.json (its \"trial\" holds the invariants)")
+    if outcome.exit_code == 130:
+        return outcome.exit_code
+    return EXIT_OK if all(r.passed for r in results) and outcome.summary.get("stopped") is None else EXIT_CHECK_FAILED
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from hrc_drake.sweep.campaign import CampaignOptions, run_campaign
+
+    opts = CampaignOptions(experiment=args.name, trials=args.trials, seed=args.seed, duration=args.duration,
+                           extra_set=tuple(args.overrides), workers=args.workers, scheduler=args.scheduler,
+                           out=args.out if args.out is not None else Path("runs") / "sweep" / args.name,
+                           resume=args.resume, keep=args.keep)
+    code, s = run_campaign(opts)
+    print(f"{s['experiment']}: {s['finished']} of {s['trials']} trials in {s['wall_seconds']:.0f} s on "
+          f"{s['workers']} workers ({s['trial_wall_seconds_mean']:.1f} s per trial), {s['passed']} passed, "
+          f"{s['crashed']} crashed")
+    for name, n in s["violations"].items():
+        print(f"  {name}: {n} violations" + (f" (worst seeds {s['worst'][name]})" if n else ""))
+    for seed, err in list(s["crashed_seeds"].items())[:5]:
+        print(f"  crashed: seed {seed}: {err}")
+    if s.get("interrupted"):
+        print(f"  {s['interrupted']}: `hrc-drake sweep {args.name} --trials {args.trials} --seed {args.seed} "
+              f"--out {opts.out} --resume` continues it")
+    print(f"outputs in {Path(opts.out).resolve()}: trials.csv, summary.json, figures/violations.png; "
+          f"re-run a trial with `{s['rerun']}`")
+    return code
 
 
 def _cmd_compare_activation(args: argparse.Namespace) -> int:
@@ -217,7 +304,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _cmd_reproduce(args)
         if args.command == "report":
             return _cmd_report(args)
-    except (UsageError, ConfigError) as e:
+        if args.command == "sweep":
+            return _cmd_sweep(args)
+    except KeyboardInterrupt:
+        print("hrc-drake: interrupted (Ctrl-C) before the simulation started: nothing written", file=sys.stderr)
+        return 130
+    except (UsageError, ConfigError, SpecError) as e:
         print(f"hrc-drake: error: {e}", file=sys.stderr)
         return EXIT_USAGE
     except CellImportError as e:  # a registered cell that does not import: name it, simulate nothing

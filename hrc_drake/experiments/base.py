@@ -69,8 +69,11 @@ class RunResult:
     metrics: dict[str, float] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
     #: the simulated time reached, when it differs from the run's duration (an interactive run
-    #: stopped from the page); None = the whole duration
+    #: stopped from the page, a run interrupted or failed); None = the whole duration
     simulated_seconds: float | None = None
+    #: why the run ended early (Ctrl-C or an error; SimulationOutcome.stopped), None if it did not
+    stopped: str | None = None
+    interrupted: bool = False
 
 
 CheckFunction = Callable[..., list[Check]]
@@ -151,12 +154,27 @@ class Experiment:
             return self.run_interactive(cell, ctx)
         sim = simulate_cell(cell, ctx.duration, ctx.progress, replay=ctx.replay,
                             realtime_rate=ctx.realtime_rate)
+        return self.result_of(sim, ctx)
+
+    def result_of(self, sim, ctx: RunContext) -> RunResult:
+        """The RunResult of a simulation: derived signals, metrics and notes. A simulation that
+        ended early (sim.stopped) keeps what it logged; what cannot be derived from it is a note."""
         signals = sim.signals
-        self.derive_signals(signals, ctx.config)
         metrics = dict(sim.metrics)
-        metrics.update(self.metrics(signals, ctx.config))
-        return RunResult(signals=signals, replay_html=sim.replay_html, metrics=metrics,
-                         notes=self.notes(signals, metrics, ctx.config))
+        notes: list[str] = []
+        try:
+            self.derive_signals(signals, ctx.config)
+            metrics.update(self.metrics(signals, ctx.config))
+            notes = self.notes(signals, metrics, ctx.config)
+        except Exception as e:  # noqa: BLE001 - only a run that ended early may lack what they need
+            if sim.stopped is None:
+                raise
+            notes = [f"metrics not derived from the shortened run: {type(e).__name__}: {e}"]
+        if sim.stopped is not None:
+            notes.insert(0, f"the run ended early: {sim.stopped}")
+        return RunResult(signals=signals, replay_html=sim.replay_html, metrics=metrics, notes=notes,
+                         simulated_seconds=sim.duration if sim.stopped else None, stopped=sim.stopped,
+                         interrupted=sim.interrupted)
 
     def run_interactive(self, cell: Cell, ctx: RunContext) -> RunResult:
         """The run of a person at the page (ctx.interactive): a LiveSession with the experiment's
@@ -181,8 +199,10 @@ class Experiment:
             notes.append(f"the machine ran below {session.slow_ratio:g} x real time in "
                          f"{session.slow_windows} of {session.windows} {session.rate_window:g}-s windows")
         notes += [f"t = {t:.2f} s: {label}" for t, label in session.action_log]
+        if sim.stopped is not None:
+            notes.insert(0, f"the run ended early: {sim.stopped}")
         return RunResult(signals=signals, replay_html=sim.replay_html, metrics=metrics, notes=notes,
-                         simulated_seconds=sim.duration)
+                         simulated_seconds=sim.duration, stopped=sim.stopped, interrupted=sim.interrupted)
 
     def live_actions(self, cell: Cell, ctx: RunContext) -> list:
         """The page buttons of an interactive run besides pause and stop (LiveAction list)."""

@@ -1,7 +1,9 @@
 """Runs a named experiment and writes the files of the output contract (shared/spec/outputs.md).
 
-Exit codes: 0 = finished and every check passed; 1 = a check failed (files still written);
-2 = bad usage or invalid configuration (nothing simulated).
+Exit codes: 0 = finished and every check passed; 1 = a check failed, or the simulation failed
+(files still written: the signals logged until then, a summary saying why); 2 = bad usage or
+invalid configuration (nothing simulated); 130 = interrupted by Ctrl-C during the simulation
+(the signals so far and a summary that says so are written).
 """
 
 from __future__ import annotations
@@ -22,6 +24,8 @@ from hrc_drake.outputs import write_signals, write_summary
 EXIT_OK = 0
 EXIT_CHECK_FAILED = 1
 EXIT_USAGE = 2
+#: Ctrl-C: the run wrote what it simulated (128 + SIGINT, as a shell reports it)
+EXIT_INTERRUPTED = 130
 
 
 class UsageError(Exception):
@@ -34,6 +38,10 @@ class RunOutcome:
     out_dir: Path
     summary: dict[str, Any]
     checks: list[Check]
+    #: the logged signals and the resolved configuration of the run (for callers that evaluate
+    #: more than the checks, e.g. a campaign's invariants, hrc_drake/sweep/invariants.py)
+    signals: dict[str, np.ndarray] | None = None
+    config: Any = None
 
 
 def _experiments() -> dict[str, Experiment]:
@@ -138,9 +146,17 @@ def run_experiment(name: str, out_dir: Path, duration: float | None = None,
     non_finite = _non_finite_report(result.signals)
     checks.append(Check("signals_finite", float(len(non_finite)), "== 0", not non_finite,
                         "every logged signal is finite" + (f" (non-finite: {', '.join(non_finite)})" if non_finite else "")))
+    if result.stopped is not None:
+        checks.append(Check("run_completed", float(duration), f"== {float(ctx.duration):g} s simulated", False,
+                            f"the run ended early: {result.stopped}"))
     fig_paths: list[Path] = []
     if figures:
-        fig_paths = (exp.free_figures if interactive else exp.figures)(result.signals, cfg, out_dir / "figures")
+        try:
+            fig_paths = (exp.free_figures if interactive else exp.figures)(result.signals, cfg, out_dir / "figures")
+        except Exception as e:  # noqa: BLE001 - a shortened run may lack what a figure shows
+            if result.stopped is None:
+                raise
+            result.notes.append(f"figures not drawn from the shortened run: {type(e).__name__}: {e}")
     replay_path = None
     if result.replay_html is not None:
         replay_path = out_dir / "replay.html"
@@ -155,6 +171,9 @@ def run_experiment(name: str, out_dir: Path, duration: float | None = None,
         "overrides": list(overrides),
         "seed": seed,
         "interactive": bool(interactive),
+        "stopped": result.stopped,
+        "interrupted": bool(result.interrupted),
+        "requested_seconds": float(ctx.duration),
         "simulated_seconds": float(duration),
         "wall_seconds": wall,
         "realtime_factor": float(duration) / wall if wall > 0 else float("inf"),
@@ -169,9 +188,10 @@ def run_experiment(name: str, out_dir: Path, duration: float | None = None,
         },
     }
     write_summary(out_dir / "summary.json", summary)
-    code = EXIT_OK if summary["passed"] else EXIT_CHECK_FAILED
-    return RunOutcome(exit_code=code, out_dir=out_dir, summary=summary, checks=checks)
+    code = EXIT_INTERRUPTED if result.interrupted else (EXIT_OK if summary["passed"] else EXIT_CHECK_FAILED)
+    return RunOutcome(exit_code=code, out_dir=out_dir, summary=summary, checks=checks,
+                      signals=result.signals, config=cfg)
 
 
 __all__ = ["ConfigError", "UsageError", "RunOutcome", "run_experiment", "get_experiment",
-           "resolve_config", "EXIT_OK", "EXIT_CHECK_FAILED", "EXIT_USAGE"]
+           "resolve_config", "EXIT_OK", "EXIT_CHECK_FAILED", "EXIT_USAGE", "EXIT_INTERRUPTED"]

@@ -109,6 +109,11 @@ class SimulationOutcome:
     replay_html: str | None
     duration: float
     wall_seconds: float
+    #: why the simulation ended before `duration` (None: it did not): "interrupted (Ctrl-C) at
+    #: t = ... s", or "failed at t = ... s: <error>"; the signals are those logged until then
+    stopped: str | None = None
+    #: True when it was Ctrl-C (the run exits 130)
+    interrupted: bool = False
 
     @property
     def metrics(self) -> dict[str, float]:
@@ -123,7 +128,9 @@ def simulate_cell(cell: Cell, duration: float, progress: Callable[[float], None]
     """Simulates `cell` for `duration` s from its initial state, reporting progress; records the
     Meshcat replay when `replay` and the cell has a Meshcat. With a `session` (an interactive
     run, hrc_drake/cells/common/live_session.py) the page paces, pauses and may stop the run
-    early: the outcome's duration is then the time reached."""
+    early: the outcome's duration is then the time reached. Ctrl-C (KeyboardInterrupt) or an
+    error during the simulation ends it there too, with the signals logged so far and the
+    reason in `stopped` (nothing simulated is lost)."""
     simulator = Simulator(cell.diagram, cell.create_context())
     if realtime_rate > 0:
         simulator.set_target_realtime_rate(realtime_rate)
@@ -144,24 +151,32 @@ def simulate_cell(cell: Cell, duration: float, progress: Callable[[float], None]
                               chunks=max(1, int(math.ceil(chunks * span / duration))))
         return True
 
-    if session is not None:
-        session.open()
-    going = True
-    for t_event, apply in sorted(cell.events, key=lambda e: e[0]):
-        if not 0.0 <= t_event < duration:
-            continue
-        span = t_event - t_done
-        if span > 0:
-            going = advance(span)
-        if not going:
-            break
-        apply(simulator.get_mutable_context())   # caches follow; the event schedule is unchanged
-        t_done = t_event
-    if going:
-        advance(duration - t_done)
-    if session is not None:
-        session.close()
+    stopped, interrupted = None, False
+    try:
+        if session is not None:
+            session.open()
+        going = True
+        for t_event, apply in sorted(cell.events, key=lambda e: e[0]):
+            if not 0.0 <= t_event < duration:
+                continue
+            span = t_event - t_done
+            if span > 0:
+                going = advance(span)
+            if not going:
+                break
+            apply(simulator.get_mutable_context())   # caches follow; the event schedule is unchanged
+            t_done = t_event
+        if going:
+            advance(duration - t_done)
+    except KeyboardInterrupt:
+        stopped, interrupted = f"interrupted (Ctrl-C) at t = {simulator.get_context().get_time():.3f} s", True
+    except Exception as e:  # noqa: BLE001 - reported in the outcome, the signals so far are kept
+        stopped = f"failed at t = {simulator.get_context().get_time():.3f} s: {type(e).__name__}: {e}"
+    finally:
+        if session is not None:
+            session.close()
     wall = time.perf_counter() - wall0
     reached = simulator.get_context().get_time()
     html = cell.finish_recording() if record else None
-    return SimulationOutcome(cell.collect(simulator.get_context()), html, float(reached), wall)
+    return SimulationOutcome(cell.collect(simulator.get_context()), html, float(reached), wall,
+                             stopped=stopped, interrupted=interrupted)

@@ -116,6 +116,11 @@ class GuidedChattering(Experiment):
                 signals[f"{group}_{name}/{sig}"] = v
             html = sim.replay_html or html
             metrics[f"sim_wall_seconds_{name}"] = sim.wall_seconds
+            if sim.stopped is not None:     # Ctrl-C or an error: the variants so far are kept
+                return RunResult(signals=signals, replay_html=html, metrics=metrics,
+                                 notes=[f"the run ended early in variant {name}: {sim.stopped}"],
+                                 simulated_seconds=sim.duration, stopped=f"{name}: {sim.stopped}",
+                                 interrupted=sim.interrupted)
         metrics.update(variant_metrics(signals, ctx.config, self.variants))
         return RunResult(signals=signals, replay_html=html, metrics=metrics)
 

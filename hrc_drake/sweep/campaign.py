@@ -1,0 +1,228 @@
+"""`hrc-drake sweep NAME --trials N`: a campaign of randomized trials on Dask.
+
+The trials (hrc_drake/sweep/trial.py run_trial) run on a dask.distributed cluster: a LocalCluster
+with one single-threaded worker process per core by default (`--workers K`), or the scheduler at
+`--scheduler ADDRESS`, so that the same campaign runs on a cluster unchanged (its workers need
+this package installed). Every finished trial is appended to DIR/trials.csv at once, so an
+interrupted campaign (Ctrl-C, a dead worker, a lost machine) keeps every finished row and
+`--resume` runs only the seeds that have none. A trial whose worker dies is retried by Dask on
+another worker; a trial that raises, or whose worker dies again, is a row with its error.
+
+Outputs in DIR (shared/spec/outputs.md): trials.csv, summary.json, figures/violations.png,
+campaign.json (the campaign's options, which --resume must match) and trials/<seed>/ (the
+signals and summary of every trial that violated an invariant or crashed).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Sequence, TextIO
+
+from hrc_drake.sweep.spec import SpecError, SweepSpec, load_spec
+
+EXIT_INTERRUPTED = 130
+
+
+@dataclass
+class CampaignOptions:
+    experiment: str
+    trials: int
+    seed: int = 0
+    duration: float | None = None
+    extra_set: tuple[str, ...] = ()
+    workers: int | None = None
+    scheduler: str | None = None
+    out: Path = Path("runs/sweep")
+    resume: bool = False
+    keep: str = "failed"
+
+    def identity(self) -> dict[str, Any]:
+        """What a resumed campaign must share with the one it continues."""
+        return {"experiment": self.experiment, "trials": self.trials, "seed": self.seed,
+                "duration": self.duration, "set": list(self.extra_set)}
+
+
+def seeds(opts: CampaignOptions) -> list[int]:
+    """Trial seeds: seed, seed + 1, ..., seed + trials - 1."""
+    return [opts.seed + i for i in range(opts.trials)]
+
+
+def columns(spec: SweepSpec) -> list[str]:
+    """trials.csv's header: the seed and status, the drawn values, every invariant's worst value
+    and pass flag, the times, the error of a crashed trial."""
+    cols = ["seed", "status", "passed", "violations", "n_faults", "faults"]
+    cols += [f"param:{k}" for k in spec.parameters]
+    for name in spec.invariants:
+        cols += [name, f"{name}:pass", f"{name}:limit"]
+    cols += ["sim_s", "wall_s", "worker", "error", "details", "run_dir"]
+    return cols
+
+
+def validate(opts: CampaignOptions) -> SweepSpec:
+    """Every check done before anything runs (SpecError / ConfigError / UsageError, exit 2)."""
+    from hrc_drake.experiments.runner import UsageError, get_experiment, resolve_config
+    from hrc_drake.sweep.trial import trial_overrides
+
+    get_experiment(opts.experiment)
+    if isinstance(opts.trials, bool) or not isinstance(opts.trials, int) or opts.trials < 1:
+        raise UsageError(f"--trials: must be an integer >= 1 (got {opts.trials})")
+    if opts.workers is not None and opts.workers < 1:
+        raise UsageError(f"--workers: must be >= 1 (got {opts.workers})")
+    if opts.workers is not None and opts.scheduler:
+        raise UsageError("--workers and --scheduler: give one (the scheduler's cluster has its own workers)")
+    if opts.duration is not None and not (math.isfinite(opts.duration) and opts.duration > 0):
+        raise UsageError(f"--duration: must be > 0 (got {opts.duration})")
+    if opts.keep not in ("failed", "all", "none"):
+        raise UsageError(f"--keep: failed, all or none (got {opts.keep!r})")
+    spec = load_spec(opts.experiment)
+    exp = get_experiment(opts.experiment)
+    # every trial's configuration is valid before the first one runs (the draws are cheap)
+    for s in seeds(opts):
+        resolve_config(exp, trial_overrides(spec.draw(s), opts.extra_set))
+    return spec
+
+
+def _read_rows(path: Path) -> list[dict[str, str]]:
+    if not path.is_file():
+        return []
+    with path.open(newline="") as f:
+        return [r for r in csv.DictReader(f) if r.get("seed")]
+
+
+def _open_client(opts: CampaignOptions):
+    """A dask.distributed Client: to --scheduler, or to a new LocalCluster (closed by the caller)."""
+    import dask
+    from distributed import Client, LocalCluster
+
+    from hrc_drake.experiments.runner import UsageError
+
+    # non-daemonic workers: a trial may start its own processes (vision.cameras.pipeline = process)
+    dask.config.set({"distributed.worker.daemon": False, "distributed.scheduler.allowed-failures": 1,
+                     "logging.distributed": "error"})
+    if opts.scheduler:
+        try:
+            return Client(opts.scheduler, timeout="10s"), None
+        except (OSError, TimeoutError, ValueError) as e:
+            raise UsageError(f"--scheduler {opts.scheduler}: cannot reach the scheduler ({type(e).__name__}: {e})") from e
+    n = opts.workers or os.cpu_count() or 1
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                           silence_logs=50)
+    return Client(cluster), cluster
+
+
+def _progress(stream: TextIO, name: str, done: int, total: int, crashed: int, failed: int, t0: float,
+              workers: int) -> None:
+    el = time.perf_counter() - t0
+    width = 30
+    fill = int(width * done / total) if total else width
+    rate = el / done if done else float("nan")
+    eta = rate * (total - done) if done else float("nan")
+    stream.write(f"\r[sweep {name}] [{'#' * fill}{'.' * (width - fill)}] {done}/{total} trials, "
+                 f"{failed} with violations, {crashed} crashed; {el:6.0f} s"
+                 + (f", ETA {eta:5.0f} s" if done and done < total else "") + f" ({workers} workers)  ")
+    stream.flush()
+
+
+def run_campaign(opts: CampaignOptions, stream: TextIO = sys.stderr) -> tuple[int, dict[str, Any]]:
+    """Runs the campaign; returns (exit code, summary). 0: every trial ran and passed; 1: a
+    violation or a crash; 130: interrupted (the finished rows and a summary are written)."""
+    from distributed import as_completed
+
+    from hrc_drake.experiments.runner import UsageError
+    from hrc_drake.sweep.trial import run_trial
+
+    spec = validate(opts)
+    out = Path(opts.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "figures").mkdir(exist_ok=True)
+    except OSError as e:
+        raise UsageError(f"--out {out}: cannot create the folder ({e.strerror})") from e
+    csv_path, meta_path = out / "trials.csv", out / "campaign.json"
+    done_rows = []
+    if opts.resume:
+        if not meta_path.is_file():
+            raise UsageError(f"--resume: {out} holds no campaign (no campaign.json)")
+        old = json.loads(meta_path.read_text())
+        if old.get("identity") != opts.identity():
+            raise UsageError(f"--resume: {out} holds another campaign ({old.get('identity')}); "
+                             f"give the same NAME, --trials, --seed, --duration and --set")
+        done_rows = _read_rows(csv_path)
+    elif csv_path.exists():
+        raise UsageError(f"--out {out}: already holds trials.csv; --resume continues it, or choose another folder")
+    meta_path.write_text(json.dumps({"identity": opts.identity(), "spec": str(spec.path),
+                                     "started": time.strftime("%Y-%m-%d %H:%M:%S")}, indent=2))
+    cols = columns(spec)
+    done_seeds = {int(r["seed"]) for r in done_rows}
+    todo = [s for s in seeds(opts) if s not in done_seeds]
+
+    new_file = not csv_path.exists()
+    fh = csv_path.open("a", newline="")
+    writer = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
+    if new_file:
+        writer.writeheader()
+        fh.flush()
+    rows = list(done_rows)
+    interrupted = None
+    t0 = time.perf_counter()
+    client = cluster = None
+    n_workers = 0
+    try:
+        if todo:
+            client, cluster = _open_client(opts)
+            n_workers = len(client.scheduler_info().get("workers", {}))
+            futures = {client.submit(run_trial, opts.experiment, s, opts.duration, list(opts.extra_set),
+                                     str(out), opts.keep, pure=False, key=f"trial-{opts.experiment}-{s}"): s
+                       for s in todo}
+            counts = {"done": len(rows), "crashed": sum(r.get("status") == "crashed" for r in rows),
+                      "failed": sum(str(r.get("passed")) != "True" for r in rows)}
+            _progress(stream, opts.experiment, counts["done"], opts.trials, counts["crashed"], counts["failed"],
+                      t0, n_workers)
+            for fut in as_completed(futures):
+                s = futures[fut]
+                try:
+                    row = fut.result()
+                except Exception as e:  # noqa: BLE001 - the worker died (KilledWorker) or Dask failed
+                    row = {"seed": s, "status": "crashed", "passed": False,
+                           "error": f"{type(e).__name__}: {e}".replace("\n", " ")[:2000]}
+                writer.writerow(row)
+                fh.flush()
+                rows.append({k: str(v) for k, v in row.items()})
+                counts["done"] += 1
+                counts["crashed"] += row.get("status") == "crashed"
+                counts["failed"] += not row.get("passed")
+                _progress(stream, opts.experiment, counts["done"], opts.trials, counts["crashed"],
+                          counts["failed"], t0, n_workers)
+            stream.write("\n")
+    except KeyboardInterrupt:
+        interrupted = "interrupted (Ctrl-C)"
+        stream.write(f"\n[sweep {opts.experiment}] interrupted: {len(rows)} finished trials kept in {csv_path}; "
+                     f"--resume continues\n")
+    finally:
+        fh.close()
+        for c in (client, cluster):
+            if c is not None:
+                try:
+                    c.close()
+                except Exception:  # noqa: BLE001 - closing a cluster that is going down anyway
+                    pass
+    from hrc_drake.sweep.report import summarize, violations_figure
+
+    summary = summarize(spec, opts, _read_rows(csv_path), time.perf_counter() - t0, n_workers, interrupted)
+    fig = violations_figure(spec, _read_rows(csv_path), out / "figures" / "violations.png")
+    summary["files"] = {"trials": csv_path.name, "figures": [str(fig.relative_to(out))] if fig else []}
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str))
+    if interrupted:
+        return EXIT_INTERRUPTED, summary
+    ok = summary["crashed"] == 0 and summary["finished"] == opts.trials and not any(summary["violations"].values())
+    return (0 if ok else 1), summary
+
+
+__all__ = ["CampaignOptions", "run_campaign", "SpecError", "columns", "seeds", "EXIT_INTERRUPTED"]
