@@ -24,8 +24,9 @@ parameters:
   scenario.relocation: {uniform: [-0.05, 0.05]}          # stand dx, dy, dz (m), dyaw (rad)
   scenario.relocation_start: {uniform: [0.5, 3.0]}       # s
   scenario.relocation_duration: {uniform: [1.0, 4.0]}    # s (up to 0.07 m/s)
-  guidance_sensor.noise_std: {uniform: [0.0, 0.3]}       # N, N m per axis
-  guidance_sensor.bias: {uniform: [-0.3, 0.3]}           # N, N m per axis (below F_th = 1 N)
+  # Axia80 (000 §5.1): noise std and the bias left after taring, N and N m (below F_th = 1 N)
+  guidance_sensor.noise_std: {uniform: [[0, 0, 0, 0, 0, 0], [0.2, 0.2, 0.2, 0.01, 0.01, 0.01]]}
+  guidance_sensor.bias: {uniform: [[-0.3, -0.3, -0.3, -0.02, -0.02, -0.02], [0.3, 0.3, 0.3, 0.02, 0.02, 0.02]]}
   vision.cameras.noise.sigma_0: {uniform: [0.0005, 0.003]}          # m, depth noise at z_0
   vision.cameras.noise.seed: {integer: [0, 1000000]}
   vision.cameras.calibration_error.position_std: {uniform: [0.0, 0.001]}   # m

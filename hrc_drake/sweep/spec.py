@@ -19,7 +19,8 @@ parameters of the violations figure:
     figure: [scenario.push_force, scenario.hand_speed]
 
 Distributions: uniform [lo, hi] (lo < hi), loguniform [lo, hi] (0 < lo < hi), integer [lo, hi]
-(lo <= hi, both ends included), choice [v, ...] (at least one value). Every name is checked when
+(lo <= hi, both ends included), choice [v, ...] (at least one value). A list key draws every
+element from [lo, hi], or element i from [lo_i, hi_i] with [[lo_0, lo_1, ...], [hi_0, hi_1, ...]]. Every name is checked when
 the file is read (SpecError names the key), and every drawn configuration is validated by the
 experiment's own configuration before anything runs.
 
@@ -56,9 +57,13 @@ class Distribution:
 
     kind: str
     args: tuple
+    #: args holds one (low, high) pair per element of a list key
+    per_element: bool = False
 
     def draw(self, rng: np.random.Generator, size: int | None) -> Any:
         """A value, or a list of `size` values drawn independently (size None = a scalar)."""
+        if self.per_element:
+            return [Distribution(self.kind, pair).draw(rng, None) for pair in self.args]
         n = 1 if size is None else size
         if self.kind == "uniform":
             v = rng.uniform(self.args[0], self.args[1], n)
@@ -175,6 +180,14 @@ def parse_distribution(key: str, d: Any) -> Distribution:
         if not (isinstance(args, list) and args):
             raise SpecError(f"{where}: expected a non-empty list of values (got {args!r})")
         return Distribution(kind, tuple(args))
+    if (isinstance(args, list) and len(args) == 2 and all(isinstance(a, list) for a in args)):
+        # per-element bounds of a list key: [[low_0, low_1, ...], [high_0, high_1, ...]]
+        lows, highs = args
+        if len(lows) != len(highs) or not lows:
+            raise SpecError(f"{where}: per-element bounds need two lists of the same length (got {args!r})")
+        pairs = tuple(_pair(f"{where}[{i}]", [lo, hi], positive=kind == "loguniform", integer=kind == "integer",
+                            strict=kind != "integer") for i, (lo, hi) in enumerate(zip(lows, highs)))
+        return Distribution(kind, pairs, per_element=True)
     return Distribution(kind, _pair(where, args, positive=kind == "loguniform", integer=kind == "integer",
                                     strict=kind != "integer"))
 
@@ -222,6 +235,9 @@ def load_spec(experiment: str, path: Path | None = None) -> SweepSpec:
             if not current or not all(isinstance(x, (int, float)) for x in current):
                 raise SpecError(f"parameters.{key}: a list key must hold numbers to be drawn (holds {current!r})")
             sizes[key] = len(current)
+        if params[key].per_element and len(params[key].args) != (len(current) if isinstance(current, list) else -1):
+            raise SpecError(f"parameters.{key}: per-element bounds for {len(params[key].args)} elements, but the key "
+                            f"holds {len(current) if isinstance(current, list) else 'a scalar'}")
     kinds = fault_kinds(exp.cell)
     faults: list[FaultDraw] = []
     for kind, f in (raw.get("faults") or {}).items():
