@@ -111,7 +111,7 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
                       ("X_WO", X_WO), ("vision_valid", sensing.vision_valid)):
         builder.Connect(src, level1.GetInputPort(port))
     builder.Connect(sensing.proximity.GetOutputPort("n_W"), level2.GetInputPort("n_W"))
-    builder.Connect(sensing.sensor.GetOutputPort("wrench"), level3.GetInputPort("F"))
+    builder.Connect(sensing.wrench, level3.GetInputPort("F"))
     builder.Connect(level2.GetOutputPort("o_ref"), level3.GetInputPort("o_ref"))
 
     # --- automatic operation (000 §3.4.2), or the latched position when it is off (§5.3)

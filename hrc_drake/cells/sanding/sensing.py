@@ -10,6 +10,7 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder, OutputPort
 
 from hrc_drake.systems.sensors.force_torque_sensor import ForceTorqueSensor, add_force_torque_sensor
+from hrc_drake.systems.sensors.stale_reading_guard import add_stale_guard
 from hrc_drake.systems.sensors.surface_proximity import SurfaceProximity
 from hrc_drake.systems.signals.min_of import MinOf
 from hrc_drake.workpieces.door_panel import DoorPanelMesh
@@ -23,13 +24,16 @@ class SandingSensing:
     proximity: SurfaceProximity       # on the pose the controllers use: "d", "n_W", "closest_p_W"
     proximity_true: SurfaceProximity  # on the true pose, "geometric" normal (checks only)
     vision_valid: OutputPort          # (1) proximity valid AND the pose usable
+    wrench: OutputPort                # (6) the reading Level 3 uses: NaN when stale (a frozen sensor)
+    wrench_stale: OutputPort          # (1) 1 while the reading is stale
 
 
 def add_sanding_sensing(builder: DiagramBuilder, plant: MultibodyPlant, cfg, tool, mesh: DoorPanelMesh,
                         tool_p_W: OutputPort, X_WO: OutputPort, X_WO_true: OutputPort,
                         pose_valid: OutputPort, seed: int) -> SandingSensing:
     """Adds the guidance sensor (cfg.guidance_sensor, faults of cfg.faults) on the weld
-    ft_sensor_weld of model instance `tool`, and the two SurfaceProximity systems."""
+    ft_sensor_weld of model instance `tool` with its stale-reading guard (cfg.faults.stale_repeats
+    at T_s), and the two SurfaceProximity systems."""
     sander = plant.GetBodyByName("sander", tool)
     p_BP = plant.GetFrameByName("tcp", tool).GetFixedPoseInBodyFrame().translation()
     s = cfg.guidance_sensor
@@ -47,4 +51,6 @@ def add_sanding_sensing(builder: DiagramBuilder, plant: MultibodyPlant, cfg, too
     valid = builder.AddNamedSystem("vision_valid", MinOf(2))
     builder.Connect(prox.GetOutputPort("valid"), valid.get_input_port(0))
     builder.Connect(pose_valid, valid.get_input_port(1))
-    return SandingSensing(ft, prox, prox_true, valid.get_output_port(0))
+    wrench, stale = add_stale_guard(builder, "guidance_sensor_stale_guard", ft.GetOutputPort("wrench"),
+                                    cfg.T_s, cfg.faults.stale_repeats)
+    return SandingSensing(ft, prox, prox_true, valid.get_output_port(0), wrench, stale)

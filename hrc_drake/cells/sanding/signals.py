@@ -25,6 +25,7 @@ def log_robot_signals(ctrl: PriorityController, sensing: SandingSensing, cycle: 
     log.add("F_guide", ft.GetOutputPort("wrench"))
     log.add("F_guide_true", ft.GetOutputPort("wrench_true"))
     log.add("F_valid", ft.GetOutputPort("valid"))
+    log.add("F_guide_stale", sensing.wrench_stale)
     log.add("d", prox.GetOutputPort("d"))
     log.add("n_W", prox.GetOutputPort("n_W"))
     log.add("vision_valid", sensing.vision_valid)
