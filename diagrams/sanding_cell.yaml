@@ -80,7 +80,7 @@ vision:                   # workpiece pose (hrc_drake/cells/sanding/camera_pose_
   pose_smoothing: 0.05    # s, two first-order filters before the controllers (0 = none; pose_smoother.py)
   cameras:                # hrc_drake/perception/vision_config.py; cell choices in sanding_config.sanding_cameras
     rate_hz: 30.0
-    pipeline: process     # render + cloud + ICP in a worker process (second core)
+    pipeline: process     # render + cloud + ICP in a worker process (second core); if it dies: stale, hold, restarted
     extrapolate: true     # latency compensation with the track's velocity
     ring:
       center: [0.75, 0.0, 0.25]

@@ -57,9 +57,13 @@ def get_experiment(name: str) -> Experiment:
     return exps[name]
 
 
-def resolve_config(exp: Experiment, overrides: Sequence[str] = ()) -> Any:
-    """The experiment's configuration with overrides, validated (ConfigError if invalid)."""
-    cfg = apply_overrides(exp.default_config(), overrides)
+def resolve_config(exp: Experiment, overrides: Sequence[str] = (), base: Any = None) -> Any:
+    """The experiment's configuration with overrides, validated (ConfigError if invalid).
+    base: exp.default_config() already loaded (copied here, never changed), for callers that
+    resolve many configurations (a campaign's draws)."""
+    import copy
+
+    cfg = apply_overrides(exp.default_config() if base is None else copy.deepcopy(base), overrides)
     keys = {item.split("=", 1)[0].strip() for item in overrides}
     cfg = exp.derive(cfg, lambda key: any(key == k or key.startswith(k + ".") for k in keys))
     cfg.validate()

@@ -69,8 +69,9 @@ def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
 
     cfg.pipeline = "process": one VisionPipeline (hrc_drake/perception/vision_worker.py) instead of
     the RgbdSensors, the CameraNetwork and the estimator, with the same ports (its "cloud" carries
-    no points) plus "wait_ms"; the perception geometry is copied to the worker here, so register
-    all of it (e.g. moving occluders) before calling add_vision.
+    no points) plus "wait_ms" and "worker" (restarts, died, exit code, down: a dead worker process
+    is a fault, handled as all cameras blocked, and restarted); the perception geometry is copied
+    to the worker here, so register all of it (e.g. moving occluders) before calling add_vision.
     """
     cfg.validate()
     if not plant.is_finalized():
@@ -92,7 +93,7 @@ def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
         est.set_name("vision_pipeline")
         builder.Connect(scene_graph.get_query_output_port(), est.GetInputPort("query"))
         net = est
-        extra = {"wait_ms": est.GetOutputPort("wait_ms")}
+        extra = {"wait_ms": est.GetOutputPort("wait_ms"), "worker": est.GetOutputPort("worker")}
     else:
         net, _ = add_camera_network(builder, scene_graph, cfg)
         model = cached_model(V, T, view_points_O, model_params(cfg))

@@ -163,11 +163,14 @@ def declare_cloud_outputs(system: LeafSystem, cloud_of: Callable[[Any], PointClo
 def fault_state(faults: list[CameraFaultConfig], name: str, t: float, intr: PinholeIntrinsics,
                 cache: dict | None = None) -> tuple[bool, np.ndarray | None]:
     """(blocked, mask of pixels without depth or None) of camera `name` at time t. `cache` keeps
-    the masks (constants of the configuration) between calls."""
+    the masks (constants of the configuration) between calls. Faults of other kinds (worker_kill,
+    hrc_drake/perception/vision_worker.py) do not change the images."""
     blocked = False
     mask = None
     cache = {} if cache is None else cache
     for f in faults:
+        if f.kind not in ("block", "mask"):
+            continue
         if (f.camera == "all" or f.camera == name) and f.t_start <= t < f.t_end:
             if f.kind == "block":
                 blocked = True

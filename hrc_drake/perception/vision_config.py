@@ -76,12 +76,21 @@ class CalibrationErrorConfig:
     seed: int = 0
 
 
+#: The kinds of CameraFaultConfig.
+CAMERA_FAULT_KINDS: tuple[str, ...] = ("block", "mask", "worker_kill")
+
+
 @dataclass
 class CameraFaultConfig:
     """Fault injection: during [t_start, t_end) camera `camera` (a name, or "all") is
     kind="block": fully blocked (no depth at all, e.g. covered), or
     kind="mask": the image region `region` = [u0, v0, u1, v1] (fractions of width/height) gives
-    no depth (a partial occlusion)."""
+    no depth (a partial occlusion), or
+    kind="worker_kill" (pipeline = "process" only): the vision worker process is killed with
+    SIGKILL once, at the first camera instant t >= t_start at which a worker serves the pipeline
+    (t_end, camera and region are not used: the worker renders every camera). The pipeline
+    handles it as any death of its worker (hrc_drake/perception/vision_worker.py): no estimate
+    until a new worker has been started, so the estimate goes stale and the robot holds."""
 
     camera: str = "all"
     t_start: float = 0.0
@@ -142,6 +151,11 @@ class RegistrationConfig:
     method: str = "fast"
 
 
+#: The valid VisionConfig.renderer names: the project renders depth images with Drake's VTK
+#: engine only, registered under this name.
+RENDERERS: tuple[str, ...] = ("vtk_vision",)
+
+
 @dataclass
 class VisionConfig:
     """Camera network + workpiece pose estimator.
@@ -149,7 +163,9 @@ class VisionConfig:
     rate_hz: camera frame rate (Kinect v2: 30 Hz); the estimator runs at the same rate on the
         previous frame, so its output lags the images by one frame (as a real pipeline).
     cameras: explicit cameras; empty = `ring` layout.
-    renderer: name of the SceneGraph render engine (VTK) the cameras use (added if missing).
+    renderer: name of the SceneGraph render engine the cameras use, one of RENDERERS: the VTK
+        engine that the camera network (or, with pipeline = "process", the vision worker) adds
+        to the SceneGraph under this name if missing (hrc_drake/perception/camera_network.py).
     work_volume_center / half_extent: the crop box in world (empty centre = ring centre).
         Default: z from 0.05 to 0.55 m (above the floor and the stand's rails, below the table
         top) and ±1.0 m around the stand in x, y (the panel relocated by ±0.3 m and ±0.8 rad of
@@ -218,13 +234,41 @@ class VisionConfig:
         return c - h, c + h
 
     # --------------------------------------------------------------- validation
+    def validate_rate(self, prefix: str = "vision") -> None:
+        """Raises ConfigError("<prefix>.rate_hz: ...") unless the rate is in (0, 1000] Hz: to be
+        called before `period` is used."""
+        if not (math.isfinite(self.rate_hz) and 0.0 < self.rate_hz <= 1000.0):
+            raise ConfigError(f"{prefix}.rate_hz: must be in (0, 1000] Hz (got {self.rate_hz})")
+
     def validate(self, prefix: str = "vision") -> None:
+        """Raises ConfigError("<prefix>.<key>: ...") for the first invalid value. The rate and
+        the ring are checked before anything is derived from them (period, camera_list)."""
         def finite_vec(name: str, v, n: int) -> None:
             if len(v) != n or not np.all(np.isfinite(np.asarray(v, float))):
                 raise ConfigError(f"{prefix}.{name}: expected {n} finite numbers (got {v})")
 
-        if not (math.isfinite(self.rate_hz) and 0.0 < self.rate_hz <= 1000.0):
-            raise ConfigError(f"{prefix}.rate_hz: must be in (0, 1000] Hz (got {self.rate_hz})")
+        def positive(name: str, v) -> None:
+            if not (math.isfinite(v) and v > 0):
+                raise ConfigError(f"{prefix}.{name}: must be finite and > 0 (got {v})")
+
+        def nonnegative(name: str, v) -> None:
+            if not (math.isfinite(v) and v >= 0):
+                raise ConfigError(f"{prefix}.{name}: must be finite and >= 0 (got {v})")
+
+        def seed(name: str, v) -> None:
+            if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+                raise ConfigError(f"{prefix}.{name}: a random seed, an integer >= 0 (got {v!r})")
+
+        self.validate_rate(prefix)
+        if self.renderer not in RENDERERS:
+            raise ConfigError(f"{prefix}.renderer: must be one of {', '.join(RENDERERS)} (got {self.renderer!r})")
+        if not self.cameras:
+            finite_vec("ring.center", self.ring.center, 3)
+            positive("ring.radius", self.ring.radius)
+            if not math.isfinite(self.ring.height):
+                raise ConfigError(f"{prefix}.ring.height: must be finite (got {self.ring.height})")
+            if not np.all(np.isfinite(np.asarray(self.ring.azimuths_deg, float))):
+                raise ConfigError(f"{prefix}.ring.azimuths_deg: must be finite (got {self.ring.azimuths_deg})")
         cams = self.camera_list()
         if not cams:
             raise ConfigError(f"{prefix}.cameras: at least one camera (cameras or ring.azimuths_deg)")
@@ -239,28 +283,28 @@ class VisionConfig:
                 raise ConfigError(f"{prefix}.cameras[{i}]: target equals position")
             if np.linalg.norm(np.cross(d / np.linalg.norm(d), [0, 0, 1])) < 1e-3:
                 raise ConfigError(f"{prefix}.cameras[{i}] ({c.name}): optical axis vertical; tilt it slightly")
-        if not self.cameras:
-            finite_vec("ring.center", self.ring.center, 3)
-            if not (self.ring.radius > 0 and math.isfinite(self.ring.radius) and math.isfinite(self.ring.height)):
-                raise ConfigError(f"{prefix}.ring.radius: must be > 0 and finite (got {self.ring.radius})")
         dc = self.depth_camera
-        if dc.width < 8 or dc.height < 8:
-            raise ConfigError(f"{prefix}.depth_camera.width/height: at least 8 px")
-        if not (dc.fx > 0 and dc.fy > 0):
-            raise ConfigError(f"{prefix}.depth_camera.fx/fy: must be > 0")
-        if not (0.0 < dc.z_min < dc.z_max):
-            raise ConfigError(f"{prefix}.depth_camera.z_min/z_max: need 0 < z_min < z_max")
+        for name in ("width", "height"):
+            if getattr(dc, name) < 8:
+                raise ConfigError(f"{prefix}.depth_camera.{name}: at least 8 px (got {getattr(dc, name)})")
+        positive("depth_camera.fx", dc.fx)
+        positive("depth_camera.fy", dc.fy)
+        positive("depth_camera.z_min", dc.z_min)
+        if not (math.isfinite(dc.z_max) and dc.z_max > dc.z_min):
+            raise ConfigError(f"{prefix}.depth_camera.z_max: must be finite and > z_min = {dc.z_min} m "
+                              f"(got {dc.z_max})")
         if dc.pixel_stride < 1:
-            raise ConfigError(f"{prefix}.depth_camera.pixel_stride: must be >= 1")
+            raise ConfigError(f"{prefix}.depth_camera.pixel_stride: must be >= 1 (got {dc.pixel_stride})")
         self.noise.validate(f"{prefix}.noise")
         ce = self.calibration_error
-        if not (ce.position_std >= 0 and ce.rotation_std_deg >= 0):
-            raise ConfigError(f"{prefix}.calibration_error: standard deviations must be >= 0")
+        nonnegative("calibration_error.position_std", ce.position_std)
+        nonnegative("calibration_error.rotation_std_deg", ce.rotation_std_deg)
+        seed("calibration_error.seed", ce.seed)
         if self.work_volume_center:
             finite_vec("work_volume_center", self.work_volume_center, 3)
         finite_vec("work_volume_half_extent", self.work_volume_half_extent, 3)
         if min(self.work_volume_half_extent) <= 0:
-            raise ConfigError(f"{prefix}.work_volume_half_extent: must be > 0")
+            raise ConfigError(f"{prefix}.work_volume_half_extent: must be > 0 (got {self.work_volume_half_extent})")
         r = self.registration
         for name in ("voxel", "grid_spacing", "grid_margin", "global_voxel", "coarse_gate", "coarse_kernel",
                      "fine_gate", "fine_kernel", "rmse_max", "tolerance"):
@@ -277,11 +321,12 @@ class VisionConfig:
                      "ransac_iterations", "ransac_trials", "velocity_window"):
             lim = {"coarse_iterations": 0, "velocity_window": 2}.get(name, 1)
             if getattr(r, name) < lim:
-                raise ConfigError(f"{prefix}.registration.{name}: must be >= {lim}")
-        if not r.global_retry_period >= 0:
-            raise ConfigError(f"{prefix}.registration.global_retry_period: must be >= 0")
+                raise ConfigError(f"{prefix}.registration.{name}: must be >= {lim} (got {getattr(r, name)})")
+        nonnegative("registration.global_retry_period", r.global_retry_period)
+        seed("registration.seed", r.seed)
         if not (math.isfinite(self.stale_time) and self.stale_time >= self.period):
-            raise ConfigError(f"{prefix}.stale_time: must be >= one camera period ({self.period:.4f} s)")
+            raise ConfigError(f"{prefix}.stale_time: must be finite and >= one camera period "
+                              f"({self.period:.4f} s; got {self.stale_time})")
         if self.nominal_pose:
             finite_vec("nominal_pose", self.nominal_pose, 6)
         if self.workpiece_render_triangles < 0:
@@ -295,8 +340,16 @@ class VisionConfig:
         for i, f in enumerate(self.faults):
             if f.camera != "all" and f.camera not in names:
                 raise ConfigError(f"{prefix}.faults[{i}].camera: unknown camera {f.camera!r} (cameras: {names})")
-            if f.kind not in ("block", "mask"):
-                raise ConfigError(f"{prefix}.faults[{i}].kind: 'block' or 'mask' (got {f.kind!r})")
+            if f.kind not in CAMERA_FAULT_KINDS:
+                raise ConfigError(f"{prefix}.faults[{i}].kind: one of {', '.join(CAMERA_FAULT_KINDS)} "
+                                  f"(got {f.kind!r})")
+            if f.kind == "worker_kill":
+                if not math.isfinite(f.t_start):
+                    raise ConfigError(f"{prefix}.faults[{i}].t_start: must be finite (got {f.t_start})")
+                if self.pipeline != "process":
+                    raise ConfigError(f"{prefix}.faults[{i}].kind: 'worker_kill' needs pipeline = 'process' "
+                                      f"(got {self.pipeline!r}: there is no worker process)")
+                continue
             if not (math.isfinite(f.t_start) and f.t_end >= f.t_start):
                 raise ConfigError(f"{prefix}.faults[{i}]: need finite t_start <= t_end")
             if f.kind == "mask":

@@ -24,13 +24,17 @@ context) is recomputed, so the result never depends on wall-clock timing.
 
 The worker is `python -m hrc_drake.perception.vision_worker`, one per Python process, shared by the
 VisionPipelines of that process, started on first use, talking pickles over its stdin/stdout. It
-uses one OpenGL (llvmpipe) thread and one OpenMP thread so that it stays on one core.
+uses one OpenGL (llvmpipe) thread and one OpenMP thread so that it stays on one core. A worker
+process that dies (killed, crashed) is a fault of the camera pipeline, as blocked cameras are,
+not an error of the run: the estimate goes stale, the worker is restarted, the run goes on
+(VisionPipeline; kill it on purpose with the camera fault kind "worker_kill").
 
 Outputs: those of WorkpiecePoseEstimator ("X_WO", "pose", "fitness", "inlier_rmse", "valid",
 "age", "stale", "usable", "diagnostics") and of CameraNetwork ("cloud": the last frame's
 PointCloudFrame, without its points unless return_points; "num_points", "camera_ok",
 "wall_ms" = worker render / render+cloud wall ms, then its render / render+cloud CPU ms), plus
-"wait_ms" (1): wall time the simulation waited for the worker at the last camera instant.
+"wait_ms" (1): wall time the simulation waited for the worker at the last camera instant, and
+"worker" (4: restarts, died, exit code, down; see VisionPipeline).
 Input: "query" (the SceneGraph's QueryObject).
 """
 
@@ -38,8 +42,11 @@ from __future__ import annotations
 
 import atexit
 import itertools
+import math
 import os
 import pickle
+import queue
+import signal
 import subprocess
 import sys
 import threading
@@ -60,7 +67,7 @@ from hrc_drake.perception.camera_network import (CameraSpec, add_camera_network,
 from hrc_drake.perception.vision_config import VisionConfig
 from hrc_drake.perception.workpiece_pose_estimator import EstimateOutputs
 from hrc_drake.vision.cloud import PointCloudFrame
-from hrc_drake.vision.tracker import TrackerState, tracker_step
+from hrc_drake.vision.tracker import TrackerState, lose_track, tracker_step
 from hrc_drake.vision.workpiece_model import cached_model
 
 
@@ -220,88 +227,243 @@ def worker_main() -> int:
             proto_out.flush()
 
 
+#: Wall seconds between the checks that the worker process still runs while a reply is awaited.
+POLL_INTERVAL = 0.05
+
+#: Wall seconds without any reply after which a running worker counts as hung: it is killed and
+#: handled as one that died (a frame takes ~35 ms, building a scene ~1-2 s).
+REPLY_TIMEOUT = 60.0
+
+#: Wall seconds to wait for an exited (or killed) worker process to be reaped.
+REAP_TIMEOUT = 5.0
+
+
+class WorkerDied(RuntimeError):
+    """The worker process that was to answer has exited. code: its exit code (negative: killed by
+    that signal, -9 = SIGKILL), None if unknown."""
+
+    def __init__(self, code: int | None) -> None:
+        super().__init__(f"the vision worker process exited (code {code})")
+        self.code = code
+
+
+class _Worker:
+    """One worker process: its pipes, a thread that writes the messages queued by `send` (a scene
+    is larger than a pipe's buffer, and a process that is still starting reads nothing, so the
+    simulation never waits on a write), a thread that reads its replies into a queue (so a wait
+    for a reply can check the process every POLL_INTERVAL instead of blocking on the pipe), what
+    has been sent to it and the replies not asked for yet. generation: its number in this
+    client."""
+
+    def __init__(self, generation: int, command: list[str]) -> None:
+        env = dict(os.environ, LP_NUM_THREADS="1", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1",
+                   MKL_NUM_THREADS="1")
+        self.generation = generation
+        self.proc = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
+        self.replies: queue.Queue = queue.Queue()
+        self._outbox: queue.Queue = queue.Queue()
+        self.inited: set[str] = set()
+        self.sent: set = set()
+        self.results: dict = {}
+        threading.Thread(target=self._read, name=f"vision-worker-{generation}-read", daemon=True).start()
+        threading.Thread(target=self._write, name=f"vision-worker-{generation}-write", daemon=True).start()
+
+    def _read(self) -> None:
+        stream = self.proc.stdout
+        while True:
+            try:
+                msg = pickle.load(stream)
+            except Exception:     # end of file (the process exited) or a broken stream
+                self.replies.put(None)
+                return
+            self.replies.put(msg)
+
+    def _write(self) -> None:
+        stream = self.proc.stdin
+        while (msg := self._outbox.get()) is not None:
+            try:
+                pickle.dump(msg, stream, protocol=pickle.HIGHEST_PROTOCOL)
+                stream.flush()
+            except (OSError, ValueError):    # the process no longer reads: it has exited
+                break
+        try:
+            stream.close()
+        except (OSError, ValueError):
+            pass
+
+    def running(self) -> bool:
+        return self.proc.poll() is None
+
+    def send(self, msg) -> None:
+        """Queues one message for the process (never blocks; lost if the process has exited)."""
+        self._outbox.put(msg)
+
+    def finish(self) -> None:
+        """No more messages: the writer closes the process's input after the queued ones."""
+        self._outbox.put(None)
+
+    def reap(self) -> int | None:
+        """Waits (at most ~2 REAP_TIMEOUT) until the process is gone, killing it if it still runs
+        after REAP_TIMEOUT; returns its exit code (None if unknown)."""
+        code = None
+        for _ in range(2):
+            try:
+                code = self.proc.wait(timeout=REAP_TIMEOUT)
+                break
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+        self.finish()
+        return code
+
+
 class WorkerClient:
     """The worker process of this Python process (started on first use). The systems keep their
     PipelineSpec; the client sends it to the worker before the first frame of that scene (again
-    after a restart or when the worker has evicted it)."""
+    to a new worker or when the worker has evicted it).
 
-    def __init__(self) -> None:
-        self._proc: subprocess.Popen | None = None
-        self._results: dict = {}
-        self._sent: set = set()
-        self._inited: set[str] = set()
+    Death of the worker: every request is answered by the worker of a generation (0, 1, ...;
+    `submit` returns it). `result` and `check` raise WorkerDied once that worker has exited or
+    been replaced, found by polling the process (no reply is taken from a worker found exited,
+    even if it is already in the pipe, so a kill at a camera instant loses the frame in flight
+    whatever the wall-clock timing) or by the end of its output; a wait never blocks on a dead
+    process. Only `init` starts a new worker in place of one that exited; the systems decide when
+    (VisionPipeline: the restart of its fault handling).
+
+    command: the worker's command line (default: this interpreter running this module).
+    """
+
+    def __init__(self, command: list[str] | None = None) -> None:
+        self._command = list(command) if command else [sys.executable, "-m", "hrc_drake.perception.vision_worker"]
+        self._worker: _Worker | None = None
+        self._generations = itertools.count()
+        self._codes: dict[int, int | None] = {}    # exit codes of the workers that have exited
         self._lock = threading.Lock()
 
-    def _start(self) -> None:
-        env = dict(os.environ, LP_NUM_THREADS="1", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1",
-                   MKL_NUM_THREADS="1")
-        self._proc = subprocess.Popen([sys.executable, "-m", "hrc_drake.perception.vision_worker"],
-                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
-        self._results.clear()
-        self._sent.clear()
-        self._inited.clear()
+    @property
+    def pid(self) -> int | None:
+        """Process id of the current worker (None before the first use)."""
+        return None if self._worker is None else self._worker.proc.pid
 
-    def _alive(self) -> bool:
-        return self._proc is not None and self._proc.poll() is None
+    @property
+    def generation(self) -> int:
+        """Generation of the current worker (-1 before the first use)."""
+        return -1 if self._worker is None else self._worker.generation
 
-    def _send(self, msg) -> None:
-        pickle.dump(msg, self._proc.stdin, protocol=pickle.HIGHEST_PROTOCOL)
-        self._proc.stdin.flush()
+    def _current(self) -> _Worker:
+        """The current worker, started if there is none yet (first use, or after `close`)."""
+        if self._worker is None:
+            self._worker = _Worker(next(self._generations), self._command)
+        return self._worker
 
-    def _ensure(self, sid: str, spec: PipelineSpec) -> None:
-        if not self._alive():
-            self._start()
-        if sid not in self._inited:
-            self._send(("init", sid, spec))
-            self._inited.add(sid)
+    def _died(self, w: _Worker) -> WorkerDied:
+        """Records that w has exited (reaping it) and returns the exception that says so."""
+        if w.generation not in self._codes:
+            self._codes[w.generation] = w.reap()
+        return WorkerDied(self._codes[w.generation])
 
-    def init(self, sid: str, spec: PipelineSpec) -> None:
-        """Starts building the scene in the worker now (it takes ~1-2 s), ahead of the first frame."""
+    def _serving(self, generation: int | None) -> _Worker:
+        """The worker of `generation` (None: the current one, started if there is none) if it
+        still runs; raises WorkerDied otherwise."""
+        w = self._current() if generation is None else self._worker
+        if w is None or (generation is not None and w.generation != generation):
+            raise WorkerDied(self._codes.get(generation))
+        if not w.running():
+            raise self._died(w)
+        return w
+
+    def _send_scene(self, w: _Worker, sid: str, spec: PipelineSpec) -> None:
+        if sid not in w.inited:
+            w.send(("init", sid, spec))
+            w.inited.add(sid)
+
+    def _submit(self, w: _Worker, sid: str, spec: PipelineSpec, req: FrameRequest) -> None:
+        self._send_scene(w, sid, spec)
+        w.send(("frame", sid, req))
+        w.sent.add(req.key)
+
+    def init(self, sid: str, spec: PipelineSpec) -> int:
+        """A running worker building the scene `sid` now (it takes ~1-2 s), ahead of its first
+        frame: the current worker, or a new process if that one has exited. Returns its
+        generation."""
         with self._lock:
-            self._ensure(sid, spec)
+            w = self._worker
+            if w is not None and not w.running():
+                self._died(w)
+                self._worker = None
+            w = self._current()
+            self._send_scene(w, sid, spec)
+            return w.generation
 
-    def _submit_locked(self, sid: str, spec: PipelineSpec, req: FrameRequest) -> None:
-        self._ensure(sid, spec)
-        self._send(("frame", sid, req))
-        self._sent.add(req.key)
-
-    def submit(self, sid: str, spec: PipelineSpec, req: FrameRequest) -> None:
+    def submit(self, sid: str, spec: PipelineSpec, req: FrameRequest) -> int:
+        """Sends `req` to the current worker; returns its generation (a request sent to a worker
+        that has exited is lost: `result` raises WorkerDied)."""
         with self._lock:
-            self._submit_locked(sid, spec, req)
+            w = self._current()
+            self._submit(w, sid, spec, req)
+            return w.generation
 
-    def result(self, sid: str, spec: PipelineSpec, req: FrameRequest) -> FrameResult:
-        """The result of `req` (submitted now if the worker does not have it)."""
+    def check(self, generation: int) -> None:
+        """Raises WorkerDied if the worker of `generation` has exited or been replaced."""
         with self._lock:
-            if req.key not in self._sent and req.key not in self._results:
-                self._submit_locked(sid, spec, req)
-            while req.key not in self._results:
+            self._serving(generation)
+
+    def result(self, sid: str, spec: PipelineSpec, req: FrameRequest, generation: int | None = None) -> FrameResult:
+        """The result of `req`, submitted to the worker of `generation` (None: the current worker;
+        sent again if that worker does not have it, e.g. for a copied context); raises
+        WorkerDied if that worker has exited or exits meanwhile, or gives no reply for
+        REPLY_TIMEOUT."""
+        with self._lock:
+            w = self._serving(generation)
+            if req.key not in w.sent and req.key not in w.results:
+                self._submit(w, sid, spec, req)
+            last = time.monotonic()
+            while req.key not in w.results:
                 try:
-                    kind, key, payload = pickle.load(self._proc.stdout)
-                except EOFError:
-                    code = self._proc.wait()
-                    self._proc = None
-                    raise RuntimeError(f"the vision worker process exited (code {code}); see its stderr above")
+                    msg = w.replies.get(timeout=POLL_INTERVAL)
+                except queue.Empty:
+                    if not w.running():
+                        raise self._died(w) from None
+                    if time.monotonic() - last > REPLY_TIMEOUT:
+                        w.proc.kill()
+                        raise self._died(w) from None
+                    continue
+                if msg is None:              # its output ended: it has exited
+                    raise self._died(w)
+                last = time.monotonic()
+                kind, key, payload = msg
                 if kind == "missing":        # the worker evicted that scene
-                    self._inited.discard(key[0])
-                    self._sent.discard(key)
+                    w.inited.discard(key[0])
+                    w.sent.discard(key)
                     if key == req.key:
-                        self._submit_locked(sid, spec, req)
+                        self._submit(w, sid, spec, req)
                     continue                 # another system's request is resubmitted when asked for
-                self._results[key] = (kind, payload)
-            self._sent.discard(req.key)
-            kind, payload = self._results.pop(req.key)
+                w.results[key] = (kind, payload)
+            w.sent.discard(req.key)
+            kind, payload = w.results.pop(req.key)
         if kind == "error":
             raise RuntimeError(f"vision worker failed on frame {req.frame}:\n{payload}")
         return payload
 
+    def kill(self) -> int | None:
+        """Kills the current worker process with SIGKILL and waits until it is gone (fault
+        injection, CameraFaultConfig kind "worker_kill"); returns its pid, None if none ran."""
+        with self._lock:
+            w = self._worker
+            if w is None or not w.running():
+                return None
+            w.proc.send_signal(signal.SIGKILL)
+            self._died(w)
+            return w.proc.pid
+
     def close(self) -> None:
-        if self._alive():
+        w, self._worker = self._worker, None
+        if w is not None and w.running():
+            w.send(("close",))
+            w.finish()
             try:
-                self._send(("close",))
-                self._proc.wait(timeout=5)
-            except Exception:
-                self._proc.kill()
-        self._proc = None
+                w.proc.wait(timeout=REAP_TIMEOUT)
+            except subprocess.TimeoutExpired:
+                w.proc.kill()
 
 
 _CLIENT: WorkerClient | None = None
@@ -316,14 +478,47 @@ def worker_client() -> WorkerClient:
 
 
 # ------------------------------------------------------------------------------ the system
+#: Restarts of the vision worker process in one run (one VisionPipeline context) at most. A
+#: worker that dies after that is not replaced: the estimate stays stale for the rest of the run
+#: and the robot keeps holding (a worker that keeps dying is a fault to repair, not to retry).
+MAX_WORKER_RESTARTS = 3
+
+#: Simulated seconds from finding the worker dead to the first frame sent to its replacement:
+#: what the vision computer takes to start the worker again (interpreter, imports and the scene:
+#: measured 1.9-2.4 s wall on this project's 2-core machine, see VisionPipeline). Fixed in
+#: simulated time, so that a run with a worker fault gives the same numbers on any machine: the
+#: new process starts at once (wall clock) and the simulation waits for it only if it is not
+#: ready when its first frame is due.
+WORKER_RESTART_TIME = 2.0
+
+#: Camera instants within this of a fault's t_start count as at or after it (s).
+_T_EPS = 1e-9
+
+
 @dataclass
 class PipelineState:
-    """Abstract state of VisionPipeline."""
+    """Abstract state of VisionPipeline.
+
+    generation: the worker generation (WorkerClient) the pending request went to / that serves
+    the pipeline (-1 before the first request). restarts: worker restarts so far. resume_at:
+    while not None no frame is sent: the worker is being restarted and frames resume at the
+    first camera instant >= resume_at (inf: not restarted, MAX_WORKER_RESTARTS reached).
+    died / exit_code: the worker was found dead in this update, and its exit code. down: this
+    update received no frame because of a dead worker. kills: indices (in the config's faults)
+    of the worker_kill faults applied so far.
+    """
 
     tracker: TrackerState = field(default_factory=TrackerState)
     cloud: PointCloudFrame = field(default_factory=PointCloudFrame)
     pending: FrameRequest | None = None
     wait_time: float = 0.0
+    generation: int = -1
+    restarts: int = 0
+    resume_at: float | None = None
+    died: bool = False
+    exit_code: int = 0
+    down: bool = False
+    kills: tuple[int, ...] = ()
 
     def __deepcopy__(self, memo) -> "PipelineState":
         # Values are never modified in place (each update stores a new PipelineState), so the
@@ -336,6 +531,29 @@ _KEYS = itertools.count()
 
 class VisionPipeline(EstimateOutputs):
     """See module docstring.
+
+    A dead worker is a fault of the camera pipeline, handled as all cameras blocked are: at the
+    camera instant at which it is found dead (the process polled, or its output ended, while
+    taking the previous frame's result) that frame and every frame until the restart are lost,
+    so no new estimate arrives, "age" grows and "stale" / "usable" report the estimate unusable
+    after stale_time (the cell's Level 1 then holds the robot); the track is marked lost
+    (hrc_drake.vision.tracker.lose_track); a new worker process is started at once with the same
+    scene (WorkerClient.init, as at construction) and frames are sent to it again from
+    WORKER_RESTART_TIME later on; its first frame is re-acquired by global registration, as the
+    first frame at start-up. At most MAX_WORKER_RESTARTS restarts; a later death leaves the
+    estimate stale for the rest of the run. A dead worker never raises; a failure inside the
+    worker (an error reply) still does. Output "worker" (4): restarts so far, died (1 in the
+    update that found the worker dead), its exit code there (0 elsewhere; -9 = SIGKILL), down (1
+    in the updates that received no frame because of it).
+
+    Measured (sanding cell, sanding-approach, this project's 2-core machine): a kill is found
+    and the new process started within 0.15 s wall; the new process has its scene built 1.9-2.4 s
+    (wall) after its start on a quiet machine (up to ~5 s on a loaded one). Its first
+    frame then takes 0.4-0.7 s to render (the first render) and 1.0-1.5 s of global registration,
+    as the start-up acquisition does, which the simulation waits for (1.5-3.5 s wall). In
+    simulated time: frames resume WORKER_RESTART_TIME = 2 s after the worker was found dead and
+    the estimate is usable again one camera period and at most one controller tick later, 2.04 s
+    after (tests/perception/test_vision_worker_restart.py: stale for 1.90 s, 0.44-2.34 s).
 
     Args:
         spec: the scene and settings (perception_geometries + the vision config).
@@ -353,20 +571,22 @@ class VisionPipeline(EstimateOutputs):
         self._period = float(cfg.period)
         self._stale_time = float(cfg.stale_time)
         self._extrapolate = bool(cfg.extrapolate)
+        self._kill_faults = [(i, f.t_start) for i, f in enumerate(cfg.faults) if f.kind == "worker_kill"]
         self._sid = f"{os.getpid()}-{id(self)}-{next(_KEYS)}"
         self._client = worker_client()
         self._client.init(self._sid, spec)
         X0 = (X_WO_default or RigidTransform()).GetAsMatrix4()
-        k = len(spec.cameras)
+        self._k = len(spec.cameras)
         self._query = self.DeclareAbstractInputPort("query", AbstractValue.Make(QueryObject()))
         self._state_index = self.DeclareAbstractState(Value(PipelineState(
-            tracker=TrackerState(X_WO=X0), cloud=PointCloudFrame(camera_points=[0] * k, camera_ok=[False] * k))))
+            tracker=TrackerState(X_WO=X0), cloud=self._no_cloud())))
         self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, 0.0, self._update)
         self._declare_estimate_outputs()
         # The cloud carries no points (the worker strips them): the merged count is the tracker's.
-        declare_cloud_outputs(self, lambda c: self._ps(c).cloud, lambda c: self._ps(c).tracker.num_points, k)
+        declare_cloud_outputs(self, lambda c: self._ps(c).cloud, lambda c: self._ps(c).tracker.num_points, self._k)
         self.DeclareVectorOutputPort("wait_ms", 1, lambda c, o: o.SetAtIndex(0, 1e3 * self._ps(c).wait_time),
                                      prerequisites_of_calc={self.all_state_ticket()})
+        self.DeclareVectorOutputPort("worker", 4, self._calc_worker, prerequisites_of_calc={self.all_state_ticket()})
 
     # -------------------------------------------------------------- state helpers
     def _ps(self, context) -> PipelineState:
@@ -374,6 +594,14 @@ class VisionPipeline(EstimateOutputs):
 
     def _st(self, context) -> TrackerState:
         return self._ps(context).tracker
+
+    def _no_cloud(self) -> PointCloudFrame:
+        """The cloud output while no frame arrives: no points, no camera delivering."""
+        return PointCloudFrame(camera_points=[0] * self._k, camera_ok=[False] * self._k)
+
+    def _calc_worker(self, context, output) -> None:
+        ps = self._ps(context)
+        output.SetFromVector([ps.restarts, float(ps.died), ps.exit_code, float(ps.down)])
 
     # -------------------------------------------------------------- event
     def _request(self, context, tracker: TrackerState, t_now: float) -> FrameRequest:
@@ -384,31 +612,78 @@ class VisionPipeline(EstimateOutputs):
         return FrameRequest(key=(self._sid, next(_KEYS)), frame=k, t_capture=t, X_WF=X_WF, prior=tracker,
                             t_now=t_now)
 
+    def _inject_kills(self, ps: PipelineState, t: float) -> tuple[int, ...]:
+        """Applies the worker_kill faults due at t (each once, while a worker serves the pipeline);
+        returns the indices of the faults applied so far."""
+        if ps.resume_at is not None:
+            return ps.kills
+        due = tuple(i for i, t_start in self._kill_faults if i not in ps.kills and t >= t_start - _T_EPS)
+        if due:
+            self._client.kill()
+        return ps.kills + due
+
+    def _take(self, ps: PipelineState) -> tuple[FrameResult | None, float, int | None]:
+        """(result of the pending request or None, wall seconds waited for it, exit code if the
+        serving worker was found dead: -1 stands for an unknown code)."""
+        t0 = time.perf_counter()
+        try:
+            if ps.pending is not None:
+                res = self._client.result(self._sid, self._spec, ps.pending, ps.generation)
+                return res, time.perf_counter() - t0, None
+            if ps.generation >= 0:
+                self._client.check(ps.generation)
+        except WorkerDied as e:
+            return None, time.perf_counter() - t0, (-1 if e.code is None else int(e.code))
+        return None, 0.0, None
+
+    def _restart(self, restarts: int, t: float) -> tuple[int, float, int]:
+        """(restarts, resume_at, generation) after finding the worker dead at t: a new worker
+        building the scene now and frames from t + WORKER_RESTART_TIME on, or, past
+        MAX_WORKER_RESTARTS, none."""
+        if restarts >= MAX_WORKER_RESTARTS:
+            return restarts, math.inf, -1
+        return restarts + 1, t + WORKER_RESTART_TIME, self._client.init(self._sid, self._spec)
+
     def _update(self, context, state) -> None:
         ps = self._ps(context)
-        tracker, cloud, wait = ps.tracker, ps.cloud, 0.0
-        if ps.pending is not None:
-            t0 = time.perf_counter()
-            res = self._client.result(self._sid, self._spec, ps.pending)
-            wait = time.perf_counter() - t0
-            tracker, cloud = res.state, res.cloud
         t = context.get_time()
+        kills = self._inject_kills(ps, t)
+        tracker, cloud, wait, code = ps.tracker, ps.cloud, 0.0, None
+        restarts, resume_at, generation = ps.restarts, ps.resume_at, ps.generation
+        down = resume_at is not None
+        if not down:
+            res, wait, code = self._take(ps)
+            if res is not None:
+                tracker, cloud = res.state, res.cloud
+        if code is not None:            # the worker is dead: its frames are lost until the restart
+            tracker, cloud, down = lose_track(tracker, self._params), self._no_cloud(), True
+            restarts, resume_at, generation = self._restart(restarts, t)
+        if resume_at is not None and t >= resume_at - _T_EPS:
+            resume_at = None
         k = int(round(t / self._period))
         req = None
-        if k != tracker.frame:   # (frame k already registered by `acquire`: nothing new to send)
+        if resume_at is None and k != tracker.frame:   # (frame k already registered by `acquire`: nothing new to send)
             req = self._request(context, tracker, (k + 1) * self._period)
-            self._client.submit(self._sid, self._spec, req)
-        state.get_mutable_abstract_state(self._state_index).set_value(
-            PipelineState(tracker=tracker, cloud=cloud, pending=req, wait_time=wait))
+            generation = self._client.submit(self._sid, self._spec, req)
+        state.get_mutable_abstract_state(self._state_index).set_value(PipelineState(
+            tracker=tracker, cloud=cloud, pending=req, wait_time=wait, generation=generation, restarts=restarts,
+            resume_at=resume_at, died=code is not None, exit_code=0 if code is None else code, down=down,
+            kills=kills))
 
     def acquire(self, context) -> None:
         """Captures and registers a frame at the context's time now (waiting for the worker) and
-        stores the result (hrc_drake.perception.add_vision.add_vision "initialize")."""
+        stores the result (hrc_drake.perception.add_vision.add_vision "initialize"). If the
+        worker has died, nothing is acquired; the update at this instant finds it dead."""
         ps = self._ps(context)
         req = self._request(context, ps.tracker, context.get_time())
-        res = self._client.result(self._sid, self._spec, req)
-        context.get_mutable_abstract_state(self._state_index).set_value(
-            PipelineState(tracker=res.state, cloud=res.cloud, pending=None, wait_time=0.0))
+        generation = self._client.submit(self._sid, self._spec, req)
+        try:
+            res = self._client.result(self._sid, self._spec, req, generation)
+        except WorkerDied:
+            new = replace(ps, pending=None, generation=generation)
+        else:
+            new = replace(ps, tracker=res.state, cloud=res.cloud, pending=None, wait_time=0.0, generation=generation)
+        context.get_mutable_abstract_state(self._state_index).set_value(new)
 
 
 if __name__ == "__main__":

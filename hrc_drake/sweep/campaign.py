@@ -65,7 +65,7 @@ def columns(spec: SweepSpec) -> list[str]:
     return cols
 
 
-def validate(opts: CampaignOptions) -> SweepSpec:
+def validate(opts: CampaignOptions, stream: TextIO | None = None) -> SweepSpec:
     """Every check done before anything runs (SpecError / ConfigError / UsageError, exit 2)."""
     from hrc_drake.experiments.runner import UsageError, get_experiment, resolve_config
     from hrc_drake.sweep.trial import trial_overrides
@@ -83,9 +83,13 @@ def validate(opts: CampaignOptions) -> SweepSpec:
         raise UsageError(f"--keep: failed, all or none (got {opts.keep!r})")
     spec = load_spec(opts.experiment)
     exp = get_experiment(opts.experiment)
-    # every trial's configuration is valid before the first one runs (the draws are cheap)
-    for s in seeds(opts):
-        resolve_config(exp, trial_overrides(spec.draw(s), opts.extra_set))
+    # every trial's configuration is valid before the first one runs
+    base = exp.default_config()
+    t0 = time.perf_counter()
+    for i, s in enumerate(seeds(opts)):
+        resolve_config(exp, trial_overrides(spec.draw(s), opts.extra_set), base=base)
+        if stream is not None and (time.perf_counter() - t0 > 5.0 and i % 50 == 0):
+            stream.write(f"[sweep {opts.experiment}] validating the drawn configurations: {i}/{opts.trials}\n")
     return spec
 
 
@@ -108,11 +112,11 @@ def _open_client(opts: CampaignOptions):
                      "logging.distributed": "error"})
     if opts.scheduler:
         try:
-            return Client(opts.scheduler, timeout="10s"), None
+            return Client(opts.scheduler, timeout="5s"), None
         except (OSError, TimeoutError, ValueError) as e:
             raise UsageError(f"--scheduler {opts.scheduler}: cannot reach the scheduler ({type(e).__name__}: {e})") from e
     n = opts.workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                            silence_logs=50)
     return Client(cluster), cluster
 
@@ -138,7 +142,7 @@ def run_campaign(opts: CampaignOptions, stream: TextIO = sys.stderr) -> tuple[in
     from hrc_drake.experiments.runner import UsageError
     from hrc_drake.sweep.trial import run_trial
 
-    spec = validate(opts)
+    spec = validate(opts, stream)
     out = Path(opts.out)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -157,11 +161,14 @@ def run_campaign(opts: CampaignOptions, stream: TextIO = sys.stderr) -> tuple[in
         done_rows = _read_rows(csv_path)
     elif csv_path.exists():
         raise UsageError(f"--out {out}: already holds trials.csv; --resume continues it, or choose another folder")
-    meta_path.write_text(json.dumps({"identity": opts.identity(), "spec": str(spec.path),
-                                     "started": time.strftime("%Y-%m-%d %H:%M:%S")}, indent=2))
     cols = columns(spec)
     done_seeds = {int(r["seed"]) for r in done_rows}
     todo = [s for s in seeds(opts) if s not in done_seeds]
+    client = cluster = None
+    if todo:      # an unreachable scheduler is bad input: nothing written
+        client, cluster = _open_client(opts)
+    meta_path.write_text(json.dumps({"identity": opts.identity(), "spec": str(spec.path),
+                                     "started": time.strftime("%Y-%m-%d %H:%M:%S")}, indent=2))
 
     new_file = not csv_path.exists()
     fh = csv_path.open("a", newline="")
@@ -172,11 +179,9 @@ def run_campaign(opts: CampaignOptions, stream: TextIO = sys.stderr) -> tuple[in
     rows = list(done_rows)
     interrupted = None
     t0 = time.perf_counter()
-    client = cluster = None
     n_workers = 0
     try:
         if todo:
-            client, cluster = _open_client(opts)
             n_workers = len(client.scheduler_info().get("workers", {}))
             futures = {client.submit(run_trial, opts.experiment, s, opts.duration, list(opts.extra_set),
                                      str(out), opts.keep, pure=False, key=f"trial-{opts.experiment}-{s}"): s

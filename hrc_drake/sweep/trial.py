@@ -57,6 +57,9 @@ def run_trial(experiment: str, seed: int, duration: float | None = None, extra_s
         out_dir = (Path(out_root) if out_root is not None else Path("runs") / "sweep" / experiment) / "trials" / str(seed)
         outcome = run_experiment(experiment, out_dir, duration=dur, overrides=trial_overrides(draw, extra_set),
                                  seed=int(seed), figures=False, replay=False, stream=io.StringIO())
+        stopped = outcome.summary.get("stopped")
+        if stopped:   # the simulation failed part-way (its signals so far are in out_dir)
+            raise RuntimeError(f"the simulation {stopped}")
         results = evaluate(spec.invariants, outcome.signals, outcome.config, draw.faults, outcome.checks)
         row["sim_s"] = float(outcome.summary["simulated_seconds"])
         for r in results:

@@ -45,16 +45,24 @@ class DepthNoiseConfig:
     seed: int = 0
 
     def validate(self, prefix: str = "noise") -> None:
-        for name in ("sigma_0", "sigma_quad", "quantization", "edge_jump"):
+        """Raises ConfigError("<prefix>.<key>: ...") for the first invalid value. quantization 0
+        = none; edge_jump must be > 0 (at 0 every pixel of a surface not facing the camera
+        squarely would count as an edge)."""
+        for name in ("sigma_0", "sigma_quad", "quantization"):
             v = getattr(self, name)
             if not np.isfinite(v) or v < 0:
                 raise ConfigError(f"{prefix}.{name}: must be finite and >= 0 (got {v})")
+        if not (np.isfinite(self.edge_jump) and self.edge_jump > 0):
+            raise ConfigError(f"{prefix}.edge_jump: must be finite and > 0 m (got {self.edge_jump})")
         for name in ("dropout", "edge_dropout"):
             v = getattr(self, name)
             if not (0.0 <= v <= 1.0):
                 raise ConfigError(f"{prefix}.{name}: a probability in [0, 1] (got {v})")
-        if not np.isfinite(self.bias) or not np.isfinite(self.z_0):
-            raise ConfigError(f"{prefix}.bias/z_0: must be finite")
+        for name in ("bias", "z_0"):
+            if not np.isfinite(getattr(self, name)):
+                raise ConfigError(f"{prefix}.{name}: must be finite (got {getattr(self, name)})")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ConfigError(f"{prefix}.seed: a random seed, an integer >= 0 (got {self.seed!r})")
 
     def sigma(self, z: np.ndarray) -> np.ndarray:
         """Axial standard deviation (m) at depth z (m)."""

@@ -192,6 +192,18 @@ def _success(state: TrackerState, res: IcpResult, frame: PointCloudFrame, mode: 
     return replace(new, velocity=track_velocity(new, params))
 
 
+def lose_track(state: TrackerState, params: TrackerParams) -> TrackerState:
+    """The state after frames were lost without being processed (the vision worker process died,
+    hrc_drake/perception/vision_worker.py): the held estimate, its capture time and its track
+    velocity are kept, so that "age", "stale" and the (capped) extrapolation of the output go on
+    as when every camera is blocked; the track is marked lost (failures >= lost_after, the global
+    retry timer cleared), so the next processed frame runs global registration on the whole
+    cloud, as the first frame at start-up does (the ICP from the held pose is the other
+    candidate, as after every camera was blocked), and that re-acquisition starts a new track."""
+    return replace(state, valid=False, mode=MODE_NONE, fitness=0.0, inlier_rmse=float("inf"), num_inliers=0,
+                   iterations=0, failures=max(state.failures, params.lost_after), t_global_failed=float("-inf"))
+
+
 def tracker_step(model: WorkpieceModel, params: TrackerParams, state: TrackerState,
                  frame: PointCloudFrame, t_now: float) -> TrackerState:
     """Processes one camera frame; returns the new state (the input state is not modified)."""

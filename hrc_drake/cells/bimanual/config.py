@@ -21,6 +21,10 @@ from hrc_drake.systems.sensors.sensor_fault import SensorFaultConfig
 
 WR_JOINTS = 7
 STR_JOINTS = 6
+#: the least horizontal distance between the two robots' base axes (m), so that their bases do not
+#: overlap: the KR6's base box reaches 0.25 m from its axis, the iiwa's base cylinder 0.14 m
+#: (the collision geometry of models/kr6_r900_sixx, models/iiwa14_r820)
+MIN_BASE_DISTANCE = 0.4
 
 
 @dataclass
@@ -261,7 +265,10 @@ class BimanualCellConfig:
         require_nonnegative("str.start_gap", s.start_gap)
         sc = self.scene
         require_vector("scene.board_center_W", sc.board_center_W, 3)
-        require_vector("scene.wr_base_xyz_yaw", sc.wr_base_xyz_yaw, 4)
+        base = require_vector("scene.wr_base_xyz_yaw", sc.wr_base_xyz_yaw, 4)
+        if math.hypot(base[0], base[1]) < MIN_BASE_DISTANCE:
+            raise ConfigError(f"scene.wr_base_xyz_yaw: the WR base must stand at least {MIN_BASE_DISTANCE} m "
+                              f"(horizontally) from the STR base at the origin (got {sc.wr_base_xyz_yaw})")
         if not math.isfinite(sc.board_yaw):
             raise ConfigError(f"scene.board_yaw: must be finite (got {sc.board_yaw})")
         require_positive("scene.brush_stiffness", sc.brush_stiffness)

@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from hrc_drake.cells.bimanual.cell import build_bimanual_cell
+from hrc_drake.cells.bimanual.cell import build_bimanual_cell, start_configurations
 from hrc_drake.cells.bimanual.checks import (SETTLE, anticipation_checks, contact_signal, finite_checks, first_contact,
                                              force_checks, perpendicular_checks, str_boundary_checks,
                                              tool_angles_checks, tool_board_angle_deg, torque_checks,
@@ -33,11 +33,15 @@ from hrc_drake.cells.bimanual.figures import (levels_figure, str_boundary_figure
                                               str_region_figure, str_tool_angles_figure, wr_angles_figure,
                                               wr_boundary_figure, wr_path_figure)
 from hrc_drake.cells.common.runtime import Cell, meshcat_if_needed
+from hrc_drake.config import ConfigError
 from hrc_drake.experiments.base import Experiment, RunContext
 from hrc_drake.systems.operator.meshcat_teleop import MODES, mapping_text
 from hrc_drake.systems.operator.teleop_reference import SinusoidConfig
 
 PAPER = "003_add137451ab957de.txt"
+#: The keys the start configurations of both arms depend on (BimanualExperiment.derive).
+START_KEYS = ("wr.arm.q0", "str.arm.q0", "scene.board_center_W", "scene.board_yaw", "scene.wr_base_xyz_yaw",
+              "str.start_gap")
 D = math.radians
 
 
@@ -67,6 +71,21 @@ class BimanualExperiment(Experiment):
     def duration_for(self, cfg: BimanualCellConfig) -> float:
         """default_duration on the scripts' clock (script_time_scale; shortened runs)."""
         return self.default_duration * cfg.script_time_scale
+
+    def derive(self, cfg: BimanualCellConfig, overridden) -> BimanualCellConfig:
+        """Nothing is derived; when a key the start configurations depend on is set (START_KEYS),
+        ConfigError naming it unless Drake's IK of the build (start_configurations) finds them."""
+        changed = [key for key in START_KEYS if overridden(key)]
+        if changed:
+            cfg.validate()
+            try:
+                start_configurations(cfg)
+            except RuntimeError as e:
+                raise ConfigError(f"{changed[0]}: no start configuration: {e} (Drake's IK from the guesses "
+                                  f"wr.arm.q0, str.arm.q0, with the board at scene.board_center_W, "
+                                  f"scene.board_yaw, the WR base at scene.wr_base_xyz_yaw and the brush "
+                                  f"str.start_gap above the board)") from e
+        return cfg
 
     def build(self, ctx: RunContext) -> Cell:
         if ctx.teleop is not None:

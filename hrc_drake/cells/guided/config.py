@@ -123,6 +123,11 @@ class ContactConfig:
         return contact_stiffness(self.face_modulus, self.head_stiffness)
 
 
+#: (lower, upper) of the plate support's joints x, y, z (m), yaw, pitch, roll (rad): the limits of
+#: models/workpieces/plate_support.sdf; plate.held_q must be within them.
+SUPPORT_Q_LIMITS = ([-0.30, -0.30, -0.05, -1.0, -0.6, -0.6], [0.30, 0.30, 0.30, 1.0, 0.6, 0.6])
+
+
 @dataclass
 class PlateConfig:
     """The plate and who holds it (001 §7.3; none of the values is in 001).
@@ -144,7 +149,11 @@ class PlateConfig:
         if not math.isfinite(self.lift_time):
             raise ConfigError(f"{prefix}.lift_time: must be finite (got {self.lift_time})")
         require_positive(f"{prefix}.lift_duration", self.lift_duration)
-        require_vector(f"{prefix}.held_q", self.held_q, 6)
+        q = require_vector(f"{prefix}.held_q", self.held_q, 6)
+        lower, upper = np.asarray(SUPPORT_Q_LIMITS, float)
+        if np.any(q < lower) or np.any(q > upper):
+            raise ConfigError(f"{prefix}.held_q: must be within the support's joint ranges "
+                              f"[{', '.join(f'{a:g}..{b:g}' for a, b in zip(lower, upper))}] (got {self.held_q})")
         for key in ("held_kp", "held_kd"):
             v = require_vector(f"{prefix}.{key}", getattr(self, key), 6)
             if np.any(v < 0):

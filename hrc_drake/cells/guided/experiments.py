@@ -24,6 +24,7 @@ from hrc_drake.cells.guided.checks import (axis_angle_deg, chattering_ratio_chec
 from hrc_drake.cells.guided.config import GuidedCellConfig
 from hrc_drake.cells.guided.figures import constraints_figure, levels_figure, path_figure
 from hrc_drake.cells.guided.operator_scripts import STOP_TIME, TreatmentTimeline, lift_time_after_table_phase
+from hrc_drake.config import ConfigError
 from hrc_drake.experiments.base import Experiment, RunContext
 from hrc_drake.systems.operator.hand_model import OperatorScript
 from hrc_drake.systems.operator.meshcat_hand import mapping_text
@@ -72,9 +73,21 @@ class GuidedTreatment(Experiment):
     default_duration = 29.3         # duration_for(the defaults), tested
 
     def derive(self, cfg: GuidedCellConfig, overridden) -> GuidedCellConfig:
-        """The lift follows the table phase (e.g. --set operator.t_attach=5), unless plate.lift_time is set."""
+        """The lift follows the table phase (e.g. --set operator.t_attach=5), unless plate.lift_time
+        is set. ConfigError when the timeline is not this experiment's: the plate must be lifted
+        (plate.lift_time >= 0) and the held strokes must start after the table strokes end."""
+        cfg.operator.validate("operator")        # the table phase the lift is derived from
         if not overridden("plate.lift_time"):
             cfg.plate.lift_time = lift_time_after_table_phase(cfg)
+        cfg.plate.validate("plate")
+        tl = TreatmentTimeline(cfg)
+        if cfg.plate.lift_time < 0.0:
+            raise ConfigError(f"plate.lift_time: {self.name} lifts the plate, must be >= 0 s "
+                              f"(got {cfg.plate.lift_time})")
+        if tl.held.t_attach < tl.table.t_detach:
+            raise ConfigError(f"plate.lift_time: the held strokes (from plate.lift_time + plate.lift_duration + "
+                              f"operator.regrab_delay = {tl.held.t_attach:.2f} s) must start after the "
+                              f"table strokes end ({tl.table.t_detach:.2f} s; got lift_time = {cfg.plate.lift_time})")
         return cfg
 
     def duration_for(self, cfg: GuidedCellConfig) -> float:

@@ -29,8 +29,12 @@ t_estimate (capture time of the held estimate, −1 before any), fitness, rmse (
 iterations, eig_min, num_global, num_points (merged, then per camera), camera_ok (per camera),
 render_ms and render_cloud_ms (wall time of rendering, and of rendering + cloud building, for
 the frame processed last), icp_ms / icp_cpu_ms (wall / CPU time of its registration) and, with
-pipeline = process, wait_ms (how long the simulation waited for the worker). The timings are
-diagnostics of this machine, not simulated quantities. (One log group at the camera rate:
+pipeline = process, wait_ms (how long the simulation waited for the worker) and the worker
+process's faults (hrc_drake/perception/vision_worker.py VisionPipeline: a dead worker is handled
+as all cameras blocked, then restarted): worker_restarts (restarts so far), worker_died (1 at the
+frame at which the worker was found dead), worker_exit_code (its exit code there, -9 = killed by
+SIGKILL; 0 elsewhere), worker_down (1 at the frames that got no image because of it). The timings
+are diagnostics of this machine, not simulated quantities. (One log group at the camera rate:
 ~20 more signals at T_s cost the simulation ~0.2 s of CPU per simulated second.)
 """
 
@@ -43,6 +47,9 @@ from hrc_drake.perception.add_vision import add_vision
 from hrc_drake.perception.operator_occluder import add_operator_hand_geometry
 from hrc_drake.perception.workpiece_pose_estimator import DIAGNOSTIC_INDEX as D
 
+#: The "vision" signals of the worker process (pipeline = process), in the order of the
+#: VisionPipeline's "worker" output.
+WORKER_SIGNALS = ("worker_restarts", "worker_died", "worker_exit_code", "worker_down")
 
 
 def camera_pose_source(parts: SandingCellParts) -> PoseSourcePorts:
@@ -76,6 +83,9 @@ def camera_pose_source(parts: SandingCellParts) -> PoseSourcePorts:
         rec.add(name, port, idx, held=True)
     if "wait_ms" in ports:
         rec.add("wait_ms", ports["wait_ms"], held=True)
+    if "worker" in ports:
+        for i, name in enumerate(WORKER_SIGNALS):
+            rec.add(name, ports["worker"], [i], held=True)
     return PoseSourcePorts(X_WO=ports["X_WO"], valid=ports["usable"], fitness=ports["fitness"], recorders=[rec],
                            initialize=ports["initialize"])
 

@@ -22,7 +22,7 @@ from hrc_drake.control.switching import SwitchingConfig
 from hrc_drake.systems.sensors.force_torque_sensor import ForceTorqueSensorConfig
 from hrc_drake.systems.operator.hand_model import HandParameters, OperatorConfig, OperatorScript
 from hrc_drake.cells.sanding.pose_sources import POSE_SOURCES
-from hrc_drake.perception.vision_config import CameraFaultConfig
+from hrc_drake.perception.vision_config import CAMERA_FAULT_KINDS, CameraFaultConfig
 from hrc_drake.perception.vision_config import VisionConfig as CameraVisionConfig
 from hrc_drake.systems.references.workpiece_stand import RelocationScript
 
@@ -156,6 +156,19 @@ class WorkpieceConfig:
     stand_kd: list[float] = field(default_factory=lambda: [4.0e3, 4.0e3, 4.0e3, 4.0e2])
     proximity_normal: str = "smooth"
 
+    def validate(self, prefix: str = "workpiece") -> None:
+        """Raises ConfigError("<prefix>.<key>: ...") for the first invalid value (also called
+        before the start pose is derived from the placement, SandingExperiment.derive)."""
+        require_vector(f"{prefix}.stand_xyz_yaw", self.stand_xyz_yaw, 4)
+        require_vector(f"{prefix}.X_mount_O_xyz_rpy", self.X_mount_O_xyz_rpy, 6)
+        for k in ("stand_kp", "stand_kd"):
+            v = require_vector(f"{prefix}.{k}", getattr(self, k), 4)
+            if np.any(v < 0):
+                raise ConfigError(f"{prefix}.{k}: gains must be >= 0 (got {getattr(self, k)})")
+        if self.proximity_normal not in ("smooth", "geometric"):
+            raise ConfigError(f"{prefix}.proximity_normal: must be 'smooth' or 'geometric' "
+                              f"(got {self.proximity_normal!r})")
+
 
 @dataclass
 class OperatorHandConfig:
@@ -239,15 +252,22 @@ class FaultsConfig:
     """Fault injection (project robustness tests; nothing in 000).
 
     force_nan: [[t_start, t_end], ...] intervals where the guidance sensor outputs NaN.
-    force_freeze: intervals where it freezes.
+    force_freeze: intervals where it freezes (detected by the stale-reading guard, stale_repeats).
     cameras: camera faults (vision.mode = cameras): {camera: cam0 | cam1 | cam2 | all,
-        t_start, t_end, kind: block | mask, region: [u0, v0, u1, v1]} (CameraFaultConfig);
+        t_start, t_end, kind: block | mask | worker_kill, region: [u0, v0, u1, v1]}
+        (CameraFaultConfig; worker_kill: the vision worker process is killed at t_start,
+        vision.cameras.pipeline = process);
         added to vision.cameras.faults.
     """
 
     force_nan: list[list[float]] = field(default_factory=list)
     force_freeze: list[list[float]] = field(default_factory=list)
     cameras: list[CameraFaultConfig] = field(default_factory=list)
+    #: the guidance reading's stale-reading guard (hrc_drake/systems/sensors/stale_reading_guard.py,
+    #: as the guided and bimanual cells' sensors): a reading bit-identical for more than
+    #: stale_repeats controller ticks is lost (NaN: Level 3 holds). The sensor samples twice per
+    #: tick (5 ms, T_s = 10 ms), so a live reading never repeats; a frozen one does.
+    stale_repeats: int = 1
 
 
 @dataclass
@@ -359,7 +379,7 @@ class SandingCellConfig:
                 if s >= 0.0:
                     raise ConfigError(
                         f"automatic.points[{i}]: {list(map(float, p))}{what} is outside the boundary "
-                        f"superellipsoid of level1 (sigma_b = {s:.3f} >= 0)")
+                        f"superellipsoid of level1 (level1.center, W, H, M, m; sigma_b = {s:.3f} >= 0)")
 
         self.solver.sv_threshold = float(self.solver.sv_threshold)
         require_positive("solver.sv_threshold", self.solver.sv_threshold)
@@ -367,16 +387,7 @@ class SandingCellConfig:
         self.robot.validate("robot", 6)
         self.guidance_sensor.validate("guidance_sensor")
 
-        w = self.workpiece
-        require_vector("workpiece.stand_xyz_yaw", w.stand_xyz_yaw, 4)
-        require_vector("workpiece.X_mount_O_xyz_rpy", w.X_mount_O_xyz_rpy, 6)
-        for k in ("stand_kp", "stand_kd"):
-            v = require_vector(f"workpiece.{k}", getattr(w, k), 4)
-            if np.any(v < 0):
-                raise ConfigError(f"workpiece.{k}: gains must be >= 0 (got {getattr(w, k)})")
-        if w.proximity_normal not in ("smooth", "geometric"):
-            raise ConfigError(f"workpiece.proximity_normal: must be 'smooth' or 'geometric' "
-                              f"(got {w.proximity_normal!r})")
+        self.workpiece.validate("workpiece")
 
         self.hand.validate("hand")
         self.operator.validate("operator")
@@ -386,14 +397,26 @@ class SandingCellConfig:
                               f"(got {self.vision.mode!r})")
         require_positive("vision.stale_stop_time", self.vision.stale_stop_time)
         require_nonnegative("vision.pose_smoothing", self.vision.pose_smoothing)
+        # vision.cameras.stale_time is replaced by vision.stale_stop_time in this cell (camera_config)
+        require_positive("vision.cameras.stale_time", self.vision.cameras.stale_time)
+        self.vision.cameras.validate_rate("vision.cameras")
         if self.vision.stale_stop_time < self.vision.cameras.period:
             raise ConfigError(f"vision.stale_stop_time: must be >= one camera period "
                               f"({self.vision.cameras.period:.4f} s; got {self.vision.stale_stop_time})")
-        if self.vision.mode == "cameras":
-            import dataclasses
+        # The camera network in either mode (its faults.cameras are checked below).
+        import dataclasses
 
-            # (its stale_time is replaced by vision.stale_stop_time; faults.cameras are checked below)
-            dataclasses.replace(self.vision.cameras, stale_time=self.vision.stale_stop_time).validate("vision.cameras")
+        dataclasses.replace(self.vision.cameras, stale_time=self.vision.stale_stop_time).validate("vision.cameras")
+        ring = self.vision.cameras.ring
+        for i, c in enumerate(self.vision.cameras.camera_list()):
+            if c.position[2] > 0.0:          # the cell's floor is z = 0
+                continue
+            if self.vision.cameras.cameras:
+                raise ConfigError(f"vision.cameras.cameras[{i}].position: camera {c.name} must be above the "
+                                  f"floor, z > 0 m (got {c.position})")
+            raise ConfigError(f"vision.cameras.ring.height: the ring cameras must be above the floor, "
+                              f"vision.cameras.ring.center z + height > 0 m (got center {ring.center}, "
+                              f"height {ring.height})")
         oh = self.vision.operator_hand
         hs = require_vector("vision.operator_hand.hand_size", oh.hand_size, 3)
         if np.any(hs <= 0):
@@ -403,6 +426,9 @@ class SandingCellConfig:
         if np.linalg.norm(require_vector("vision.operator_hand.forearm_direction_W", oh.forearm_direction_W, 3)) < 1e-9:
             raise ConfigError("vision.operator_hand.forearm_direction_W: must be non-zero")
 
+        r = self.faults.stale_repeats
+        if isinstance(r, bool) or not isinstance(r, int) or r < 1:
+            raise ConfigError(f"faults.stale_repeats: must be an integer >= 1 (got {r!r})")
         for key in ("force_nan", "force_freeze"):
             for i, iv in enumerate(getattr(self.faults, key)):
                 v = require_vector(f"faults.{key}[{i}]", iv, 2)
@@ -418,8 +444,9 @@ class SandingCellConfig:
                 if not (math.isfinite(f.t_start) and math.isfinite(f.t_end) and f.t_end >= f.t_start):
                     raise ConfigError(f"faults.cameras[{i}]: need finite t_start <= t_end "
                                       f"(got {f.t_start}, {f.t_end})")
-                if f.kind not in ("block", "mask"):
-                    raise ConfigError(f"faults.cameras[{i}].kind: 'block' or 'mask' (got {f.kind!r})")
+                if f.kind not in CAMERA_FAULT_KINDS:
+                    raise ConfigError(f"faults.cameras[{i}].kind: one of {', '.join(CAMERA_FAULT_KINDS)} "
+                                      f"(got {f.kind!r})")
 
         vz = self.visualization
         require_positive("visualization.overlay_period", vz.overlay_period)

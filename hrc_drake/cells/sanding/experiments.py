@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import copy
 import math
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -29,8 +30,10 @@ from hrc_drake.cells.sanding.checks import (
     outside_region,
 )
 from hrc_drake.cells.sanding.config import SandingCellConfig
+from hrc_drake.config import ConfigError
 from hrc_drake.cells.sanding.constraint_figures import constraints_figure
 from hrc_drake.cells.sanding.figures import approach_figures, boundary_figures, manual_auto_figures
+from hrc_drake.cells.sanding.vision_faults import worker_metrics, worker_notes
 from hrc_drake.experiments.base import Experiment, RunContext
 from hrc_drake.systems.operator.hand_model import HandSegment, HandWaypoint, OperatorScript, PlacedWeight
 from hrc_drake.systems.operator.meshcat_hand import mapping_text
@@ -106,8 +109,10 @@ PAPER_POSE_ERROR_M = 1e-3
 def pose_estimate_metrics(signals: dict[str, np.ndarray]) -> dict[str, float]:
     """The workpiece pose the controller used against the plant's truth (group "workpiece", at
     T_s, where the estimate was usable) and, with the camera network (group "vision", one row per
-    frame after the start-up acquisition), its registrations and wall time per update. The wall
-    times are diagnostics of this machine, not simulated quantities."""
+    frame after the start-up acquisition), its registrations and wall time per update (over the
+    frames that got an image: not those lost with a dead worker process), and the worker
+    process's deaths and restarts (hrc_drake/cells/sanding/vision_faults.py). The wall times are
+    diagnostics of this machine, not simulated quantities."""
     m: dict[str, float] = {}
     if "workpiece/pose_error" in signals and "workpiece/est_valid" in signals:
         ok = signals["workpiece/est_valid"] > 0.5
@@ -121,7 +126,8 @@ def pose_estimate_metrics(signals: dict[str, np.ndarray]) -> dict[str, float]:
             m["pose_error_rot_max_deg"] = float(np.max(rot_deg))
     if "vision/frame" in signals:
         run = signals["vision/time"] > 0.0
-        total = signals["vision/render_cloud_ms"][run] + signals["vision/icp_ms"][run]
+        busy = run & ~(signals["vision/worker_down"] > 0.5) if "vision/worker_down" in signals else run
+        total = signals["vision/render_cloud_ms"][busy] + signals["vision/icp_ms"][busy]
         m["vision_frames"] = float(np.sum(run))
         if total.size:
             m["vision_registered_fraction"] = float(np.mean(signals["vision/registered"][run] > 0.5))
@@ -129,6 +135,7 @@ def pose_estimate_metrics(signals: dict[str, np.ndarray]) -> dict[str, float]:
             m["vision_update_ms_median"] = float(np.median(total))
             m["vision_update_ms_p95"] = float(np.percentile(total, 95))
             m["vision_updates_over_33ms_fraction"] = float(np.mean(total > 33.0))
+    m.update(worker_metrics(signals))
     return m
 
 
@@ -176,7 +183,12 @@ class SandingExperiment(Experiment):
         """The start follows the workpiece (e.g. --set workpiece.stand_xyz_yaw=[...]), unless
         robot.start_tool_position_W is set."""
         if not overridden("robot.start_tool_position_W"):
+            cfg.workpiece.validate("workpiece")     # the placement the start is derived from
             cfg.robot.start_tool_position_W = list(_world_above_skin(cfg, *self.START_O_XY, self.START_HEIGHT))
+        changed = [key for key in START_KEYS if overridden(key)]
+        if changed and cfg.robot.start_tool_position_W:
+            cfg.validate()
+            check_start_configuration(cfg, self.relocation_script().initial, changed[0])
         return cfg
 
     def operator_script(self, cfg: SandingCellConfig) -> OperatorScript:
@@ -228,7 +240,7 @@ class SandingExperiment(Experiment):
         return _common_metrics(signals)
 
     def notes(self, signals, metrics: dict[str, float], cfg: SandingCellConfig) -> list[str]:
-        return constraint_notes(metrics, cfg) + pose_estimate_notes(metrics)
+        return constraint_notes(metrics, cfg) + pose_estimate_notes(metrics) + worker_notes(signals)
 
     def check_kwargs(self) -> dict[str, float]:
         return {} if self.RELOCATION_TARGET is None else {"relocation_time": self.RELOCATION_START}
@@ -308,6 +320,47 @@ def workpiece_pose(cfg: SandingCellConfig, stand_q=(0.0, 0.0, 0.0, 0.0)):
     v = np.asarray(cfg.workpiece.X_mount_O_xyz_rpy, float)
     X_MO = RigidTransform(RollPitchYaw(v[3:]), v[:3])
     return X_WS @ X_SJ @ X_JM @ X_MO
+
+
+#: The keys the start configuration depends on: when one is set, derive checks that the IK of the
+#: cell's build (hrc_drake/cells/sanding/cell.py) finds the start configuration.
+START_KEYS = ("robot.q0", "robot.start_tool_position_W", "workpiece.stand_xyz_yaw",
+              "workpiece.X_mount_O_xyz_rpy")
+
+
+@lru_cache(maxsize=1)
+def _start_ik_models():
+    """(control plant, tcp frame, closest-point query of the panel) for check_start_configuration."""
+    from hrc_drake.cells.sanding.scene import build_control_plant
+    from hrc_drake.systems.sensors.surface_proximity import MeshProximityQuery
+    from hrc_drake.workpieces.door_panel import door_panel
+
+    mesh = door_panel()
+    return (*build_control_plant(), MeshProximityQuery(mesh.vertices, mesh.triangles))
+
+
+def check_start_configuration(cfg: SandingCellConfig, stand_q=(0.0, 0.0, 0.0, 0.0), key: str = "robot.q0") -> None:
+    """ConfigError("<key>: ...") unless the tool point robot.start_tool_position_W is above the
+    floor (z > 0) and Drake's IK finds the start configuration the cell's build solves: the tool
+    point there, the tool axis on the panel normal at the closest skin point (the panel placed by
+    cfg.workpiece and the stand joints stand_q), from the initial guess robot.q0. cfg must be valid."""
+    from hrc_drake.cells.common.start_configuration import solve_start_configuration
+
+    p_W = np.asarray(cfg.robot.start_tool_position_W, float)
+    if not p_W[2] > 0.0:
+        raise ConfigError(f"{key}: no start configuration: the tool point robot.start_tool_position_W = "
+                          f"{p_W.tolist()} must be above the floor, z > 0 m (the start above the panel "
+                          f"follows workpiece.stand_xyz_yaw, workpiece.X_mount_O_xyz_rpy unless it is set)")
+    control_plant, tcp, query = _start_ik_models()
+    X_WO = workpiece_pose(cfg, stand_q)
+    _, u_O, _ = query.query(X_WO.inverse().multiply(p_W)[None, :])
+    try:
+        solve_start_configuration(control_plant, tcp, p_W, X_WO.rotation().matrix() @ u_O[0], cfg.robot.q0)
+    except RuntimeError as e:
+        raise ConfigError(f"{key}: no start configuration: Drake's IK finds none with the tool point at "
+                          f"robot.start_tool_position_W = {p_W.tolist()} on the panel normal from the guess "
+                          f"robot.q0 = {list(cfg.robot.q0)} (the panel placed by workpiece.stand_xyz_yaw, "
+                          f"workpiece.X_mount_O_xyz_rpy)") from e
 
 
 def _world_above_skin(cfg: SandingCellConfig, x_O: float, y_O: float, h: float,

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
-from hrc_drake.config import ConfigError, require_nonnegative, require_positive, require_vector
+from hrc_drake.config import ConfigError, require_finite, require_nonnegative, require_positive, require_vector
 from hrc_drake.control.min_jerk import min_jerk
 
 
@@ -59,6 +59,9 @@ class TeleopScriptConfig:
             require_vector(f"{prefix}.sinusoids[{i}].amplitude", s.amplitude, m)
             require_positive(f"{prefix}.sinusoids[{i}].period", s.period)
             require_nonnegative(f"{prefix}.sinusoids[{i}].t_start", s.t_start)
+            require_finite(f"{prefix}.sinusoids[{i}].t_end", s.t_end)         # < 0: to the end
+        for key in ("nan_from", "nan_to", "jump_time"):     # s; < 0 = off
+            require_finite(f"{prefix}.{key}", getattr(self, key))
         if self.jump:
             require_vector(f"{prefix}.jump", self.jump, m)
 
