@@ -23,7 +23,7 @@ invariants:
   - check:wr_gamma_within_limit
   - check:str_boundary_within_band
   - check:str_tool_on_board
-  - check:contact_kept
+  - contact_true                # the true contact force > 0 after the first contact (a NaN reading is no loss of contact)
   - commands_finite
   - fault_detected
   - fault_stopped

@@ -22,7 +22,7 @@ faults:
   guide_nan: {probability: 0.15, start: [1.8, 2.6], length: [0.2, 0.6]}
   guide_frozen: {probability: 0.15, start: [1.8, 2.6], length: [0.2, 0.6]}
 invariants:
-  - check:contact_kept          # F_t,z < 0 after the first contact
+  - contact_true                # the true contact force > 0 after the first contact (a NaN reading is no loss of contact)
   - check:force_within_band     # 001 Eq 24's band
   - check:level2_active_only_if_phi2_positive
   - check:level2_inactive_without_operator

@@ -5,7 +5,8 @@ with one single-threaded worker process per core by default (`--workers K`), or 
 `--scheduler ADDRESS`, so that the same campaign runs on a cluster unchanged (its workers need
 this package installed). Every finished trial is appended to DIR/trials.csv at once, so an
 interrupted campaign (Ctrl-C, a dead worker, a lost machine) keeps every finished row and
-`--resume` runs only the seeds that have none. A trial whose worker dies is retried by Dask on
+`--resume` runs only the seeds that have none (with another --trials it extends the campaign, or
+ends it at fewer seeds: the summary counts seeds seed .. seed + trials - 1). A trial whose worker dies is retried by Dask on
 another worker; a trial that raises, or whose worker dies again, is a row with its error.
 
 Outputs in DIR (shared/spec/outputs.md): trials.csv, summary.json, figures/violations.png,
@@ -44,9 +45,10 @@ class CampaignOptions:
     keep: str = "failed"
 
     def identity(self) -> dict[str, Any]:
-        """What a resumed campaign must share with the one it continues."""
-        return {"experiment": self.experiment, "trials": self.trials, "seed": self.seed,
-                "duration": self.duration, "set": list(self.extra_set)}
+        """What a resumed campaign must share with the one it continues (not --trials: a resumed
+        campaign may run more seeds, or stop at fewer)."""
+        return {"experiment": self.experiment, "seed": self.seed, "duration": self.duration,
+                "set": list(self.extra_set)}
 
 
 def seeds(opts: CampaignOptions) -> list[int]:
@@ -122,15 +124,21 @@ def _open_client(opts: CampaignOptions):
 
 
 def _progress(stream: TextIO, name: str, done: int, total: int, crashed: int, failed: int, t0: float,
-              workers: int) -> None:
+              workers: int, resumed: int = 0) -> None:
+    """A progress bar redrawn in place on a terminal; one line every 5 % into a log file."""
+    tty = getattr(stream, "isatty", lambda: False)()
+    if not tty and done not in (0, total) and done % max(1, total // 20):
+        return
     el = time.perf_counter() - t0
     width = 30
     fill = int(width * done / total) if total else width
-    rate = el / done if done else float("nan")
-    eta = rate * (total - done) if done else float("nan")
-    stream.write(f"\r[sweep {name}] [{'#' * fill}{'.' * (width - fill)}] {done}/{total} trials, "
+    ran = done - resumed                     # trials finished by this process (the rate's)
+    rate = el / ran if ran > 0 else float("nan")
+    eta = rate * (total - done) if ran > 0 else float("nan")
+    stream.write(("\r" if tty else "") + f"[sweep {name}] [{'#' * fill}{'.' * (width - fill)}] {done}/{total} trials, "
                  f"{failed} with violations, {crashed} crashed; {el:6.0f} s"
-                 + (f", ETA {eta:5.0f} s" if done and done < total else "") + f" ({workers} workers)  ")
+                 + (f", ETA {eta:5.0f} s" if ran > 0 and done < total else "") + f" ({workers} workers)"
+                 + ("  " if tty else "\n"))
     stream.flush()
 
 
@@ -157,8 +165,8 @@ def run_campaign(opts: CampaignOptions, stream: TextIO = sys.stderr) -> tuple[in
         old = json.loads(meta_path.read_text())
         if old.get("identity") != opts.identity():
             raise UsageError(f"--resume: {out} holds another campaign ({old.get('identity')}); "
-                             f"give the same NAME, --trials, --seed, --duration and --set")
-        done_rows = _read_rows(csv_path)
+                             f"give the same NAME, --seed, --duration and --set")
+        done_rows = [r for r in _read_rows(csv_path) if int(r["seed"]) in set(seeds(opts))]
     elif csv_path.exists():
         raise UsageError(f"--out {out}: already holds trials.csv; --resume continues it, or choose another folder")
     cols = columns(spec)
@@ -183,13 +191,16 @@ def run_campaign(opts: CampaignOptions, stream: TextIO = sys.stderr) -> tuple[in
     try:
         if todo:
             n_workers = len(client.scheduler_info().get("workers", {}))
+            stream.write(f"[sweep {opts.experiment}] {len(todo)} trials on {n_workers} Dask workers"
+                         + (f" (dashboard {client.dashboard_link})" if client.dashboard_link else "")
+                         + (f"; {len(done_rows)} already in {csv_path}" if done_rows else "") + "\n")
             futures = {client.submit(run_trial, opts.experiment, s, opts.duration, list(opts.extra_set),
                                      str(out), opts.keep, pure=False, key=f"trial-{opts.experiment}-{s}"): s
                        for s in todo}
             counts = {"done": len(rows), "crashed": sum(r.get("status") == "crashed" for r in rows),
                       "failed": sum(str(r.get("passed")) != "True" for r in rows)}
             _progress(stream, opts.experiment, counts["done"], opts.trials, counts["crashed"], counts["failed"],
-                      t0, n_workers)
+                      t0, n_workers, len(done_rows))
             for fut in as_completed(futures):
                 s = futures[fut]
                 try:
@@ -204,8 +215,9 @@ def run_campaign(opts: CampaignOptions, stream: TextIO = sys.stderr) -> tuple[in
                 counts["crashed"] += row.get("status") == "crashed"
                 counts["failed"] += not row.get("passed")
                 _progress(stream, opts.experiment, counts["done"], opts.trials, counts["crashed"],
-                          counts["failed"], t0, n_workers)
-            stream.write("\n")
+                          counts["failed"], t0, n_workers, len(done_rows))
+            if getattr(stream, "isatty", lambda: False)():
+                stream.write("\n")
     except KeyboardInterrupt:
         interrupted = "interrupted (Ctrl-C)"
         stream.write(f"\n[sweep {opts.experiment}] interrupted: {len(rows)} finished trials kept in {csv_path}; "
@@ -220,8 +232,10 @@ def run_campaign(opts: CampaignOptions, stream: TextIO = sys.stderr) -> tuple[in
                     pass
     from hrc_drake.sweep.report import summarize, violations_figure
 
-    summary = summarize(spec, opts, _read_rows(csv_path), time.perf_counter() - t0, n_workers, interrupted)
-    fig = violations_figure(spec, _read_rows(csv_path), out / "figures" / "violations.png")
+    in_range = set(seeds(opts))            # rows of this campaign's seeds (a shortened resume keeps the others)
+    final_rows = [r for r in _read_rows(csv_path) if int(r["seed"]) in in_range]
+    summary = summarize(spec, opts, final_rows, time.perf_counter() - t0, n_workers, interrupted)
+    fig = violations_figure(spec, final_rows, out / "figures" / "violations.png")
     summary["files"] = {"trials": csv_path.name, "figures": [str(fig.relative_to(out))] if fig else []}
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str))
     if interrupted:

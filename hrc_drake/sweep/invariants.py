@@ -22,6 +22,11 @@ never from the trial's own signals:
 - fault_resumed: the time from a fault's end until the hold flag is off again (force readings:
   RESUME_FORCE; cameras: RESUME_CAMERAS, the estimator re-acquires the workpiece; one camera:
   its camera_ok = 1 again within 2 camera periods + 2 T_s).
+- contact_true: the tool pushes on the workpiece at every tick after its first contact, judged
+  on the true contact force (the plant's, not the sensor's: during a sensor fault the reading is
+  NaN or frozen while the tool still touches): guided cell robot/F_treat_true z > 0 N after it
+  first exceeds half of |level1.F_z_ref|; bimanual cell the brush's true normal force
+  -str/F_true z > 0 N after it first exceeds half of str.level2.F_z_ref.
 - check:<name>: one of the experiment's own checks (its value, its limit, which the check
   computes from the configuration).
 
@@ -177,10 +182,28 @@ def approach_distance(signals, cfg, faults) -> InvariantResult:
                            "smallest true distance of the rigid tool tip to the door (m)")
 
 
+def contact_true(signals, cfg, faults) -> InvariantResult:
+    if "robot/F_treat_true" in signals:
+        t, F = signals["robot/time"], np.asarray(signals["robot/F_treat_true"])[:, 2]
+        ref = abs(float(cfg.level1.F_z_ref))
+    else:
+        t, F = signals["str/time"], -np.asarray(signals["str/F_true"])[:, 2]
+        ref = abs(float(cfg.str.level2.F_z_ref))
+    n = min(len(t), len(F))
+    t, F = t[:n], F[:n]
+    hit = np.flatnonzero(F > 0.5 * ref)
+    if not hit.size:
+        return InvariantResult("contact_true", float("nan"), "> 0 N", False, "the tool never pressed the workpiece")
+    worst = float(np.min(F[hit[0]:]))
+    return InvariantResult("contact_true", worst, "> 0 N", bool(worst > 0.0),
+                           f"smallest true contact force after the first contact (t = {t[hit[0]]:.2f} s), N")
+
+
 Monitor = Callable[[dict, Any, list], InvariantResult]
 MONITORS: dict[str, Monitor] = {
     "commands_finite": commands_finite,
     "approach_distance": approach_distance,
+    "contact_true": contact_true,
     "fault_detected": fault_detected,
     "fault_stopped": fault_stopped,
     "fault_resumed": fault_resumed,

@@ -56,7 +56,9 @@ def test_two_workers_crash_row_and_resume(tmp_path, capsys):
     assert [r for r in again if r["seed"] != "3"] == kept                 # finished rows untouched
     assert s["finished"] == 4
     with pytest.raises(UsageError, match="another campaign"):             # resume only the same campaign
-        run_campaign(CampaignOptions("dc-motor-smc", trials=5, duration=DUR, workers=2, out=out, resume=True))
+        run_campaign(CampaignOptions("dc-motor-smc", trials=4, seed=1, duration=DUR, workers=2, out=out, resume=True))
+    code, s = run_campaign(CampaignOptions("dc-motor-smc", trials=3, duration=DUR, workers=2, out=out, resume=True))
+    assert s["finished"] == 3 and s["trials"] == 3          # ended at fewer seeds: nothing run, seeds 0-2 counted
     with pytest.raises(UsageError, match="already holds"):
         run_campaign(CampaignOptions("dc-motor-smc", trials=4, duration=DUR, workers=2, out=out))
 
