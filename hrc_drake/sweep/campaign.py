@@ -110,8 +110,12 @@ def _open_client(opts: CampaignOptions):
     from hrc_drake.experiments.runner import UsageError
 
     # non-daemonic workers: a trial may start its own processes (vision.cameras.pipeline = process)
+    # one thread per worker process: the workers are the parallelism (besides Dask's own limits for
+    # OpenMP and BLAS: Mesa's software renderer of the cameras, and numba)
+    environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ", default={}) or {})
+    environ.update(LP_NUM_THREADS=1, NUMBA_NUM_THREADS=1)
     dask.config.set({"distributed.worker.daemon": False, "distributed.scheduler.allowed-failures": 1,
-                     "logging.distributed": "error"})
+                     "distributed.nanny.pre-spawn-environ": environ, "logging.distributed": "error"})
     if opts.scheduler:
         try:
             return Client(opts.scheduler, timeout="5s"), None
