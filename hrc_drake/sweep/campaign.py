@@ -95,6 +95,13 @@ def validate(opts: CampaignOptions, stream: TextIO | None = None) -> SweepSpec:
     return spec
 
 
+def _sha256(path: Path) -> str:
+    """The sweep file's digest: a trial is its seed given this file (its draws follow its order)."""
+    import hashlib
+
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
 def _read_rows(path: Path) -> list[dict[str, str]]:
     if not path.is_file():
         return []
@@ -170,6 +177,9 @@ def run_campaign(opts: CampaignOptions, stream: TextIO = sys.stderr) -> tuple[in
         if old.get("identity") != opts.identity():
             raise UsageError(f"--resume: {out} holds another campaign ({old.get('identity')}); "
                              f"give the same NAME, --seed, --duration and --set")
+        if old.get("spec_sha256") not in (None, _sha256(spec.path)):
+            raise UsageError(f"--resume: {spec.path} changed since the campaign in {out} started: a seed "
+                             f"would draw another trial; start a new campaign (another --out)")
         done_rows = [r for r in _read_rows(csv_path) if int(r["seed"]) in set(seeds(opts))]
     elif csv_path.exists():
         raise UsageError(f"--out {out}: already holds trials.csv; --resume continues it, or choose another folder")
@@ -180,6 +190,7 @@ def run_campaign(opts: CampaignOptions, stream: TextIO = sys.stderr) -> tuple[in
     if todo:      # an unreachable scheduler is bad input: nothing written
         client, cluster = _open_client(opts)
     meta_path.write_text(json.dumps({"identity": opts.identity(), "spec": str(spec.path),
+                                     "spec_sha256": _sha256(spec.path),
                                      "started": time.strftime("%Y-%m-%d %H:%M:%S")}, indent=2))
 
     new_file = not csv_path.exists()
