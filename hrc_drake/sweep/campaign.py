@@ -194,6 +194,12 @@ def run_campaign(opts: CampaignOptions, stream: TextIO = sys.stderr) -> tuple[in
                                      "started": time.strftime("%Y-%m-%d %H:%M:%S")}, indent=2))
 
     new_file = not csv_path.exists()
+    if not new_file:
+        with csv_path.open(newline="") as f:
+            header = next(csv.reader(f), [])
+        if header != cols:
+            raise UsageError(f"--resume: {csv_path} has other columns than {spec.path.name} gives "
+                             f"(the sweep file changed): start a new campaign (another --out)")
     fh = csv_path.open("a", newline="")
     writer = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
     if new_file:
