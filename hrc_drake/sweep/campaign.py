@@ -186,13 +186,6 @@ def run_campaign(opts: CampaignOptions, stream: TextIO = sys.stderr) -> tuple[in
     cols = columns(spec)
     done_seeds = {int(r["seed"]) for r in done_rows}
     todo = [s for s in seeds(opts) if s not in done_seeds]
-    client = cluster = None
-    if todo:      # an unreachable scheduler is bad input: nothing written
-        client, cluster = _open_client(opts)
-    meta_path.write_text(json.dumps({"identity": opts.identity(), "spec": str(spec.path),
-                                     "spec_sha256": _sha256(spec.path),
-                                     "started": time.strftime("%Y-%m-%d %H:%M:%S")}, indent=2))
-
     new_file = not csv_path.exists()
     if not new_file:
         with csv_path.open(newline="") as f:
@@ -200,6 +193,13 @@ def run_campaign(opts: CampaignOptions, stream: TextIO = sys.stderr) -> tuple[in
         if header != cols:
             raise UsageError(f"--resume: {csv_path} has other columns than {spec.path.name} gives "
                              f"(the sweep file changed): start a new campaign (another --out)")
+    client = cluster = None
+    if todo:      # an unreachable scheduler is bad input: nothing written
+        client, cluster = _open_client(opts)
+    meta_path.write_text(json.dumps({"identity": opts.identity(), "spec": str(spec.path),
+                                     "spec_sha256": _sha256(spec.path),
+                                     "started": time.strftime("%Y-%m-%d %H:%M:%S")}, indent=2))
+
     fh = csv_path.open("a", newline="")
     writer = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
     if new_file:
