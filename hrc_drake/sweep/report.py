@@ -72,14 +72,50 @@ def summarize(spec: SweepSpec, opts, rows: list[dict[str, str]], wall: float, wo
         "workers": workers,
         "trial_wall_seconds_mean": per_trial,
         "trial_duration_s": opts.duration if opts.duration is not None else spec.duration,
+        "parameters_that_matter": dict(sorted(figure_parameters(spec, rows)[1].items(), key=lambda kv: -kv[1])),
         "rerun": f"hrc-drake run {spec.experiment} --trial SEED"
                  + "".join(f" --set {s}" for s in opts.extra_set),
     }
 
 
+def separation(values: list[float], violated: list[bool]) -> float:
+    """How well one drawn parameter separates the violating trials from the others: |AUC - 0.5|
+    of the rank statistic (Mann-Whitney U / n_bad n_good), 0 = no relation, 0.5 = every violating
+    trial above (or below) every other."""
+    v = np.asarray(values, float)
+    bad = np.asarray(violated, bool)
+    ok = np.isfinite(v)
+    v, bad = v[ok], bad[ok]
+    nb, ng = int(bad.sum()), int((~bad).sum())
+    if nb == 0 or ng == 0:
+        return 0.0
+    order = np.argsort(v, kind="mergesort")
+    ranks = np.empty(len(v))
+    ranks[order] = np.arange(1, len(v) + 1)
+    u = ranks[bad].sum() - nb * (nb + 1) / 2.0
+    return float(abs(u / (nb * ng) - 0.5))
+
+
+def figure_parameters(spec: SweepSpec, rows: list[dict[str, str]]) -> tuple[tuple[str, str] | None, dict[str, float]]:
+    """The two scalar drawn parameters that matter most (the largest `separation` between the
+    trials that violated an invariant and those that did not), with every parameter's score;
+    the sweep file's `figure` when no trial violated one."""
+    ran = [r for r in rows if r.get("status") == "ok"]
+    violated = [not _passed(r.get("passed")) for r in ran]
+    scores = {}
+    for key, dist in spec.parameters.items():
+        if key in spec._sizes or dist.kind == "choice":
+            continue
+        scores[key] = separation([_float(r.get(f"param:{key}")) for r in ran], violated)
+    ranked = sorted(scores, key=lambda k: -scores[k])
+    if any(violated) and len(ranked) >= 2 and scores[ranked[0]] > 0:
+        return (ranked[0], ranked[1]), scores
+    return spec.figure, scores
+
+
 def violations_figure(spec: SweepSpec, rows: list[dict[str, str]], path: Path) -> Path | None:
-    """Every trial over the figure's two parameters (passed, violated, crashed), and the violation
-    count of each invariant."""
+    """Every trial over the two parameters that matter most (figure_parameters; passed, violated,
+    crashed), and the violation count of each invariant."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -88,8 +124,9 @@ def violations_figure(spec: SweepSpec, rows: list[dict[str, str]], path: Path) -
     if not rows:
         return None
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.8), gridspec_kw={"width_ratios": [1.2, 1]})
-    if spec.figure:
-        kx, ky = spec.figure
+    axes, scores = figure_parameters(spec, rows)
+    if axes:
+        kx, ky = axes
         groups = (("passed", "tab:green", "o", lambda r: r.get("status") == "ok" and _passed(r.get("passed"))),
                   ("violated an invariant", "tab:red", "x",
                    lambda r: r.get("status") == "ok" and not _passed(r.get("passed"))),
@@ -99,8 +136,8 @@ def violations_figure(spec: SweepSpec, rows: list[dict[str, str]], path: Path) -
             if pts:
                 x, y = zip(*pts)
                 ax.scatter(x, y, c=color, marker=marker, s=28, label=f"{label} ({len(pts)})")
-        ax.set_xlabel(kx)
-        ax.set_ylabel(ky)
+        ax.set_xlabel(f"{kx} (separation {scores.get(kx, 0):.2f})")
+        ax.set_ylabel(f"{ky} (separation {scores.get(ky, 0):.2f})")
         ax.legend(loc="best", fontsize=8)
         ax.grid(alpha=0.3)
     else:

@@ -129,3 +129,19 @@ def test_no_fault_is_not_a_violation_and_a_nan_command_is():
     s["robot/qd_cmd"][5, 2] = np.nan
     r = commands_finite(s, _Cfg, [])
     assert not r.passed and r.value == 1.0
+
+
+def test_the_figure_takes_the_parameters_that_separate_the_violations():
+    from hrc_drake.sweep.report import figure_parameters, separation
+
+    assert separation([1, 2, 3, 4], [False, False, True, True]) == 0.5
+    assert separation([1, 2, 3, 4], [True, False, False, True]) == 0.0
+    assert separation([1, 2, 3, 4], [False, False, False, False]) == 0.0
+    spec = load_spec("dc-motor-smc")
+    rows = [{"status": "ok", "passed": str(j < 0.1), "param:motor.J_m": j, "param:reference.offset": o,
+             "param:motor.b_m": 0.1, "param:motor.R_m": 1.0, "param:motor.L_m": 0.5, "param:motor.omega0": 0.0,
+             "param:reference.amplitude": 0.1}
+            for j, o in ((0.08, 0.02), (0.09, 0.09), (0.11, 0.05), (0.12, 0.01), (0.115, 0.08))]
+    axes, scores = figure_parameters(spec, rows)
+    assert axes[0] == "motor.J_m" and scores["motor.J_m"] == 0.5
+    assert figure_parameters(spec, [dict(r, passed="True") for r in rows])[0] == spec.figure
