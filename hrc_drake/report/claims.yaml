@@ -139,6 +139,17 @@ sanding-manual-auto:
 # ---------------------------------------------------------------------------------------------
 # 003_add137451ab957de.txt: bimanual cell (§6.3, Experiments 1-7)
 
+sanding-random-push:
+  paper: 000_a0458bdf489b65e5.txt
+  claims:
+    - quote: "guaranteeing a smooth approach to the workpiece and confining the tool within the allowed area close to the workpiece."
+      where: "Abstract"
+      checks: [free_distance_positive, free_outside_region]   # one drawn push per run; `hrc-drake sweep` tests how often
+    - quote: "a boundary constraint becomes active to prevent the tool from leaving the allowed area close to the workpiece."
+      where: "§3.2"
+      checks: [free_sigma_max, free_outside_region]
+  not_claimed_by_paper: [signals_finite]
+
 bimanual-wr-boundary:
   paper: 003_add137451ab957de.txt
   claims:

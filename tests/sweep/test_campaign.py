@@ -104,26 +104,30 @@ def _wait_for(pred, timeout: float, proc: subprocess.Popen) -> None:
 
 def test_ctrl_c_keeps_the_finished_trials_and_resume_finishes(tmp_path):
     out = tmp_path / "c"
-    argv = HRC + ["sweep", "dc-motor-smc", "--trials", "6", "--duration", str(DUR), "--workers", "2", "--out", str(out)]
-    p = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    _wait_for(lambda: (out / "trials.csv").exists() and len(_rows(out)) >= 1, 120, p)
+    argv = HRC + ["sweep", "dc-motor-smc", "--duration", "3", "--workers", "2", "--out", str(out)]
+    # 200 trials of 3 s: far from done when Ctrl-C comes after the first row
+    p = subprocess.Popen(argv + ["--trials", "200"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _wait_for(lambda: (out / "trials.csv").exists() and len(_rows(out)) >= 1, 180, p)
     p.send_signal(signal.SIGINT)
     stdout, stderr = p.communicate(timeout=60)
     assert p.returncode == 130, stderr
     s = json.loads((out / "summary.json").read_text())
-    assert s["interrupted"] and 1 <= s["finished"] < 6 and s["finished"] == len(_rows(out))
+    done = len(_rows(out))
+    assert s["interrupted"] and 1 <= s["finished"] == done < 200
     assert "--resume" in stdout
-    p = subprocess.run(argv + ["--resume"], capture_output=True, text=True, timeout=240)
+    # resumed, ending two seeds later: only the seeds without a row run
+    p = subprocess.run(argv + ["--trials", str(done + 2), "--resume"], capture_output=True, text=True, timeout=240)
     assert p.returncode == 0, p.stderr
-    assert sorted(int(r["seed"]) for r in _rows(out)) == list(range(6))
+    assert sorted(int(r["seed"]) for r in _rows(out)) == list(range(done + 2))
 
 
 def test_ctrl_c_during_a_run_writes_what_it_simulated(tmp_path):
     out = tmp_path / "r"
     p = subprocess.Popen(HRC + ["run", "dc-motor-smc", "--duration", "120", "--no-figures", "--out", str(out)],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    first = p.stderr.readline()                     # the first progress line: the simulation runs
-    assert "dc-motor-smc" in first, first
+    t0 = time.time()
+    while "[dc-motor-smc] t =" not in p.stderr.readline():   # the first progress line: the simulation runs
+        assert p.poll() is None and time.time() - t0 < 120
     time.sleep(1.0)
     p.send_signal(signal.SIGINT)
     stdout, stderr = p.communicate(timeout=60)
