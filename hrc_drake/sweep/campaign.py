@@ -256,6 +256,11 @@ def run_campaign(opts: CampaignOptions, stream: TextIO = sys.stderr) -> tuple[in
     in_range = set(seeds(opts))            # rows of this campaign's seeds (a shortened resume keeps the others)
     final_rows = [r for r in _read_rows(csv_path) if int(r["seed"]) in in_range]
     summary = summarize(spec, opts, final_rows, time.perf_counter() - t0, n_workers, interrupted)
+    previous = 0.0                         # the campaign's earlier processes (a resumed campaign)
+    if opts.resume and (out / "summary.json").is_file():
+        old_s = json.loads((out / "summary.json").read_text())
+        previous = float(old_s.get("wall_seconds_total", old_s.get("wall_seconds", 0.0)) or 0.0)
+    summary["wall_seconds_total"] = previous + summary["wall_seconds"]
     fig = violations_figure(spec, final_rows, out / "figures" / "violations.png")
     summary["files"] = {"trials": csv_path.name, "figures": [str(fig.relative_to(out))] if fig else []}
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str))

@@ -3,7 +3,8 @@
 summary.json (shared/spec/outputs.md): `violations: {invariant: count}`, `trials` (requested),
 `finished`, `crashed`, `worst: {invariant: [seeds]}` (the trials farthest on the wrong side of, or
 closest to, the invariant's limit, worst first), the crashed seeds with their errors, the wall
-time and the rate, and the command that re-runs a trial.
+time of this process (`wall_seconds`) and of every process of the campaign (`wall_seconds_total`,
+with --resume), and the command that re-runs a trial.
 """
 
 from __future__ import annotations
