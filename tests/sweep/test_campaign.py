@@ -94,6 +94,13 @@ def test_bad_input_exits_2_and_runs_nothing(tmp_path, capsys, argv, named):
     assert not (out / "trials.csv").exists()
 
 
+def _popen(argv: list[str]) -> subprocess.Popen:
+    """The command as a person starts it in a terminal: Ctrl-C (SIGINT) interrupts it. A pytest-xdist
+    worker ignores SIGINT, and an ignored signal stays ignored across exec, so restore the default."""
+    return subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+
+
 def _wait_for(pred, timeout: float, proc: subprocess.Popen) -> None:
     t0 = time.time()
     while not pred():
@@ -106,7 +113,7 @@ def test_ctrl_c_keeps_the_finished_trials_and_resume_finishes(tmp_path):
     out = tmp_path / "c"
     argv = HRC + ["sweep", "dc-motor-smc", "--duration", "3", "--workers", "2", "--out", str(out)]
     # 200 trials of 3 s: far from done when Ctrl-C comes after the first row
-    p = subprocess.Popen(argv + ["--trials", "200"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = _popen(argv + ["--trials", "200"])
     _wait_for(lambda: (out / "trials.csv").exists() and len(_rows(out)) >= 1, 180, p)
     p.send_signal(signal.SIGINT)
     stdout, stderr = p.communicate(timeout=60)
@@ -123,8 +130,7 @@ def test_ctrl_c_keeps_the_finished_trials_and_resume_finishes(tmp_path):
 
 def test_ctrl_c_during_a_run_writes_what_it_simulated(tmp_path):
     out = tmp_path / "r"
-    p = subprocess.Popen(HRC + ["run", "dc-motor-smc", "--duration", "120", "--no-figures", "--out", str(out)],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = _popen(HRC + ["run", "dc-motor-smc", "--duration", "120", "--no-figures", "--out", str(out)])
     t0 = time.time()
     while "[dc-motor-smc] t =" not in p.stderr.readline():   # the first progress line: the simulation runs
         assert p.poll() is None and time.time() - t0 < 120
