@@ -180,7 +180,8 @@ def run_campaign(opts: CampaignOptions, stream: TextIO = sys.stderr) -> tuple[in
         if old.get("spec_sha256") not in (None, _sha256(spec.path)):
             raise UsageError(f"--resume: {spec.path} changed since the campaign in {out} started: a seed "
                              f"would draw another trial; start a new campaign (another --out)")
-        done_rows = [r for r in _read_rows(csv_path) if int(r["seed"]) in set(seeds(opts))]
+        wanted = set(seeds(opts))
+        done_rows = [r for r in _read_rows(csv_path) if int(r["seed"]) in wanted]
     elif csv_path.exists():
         raise UsageError(f"--out {out}: already holds trials.csv; --resume continues it, or choose another folder")
     cols = columns(spec)

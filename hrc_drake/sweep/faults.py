@@ -35,7 +35,10 @@ class FaultKind:
     sensor: "force" (a force/torque reading: the controller holds), "camera" (one camera:
         detected in vision/camera_ok, the estimate goes on with the others, no stop) or
         "cameras" (every camera: the estimate goes stale and the controller holds).
-    target: the configuration key the window goes to; `list_key` True = a list of windows.
+    target: the configuration key the window goes to.
+    value: how the window is written there: "interval" (a [t_start, t_end] appended to a list),
+        "camera_one" / "camera_all" (a CameraFaultConfig appended to a list), or "nan" / "frozen"
+        (the sensor's single SensorFaultConfig).
     """
 
     name: str
