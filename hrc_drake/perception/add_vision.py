@@ -18,6 +18,8 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import RigidBody
 from pydrake.systems.framework import DiagramBuilder, OutputPort
 
+from hrc_drake.config import ConfigError
+from hrc_drake.perception.camera_calibration import CalibrationReference, calibrate_cameras, read_extrinsics
 from hrc_drake.perception.camera_network import (add_camera_network, camera_specs, model_params,
                                                  tracker_params)
 from hrc_drake.perception.perception_proxies import replace_body_mesh, replace_round_primitives
@@ -46,7 +48,8 @@ def nominal_pose(plant: MultibodyPlant, body: RigidBody, cfg: VisionConfig) -> R
 
 
 def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: SceneGraph, workpiece_body: RigidBody,
-               mesh: Any, cfg: VisionConfig) -> dict[str, OutputPort]:
+               mesh: Any, cfg: VisionConfig, reference: CalibrationReference | None = None,
+               log=None) -> dict[str, Any]:
     """Camera network + pose estimator for `workpiece_body` (plant finalized).
 
     `mesh` is the workpiece mesh in the body frame (= frame O; an object with .vertices and
@@ -57,6 +60,12 @@ def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
     "usable" (= 1 − stale), "pose" (6), "diagnostics" (see workpiece_pose_estimator.DIAGNOSTICS),
     "cloud" (abstract PointCloudFrame), "num_points", "camera_ok", "camera_wall_ms", and, from
     the ground truth for logging only, "pose_error" (5) and "X_true" (6).
+
+    Camera extrinsics (cfg.calibration.mode): "none": the believed poses are the true ones moved
+    by cfg.calibration_error; "robot": hrc_drake/perception/camera_calibration.py runs first, with
+    `reference` (the arm to move; required), in this scene as the cameras will render it, and its
+    result is the believed poses (its CalibrationReport is returned as "calibration"; `log`
+    takes its progress lines); "file": the poses of cfg.calibration.file.
 
     A controller's "vision_valid" input should take "usable" (it drops to 0 once the estimate is
     older than cfg.stale_time); "valid" only says whether the last frame was registered.
@@ -85,6 +94,17 @@ def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
     X_OW = X_WO_nom.inverse()
     specs = camera_specs(cfg)
     view_points_O = np.array([X_OW.multiply(c.X_WC_calibrated[:3, 3]) for c in specs])
+    report = None
+    if cfg.calibration.mode == "robot":
+        if reference is None:
+            raise ConfigError("vision.calibration.mode: 'robot' needs a cell that says which robot the calibration "
+                              "moves; use 'none' or 'file' here")
+        report = calibrate_cameras(plant, scene_graph, cfg, specs, reference, workpiece_body, V, T, view_points_O,
+                                   X_WO_nom.GetAsMatrix4(), log)
+        specs = camera_specs(cfg, report.believed())
+    elif cfg.calibration.mode == "file":
+        specs = camera_specs(cfg, read_extrinsics(cfg.calibration.file, [c.name for c in cfg.camera_list()]))
+    view_points_O = np.array([X_OW.multiply(c.X_WC_calibrated[:3, 3]) for c in specs])
     if cfg.pipeline == "process":
         frame_ids, geoms = perception_geometries(scene_graph)
         spec = PipelineSpec(frames=[str(f) for f in frame_ids], geometries=geoms, cfg=cfg, cameras=specs,
@@ -95,7 +115,7 @@ def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
         net = est
         extra = {"wait_ms": est.GetOutputPort("wait_ms"), "worker": est.GetOutputPort("worker")}
     else:
-        net, _ = add_camera_network(builder, scene_graph, cfg)
+        net, _ = add_camera_network(builder, scene_graph, cfg, specs=specs)
         model = cached_model(V, T, view_points_O, model_params(cfg))
         est = builder.AddSystem(WorkpiecePoseEstimator(model, tracker_params(cfg), cfg.period, cfg.stale_time,
                                                        X_WO_nom, cfg.extrapolate))
@@ -121,4 +141,6 @@ def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
     ports.update(cloud=net.GetOutputPort("cloud"), num_points=net.GetOutputPort("num_points"),
                  camera_ok=net.GetOutputPort("camera_ok"), camera_wall_ms=net.GetOutputPort("wall_ms"),
                  pose_error=mon.GetOutputPort("error"), X_true=mon.GetOutputPort("X_true"), **extra)
+    ports["calibration"] = report
+    ports["cameras"] = specs
     return ports

@@ -188,8 +188,12 @@ def fault_state(faults: list[CameraFaultConfig], name: str, t: float, intr: Pinh
 
 
 # --------------------------------------------------------------------------- wiring
-def camera_specs(cfg: VisionConfig) -> list[CameraSpec]:
-    """True and calibrated poses of the configured cameras (calibration error seeded)."""
+def camera_specs(cfg: VisionConfig, believed: dict[str, np.ndarray] | None = None) -> list[CameraSpec]:
+    """True and believed ("calibrated") poses of the configured cameras. The true pose is the
+    configured one (where the camera is mounted and renders from); the believed pose is the
+    true one moved by the seeded calibration_error (what the cell knows before any
+    calibration), or, for the cameras in `believed` (name -> 4×4 X_WC, e.g. the result of
+    hrc_drake/perception/camera_calibration.py), that pose."""
     rng = np.random.default_rng(cfg.calibration_error.seed)
     out = []
     for c in cfg.camera_list():
@@ -200,6 +204,8 @@ def camera_specs(cfg: VisionConfig) -> list[CameraSpec]:
             dR = so3_exp(np.deg2rad(ce.rotation_std_deg) * rng.standard_normal(3))
             Xc[:3, :3] = dR @ X[:3, :3]
             Xc[:3, 3] = X[:3, 3] + ce.position_std * rng.standard_normal(3)
+        if believed is not None and c.name in believed:
+            Xc = np.array(believed[c.name], float)
         out.append(CameraSpec(c.name, X, Xc))
     return out
 
@@ -241,13 +247,16 @@ def depth_render_camera(cfg: VisionConfig) -> DepthRenderCamera:
 
 
 def add_camera_network(builder: DiagramBuilder, scene_graph: SceneGraph, cfg: VisionConfig,
-                       name: str = "camera_network") -> tuple[CameraNetwork, list[RgbdSensor]]:
-    """Adds the VTK renderer (if missing), one RgbdSensor per camera and the CameraNetwork."""
+                       name: str = "camera_network", specs: list[CameraSpec] | None = None
+                       ) -> tuple[CameraNetwork, list[RgbdSensor]]:
+    """Adds the VTK renderer (if missing), one RgbdSensor per camera (at its true pose) and the
+    CameraNetwork (back-projecting with the believed poses); specs: the cameras (default
+    camera_specs(cfg))."""
     if not scene_graph.HasRenderer(cfg.renderer):
         scene_graph.AddRenderer(cfg.renderer, MakeRenderEngineVtk(RenderEngineVtkParams()))
     intr = intrinsics(cfg)
     depth_camera = depth_render_camera(cfg)
-    specs = camera_specs(cfg)
+    specs = camera_specs(cfg) if specs is None else specs
     sensors = []
     for spec in specs:
         s = builder.AddSystem(RgbdSensor(scene_graph.world_frame_id(), RigidTransform(spec.X_WC), depth_camera,

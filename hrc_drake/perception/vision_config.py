@@ -76,8 +76,71 @@ class CalibrationErrorConfig:
     seed: int = 0
 
 
+@dataclass
+class ExtrinsicRefinementConfig:
+    """Online refinement of the camera extrinsics during a run (hrc_drake/vision/
+    extrinsic_refinement.py): every `period` seconds each camera's points of the last registered
+    frame are registered against the arm at its joint state and the workpiece at its estimate;
+    a trusted camera moves `gain` of the way to the result (slow: the correction of one frame is
+    mostly noise), a camera whose result moves its points by more than `bump_threshold` (rms,
+    m) on `bump_frames` refinements in a row is taken out of the workpiece estimate and
+    re-estimated at full gain until its correction stays below `settle_threshold` on
+    `bump_frames` refinements; a camera not settled within `drop_after` seconds, or asked to
+    move more than `max_correction` (m) or `max_rotation_deg`, is dropped for the rest of the
+    run. A refinement uses at most `max_points` points per camera and needs `min_inliers`
+    inliers and a smallest normalised information eigenvalue >= `min_eigenvalue`, else that
+    camera is not refined that time. All values chosen (nothing in 000)."""
+
+    enabled: bool = False
+    period: float = 0.2
+    gain: float = 0.1
+    bump_threshold: float = 0.002
+    settle_threshold: float = 0.0005
+    bump_frames: int = 2
+    drop_after: float = 5.0
+    max_correction: float = 0.1
+    max_rotation_deg: float = 5.0
+    max_points: int = 2000
+    min_inliers: int = 200
+    min_eigenvalue: float = 1e-4
+
+
+#: The values of CameraCalibrationConfig.mode.
+CALIBRATION_MODES: tuple[str, ...] = ("none", "robot", "file")
+
+
+@dataclass
+class CameraCalibrationConfig:
+    """How the cell gets its camera extrinsics before work starts
+    (hrc_drake/perception/camera_calibration.py).
+
+    mode: "none": the believed poses are the true ones moved by calibration_error (a cell that
+        trusts its mounting); "robot": the arm moves through `poses` joint configurations
+        (chosen among `candidates` drawn around the cell's start configuration, each joint
+        within ±`spread` rad and its limits, every part of the arm at least `clearance` m from
+        the rest of the cell, greedily for the information they give every camera), each
+        camera's depth images are registered against the arm's geometry at its known joint
+        state and against the workpiece standing in the cell (its pose a joint unknown), and
+        all cameras are solved together (hrc_drake/vision/extrinsic_calibration.py);
+        "file": the extrinsics written by `hrc-drake calibrate` (YAML, `file`).
+    max_points: points per camera and pose used by the solve (evenly strided).
+    seed: the candidates' draw and the depth noise of the calibration images.
+    refine: the online refinement during the run.
+    """
+
+    mode: str = "none"
+    file: str = ""
+    poses: int = 8
+    candidates: int = 24
+    spread: float = 0.6
+    clearance: float = 0.08
+    max_points: int = 1500
+    seed: int = 0
+    refine: ExtrinsicRefinementConfig = field(default_factory=ExtrinsicRefinementConfig)
+
+
 #: The kinds of CameraFaultConfig.
-CAMERA_FAULT_KINDS: tuple[str, ...] = ("block", "mask", "worker_kill")
+CAMERA_FAULT_KINDS: tuple[str, ...] = ("block", "mask", "worker_kill", "bump")
 
 
 @dataclass
@@ -90,13 +153,19 @@ class CameraFaultConfig:
     SIGKILL once, at the first camera instant t >= t_start at which a worker serves the pipeline
     (t_end, camera and region are not used: the worker renders every camera). The pipeline
     handles it as any death of its worker (hrc_drake/perception/vision_worker.py): no estimate
-    until a new worker has been started, so the estimate goes stale and the robot holds."""
+    until a new worker has been started, so the estimate goes stale and the robot holds, or
+    kind="bump": at t_start the camera (a name, or "all") is knocked on its mount: its true pose
+    turns by `rotation_deg` (a rotation vector in the camera frame, degrees) and shifts by
+    `translation` (camera frame, m) for the rest of the run (t_end not used); the cell's belief
+    of its pose does not change (only the online refinement can notice it)."""
 
     camera: str = "all"
     t_start: float = 0.0
     t_end: float = 0.0
     kind: str = "block"
     region: list[float] = field(default_factory=lambda: [0.0, 0.0, 1.0, 1.0])
+    rotation_deg: list[float] = field(default_factory=lambda: [0.5, 0.0, 0.0])
+    translation: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
 
 
 @dataclass
@@ -181,6 +250,9 @@ class VisionConfig:
         to this many triangles (0 = as is). The door panel (27 000 triangles) at 5000 deviates by
         ≤ 0.11 mm (mean 0.04 mm) from the full mesh, far below the depth noise, and renders ~5 ms
         faster per camera; the estimator still registers against the full mesh.
+    calibration: how the believed camera poses are obtained before the run (none: the true
+        poses moved by calibration_error; robot: the calibration with the arm; file: a file of
+        `hrc-drake calibrate`) and refined during it (CameraCalibrationConfig).
     nominal_pose: [x y z roll pitch yaw] of the workpiece used only to choose the model's
         visible faces and as the X_WO output before the first acquisition; empty = the
         workpiece body's pose in the plant's default context.
@@ -200,6 +272,7 @@ class VisionConfig:
     renderer: str = "vtk_vision"
     noise: DepthNoiseConfig = field(default_factory=DepthNoiseConfig)
     calibration_error: CalibrationErrorConfig = field(default_factory=CalibrationErrorConfig)
+    calibration: CameraCalibrationConfig = field(default_factory=CameraCalibrationConfig)
     work_volume_center: list[float] = field(default_factory=lambda: [0.75, 0.0, 0.30])
     work_volume_half_extent: list[float] = field(default_factory=lambda: [1.0, 1.0, 0.25])
     registration: RegistrationConfig = field(default_factory=RegistrationConfig)
@@ -300,6 +373,39 @@ class VisionConfig:
         nonnegative("calibration_error.position_std", ce.position_std)
         nonnegative("calibration_error.rotation_std_deg", ce.rotation_std_deg)
         seed("calibration_error.seed", ce.seed)
+        cal = self.calibration
+        if cal.mode not in CALIBRATION_MODES:
+            raise ConfigError(f"{prefix}.calibration.mode: one of {', '.join(CALIBRATION_MODES)} (got {cal.mode!r})")
+        if cal.mode == "file" and not cal.file:
+            raise ConfigError(f"{prefix}.calibration.file: mode 'file' needs the extrinsics file "
+                              f"(written by hrc-drake calibrate)")
+        for name, lim in (("poses", 2), ("candidates", 2), ("max_points", 100)):
+            v = getattr(cal, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < lim:
+                raise ConfigError(f"{prefix}.calibration.{name}: an integer >= {lim} (got {v!r})")
+        if cal.candidates < cal.poses:
+            raise ConfigError(f"{prefix}.calibration.candidates: at least calibration.poses = {cal.poses} "
+                              f"(got {cal.candidates})")
+        positive("calibration.spread", cal.spread)
+        if not (math.isfinite(cal.spread) and cal.spread <= math.pi):
+            raise ConfigError(f"{prefix}.calibration.spread: at most pi rad (got {cal.spread})")
+        nonnegative("calibration.clearance", cal.clearance)
+        seed("calibration.seed", cal.seed)
+        rf = cal.refine
+        for name in ("period", "bump_threshold", "settle_threshold", "drop_after", "max_correction",
+                     "max_rotation_deg"):
+            positive(f"calibration.refine.{name}", getattr(rf, name))
+        if not (math.isfinite(rf.gain) and 0.0 < rf.gain <= 1.0):
+            raise ConfigError(f"{prefix}.calibration.refine.gain: in (0, 1] (got {rf.gain})")
+        if rf.settle_threshold >= rf.bump_threshold:
+            raise ConfigError(f"{prefix}.calibration.refine.settle_threshold: must be < bump_threshold = "
+                              f"{rf.bump_threshold} m (got {rf.settle_threshold})")
+        for name, lim in (("bump_frames", 1), ("max_points", 50), ("min_inliers", 10)):
+            v = getattr(rf, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < lim:
+                raise ConfigError(f"{prefix}.calibration.refine.{name}: an integer >= {lim} (got {v!r})")
+        if not (math.isfinite(rf.min_eigenvalue) and 0.0 <= rf.min_eigenvalue <= 1.0):
+            raise ConfigError(f"{prefix}.calibration.refine.min_eigenvalue: in [0, 1] (got {rf.min_eigenvalue})")
         if self.work_volume_center:
             finite_vec("work_volume_center", self.work_volume_center, 3)
         finite_vec("work_volume_half_extent", self.work_volume_half_extent, 3)
@@ -352,6 +458,12 @@ class VisionConfig:
                 continue
             if not (math.isfinite(f.t_start) and f.t_end >= f.t_start):
                 raise ConfigError(f"{prefix}.faults[{i}]: need finite t_start <= t_end")
+            if f.kind == "bump":
+                if not math.isfinite(f.t_start):
+                    raise ConfigError(f"{prefix}.faults[{i}].t_start: must be finite (got {f.t_start})")
+                finite_vec(f"faults[{i}].rotation_deg", f.rotation_deg, 3)
+                finite_vec(f"faults[{i}].translation", f.translation, 3)
+                continue
             if f.kind == "mask":
                 r = list(f.region)
                 if len(r) != 4 or not (0 <= r[0] < r[2] <= 1 and 0 <= r[1] < r[3] <= 1):

@@ -160,7 +160,7 @@ class FramePipeline:
             props.AddProperty("label", "id", RenderLabel(int(g.label)))
             sg.AssignRole(src, gid, props)
         # The same RgbdSensors + CameraNetwork as the inline pipeline (camera_network.add_camera_network).
-        self._net, _ = add_camera_network(b, sg, cfg)
+        self._net, self._sensors = add_camera_network(b, sg, cfg, specs=spec.cameras)
         self._pose_port = b.ExportInput(sg.get_source_pose_port(src), "poses")
         self._diagram = b.Build()
         self._ctx = self._diagram.CreateDefaultContext()
@@ -176,6 +176,20 @@ class FramePipeline:
         self._diagram.get_input_port(self._pose_port).FixValue(self._ctx, fpv)
         self._ctx.SetTime(t)
         return self._net.capture(self._net_ctx)
+
+    def depth_images(self, t: float, X_WF: np.ndarray) -> list[np.ndarray]:
+        """Every camera's depth image (H, W) float32 with the spec's frames at poses X_WF
+        (rendered from the cameras' true poses; no fault, no noise)."""
+        fpv = FramePoseVector()
+        for fid, X in zip(self._frames, X_WF):
+            fpv.set_value(fid, RigidTransform(X))
+        self._diagram.get_input_port(self._pose_port).FixValue(self._ctx, fpv)
+        self._ctx.SetTime(t)
+        out = []
+        for i in range(len(self.spec.cameras)):
+            img = self._net.depth_input_port(i).Eval(self._net_ctx)
+            out.append(np.array(img.data, np.float32).reshape(img.height(), img.width()))
+        return out
 
     def process(self, req: FrameRequest) -> FrameResult:
         frame = self.capture(req.t_capture, req.X_WF)

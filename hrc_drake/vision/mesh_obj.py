@@ -30,3 +30,24 @@ def write_obj_with_normals(vertices: np.ndarray, triangles: np.ndarray, path) ->
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(obj_text(vertices, triangles))
     return path
+
+
+def parse_obj(text: str) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices (V, 3), triangles (F, 3), 0-based) of Wavefront OBJ text: "v" lines and "f"
+    lines (any of the "i", "i/j", "i//k", "i/j/k" forms; polygons fanned into triangles;
+    negative indices count from the end). Everything else is ignored."""
+    verts: list[list[float]] = []
+    tris: list[list[int]] = []
+    for line in text.splitlines():
+        parts = line.split()
+        if not parts:
+            continue
+        if parts[0] == "v" and len(parts) >= 4:
+            verts.append([float(parts[1]), float(parts[2]), float(parts[3])])
+        elif parts[0] == "f" and len(parts) >= 4:
+            idx = []
+            for p in parts[1:]:
+                i = int(p.split("/")[0])
+                idx.append(i - 1 if i > 0 else len(verts) + i)
+            tris.extend([idx[0], idx[k], idx[k + 1]] for k in range(1, len(idx) - 1))
+    return np.array(verts, float).reshape(-1, 3), np.array(tris, np.int64).reshape(-1, 3)

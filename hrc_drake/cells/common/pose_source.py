@@ -4,7 +4,7 @@ ICP, …) gives the cell that uses it."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Any, Callable
 
 from pydrake.systems.framework import Context, OutputPort
 
@@ -23,6 +23,8 @@ class PoseSourcePorts:
         recorders: log groups of the source's own (e.g. at the camera rate).
         initialize: called with the root context once the initial state is set (e.g. a first
             acquisition).
+        calibration: what the source found while it was built, for the run's summary (e.g.
+            the camera calibration's report, hrc_drake/perception/camera_calibration.py).
     """
 
     X_WO: OutputPort
@@ -31,3 +33,4 @@ class PoseSourcePorts:
     extra: dict[str, tuple[OutputPort, list[int] | None]] = field(default_factory=dict)
     recorders: list[SignalRecorder] = field(default_factory=list)
     initialize: Callable[[Context], None] | None = None
+    calibration: Any = None

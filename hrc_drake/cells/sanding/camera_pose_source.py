@@ -44,6 +44,7 @@ from hrc_drake.cells.common.pose_source import PoseSourcePorts
 from hrc_drake.cells.sanding.parts import SandingCellParts
 from hrc_drake.outputs import SignalRecorder
 from hrc_drake.perception.add_vision import add_vision
+from hrc_drake.perception.camera_calibration import CalibrationReference
 from hrc_drake.perception.operator_occluder import add_operator_hand_geometry
 from hrc_drake.perception.workpiece_pose_estimator import DIAGNOSTIC_INDEX as D
 
@@ -66,7 +67,11 @@ def camera_pose_source(parts: SandingCellParts) -> PoseSourcePorts:
             forearm_direction_W=oh.forearm_direction_W)
     body = plant.GetBodyByName("door_panel", parts.panel)
     cam = cfg.camera_config()
-    ports = add_vision(parts.builder, plant, sg, body, parts.mesh, cam)
+    reference = None
+    if parts.q0 is not None:
+        others = [(parts.stand, parts.stand_q0)] if parts.stand_q0 is not None else []
+        reference = CalibrationReference(parts.robot, [parts.robot, parts.tool], parts.q0, others)
+    ports = add_vision(parts.builder, plant, sg, body, parts.mesh, cam, reference)
     diag = ports["diagnostics"]
     # One row per camera frame; every port is the estimator's / network's state, so held=True:
     # row k = the values right after the update at the k-th camera instant.
@@ -87,5 +92,5 @@ def camera_pose_source(parts: SandingCellParts) -> PoseSourcePorts:
         for i, name in enumerate(WORKER_SIGNALS):
             rec.add(name, ports["worker"], [i], held=True)
     return PoseSourcePorts(X_WO=ports["X_WO"], valid=ports["usable"], fitness=ports["fitness"], recorders=[rec],
-                           initialize=ports["initialize"])
+                           initialize=ports["initialize"], calibration=ports["calibration"])
 

@@ -89,7 +89,7 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     builder.Connect(plant.get_body_poses_output_port(), true_pose.get_input_port(0))
     pose_src = POSE_SOURCES[cfg.vision.mode](SandingCellParts(
         cfg, builder, plant, scene_graph, scene.robot, scene.tool, scene.stand, scene.panel, mesh,
-        true_pose, meshcat, operator_script))
+        true_pose, meshcat, operator_script, q0=q0, stand_q0=stand_q0))
     X_WO = pose_src.X_WO
     if cfg.vision.pose_smoothing > 0.0:
         smoother = builder.AddNamedSystem("workpiece_pose_smoother", PoseSmoother(T_s, cfg.vision.pose_smoothing))
@@ -132,7 +132,7 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
                  log_operator_signals(builder, T_s, hand), *pose_src.recorders]
     systems = dict(controller=ctrl, sensor=sensing.sensor, proximity=sensing.proximity, cycle=cycle,
                    hand=hand, stand=stand, true_pose=true_pose, robot=scene.robot, stand_instance=scene.stand,
-                   control_plant=control_plant, q0=q0)
+                   control_plant=control_plant, q0=q0, camera_calibration=pose_src.calibration)
     if meshcat is not None:
         systems["overlays"] = add_sanding_visualization(builder, scene_graph, meshcat, cfg, X_WO, ctrl,
                                                         sensing.proximity)

@@ -33,3 +33,5 @@ class SandingCellParts:
     true_pose: WorkpiecePoseFromPlant
     meshcat: Meshcat | None = None
     operator_script: OperatorScript | None = None
+    q0: Any = None                # the arm's start configuration (the camera calibration moves around it)
+    stand_q0: Any = None          # the stand's start positions
