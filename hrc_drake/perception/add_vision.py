@@ -19,13 +19,15 @@ from pydrake.multibody.tree import RigidBody
 from pydrake.systems.framework import DiagramBuilder, OutputPort
 
 from hrc_drake.config import ConfigError
-from hrc_drake.perception.camera_calibration import CalibrationReference, calibrate_cameras, read_extrinsics
-from hrc_drake.perception.camera_network import (add_camera_network, camera_specs, model_params,
-                                                 tracker_params)
+from hrc_drake.perception.camera_calibration import (CalibrationReference, calibrate_cameras, read_extrinsics,
+                                                    reference_meshes)
+from hrc_drake.perception.camera_network import (add_camera_network, camera_specs, model_params, refine_params,
+                                                 tracker_params, true_camera_poses)
 from hrc_drake.perception.perception_proxies import replace_body_mesh, replace_round_primitives
 from hrc_drake.perception.vision_config import VisionConfig
 from hrc_drake.perception.vision_worker import PipelineSpec, VisionPipeline, perception_geometries
-from hrc_drake.perception.workpiece_pose_estimator import PoseErrorMonitor, WorkpiecePoseEstimator
+from hrc_drake.perception.workpiece_pose_estimator import (ExtrinsicErrorMonitor, PoseErrorMonitor,
+                                                           WorkpiecePoseEstimator)
 from hrc_drake.vision.workpiece_model import cached_model
 
 
@@ -105,23 +107,38 @@ def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
     elif cfg.calibration.mode == "file":
         specs = camera_specs(cfg, read_extrinsics(cfg.calibration.file, [c.name for c in cfg.camera_list()]))
     view_points_O = np.array([X_OW.multiply(c.X_WC_calibrated[:3, 3]) for c in specs])
+    ref_fids, ref_meshes = (reference_meshes(plant, scene_graph, reference.instances) if reference is not None
+                            else ([], []))
+    refine = refine_params(cfg)
+    events = []
     if cfg.pipeline == "process":
         frame_ids, geoms = perception_geometries(scene_graph)
         spec = PipelineSpec(frames=[str(f) for f in frame_ids], geometries=geoms, cfg=cfg, cameras=specs,
-                            vertices=V, triangles=T, view_points_O=view_points_O)
+                            vertices=V, triangles=T, view_points_O=view_points_O,
+                            reference_frames=[frame_ids.index(f) for f in ref_fids], reference=ref_meshes)
         est = builder.AddSystem(VisionPipeline(spec, frame_ids, X_WO_nom))
         est.set_name("vision_pipeline")
         builder.Connect(scene_graph.get_query_output_port(), est.GetInputPort("query"))
         net = est
         extra = {"wait_ms": est.GetOutputPort("wait_ms"), "worker": est.GetOutputPort("worker")}
     else:
-        net, _ = add_camera_network(builder, scene_graph, cfg, specs=specs)
+        net, sensors = add_camera_network(builder, scene_graph, cfg, specs=specs,
+                                          reference_frame_ids=ref_fids if refine is not None else None,
+                                          extrinsics_input=True)
         model = cached_model(V, T, view_points_O, model_params(cfg))
         est = builder.AddSystem(WorkpiecePoseEstimator(model, tracker_params(cfg), cfg.period, cfg.stale_time,
-                                                       X_WO_nom, cfg.extrapolate))
+                                                       X_WO_nom, cfg.extrapolate,
+                                                       X_WC=[c.X_WC_calibrated for c in specs], refine=refine,
+                                                       reference=ref_meshes))
         est.set_name("workpiece_pose_estimator")
         builder.Connect(net.GetOutputPort("cloud"), est.GetInputPort("cloud"))
+        builder.Connect(est.GetOutputPort("extrinsics"), net.GetInputPort("extrinsics"))
+        events = _bump_events(cfg, specs, sensors)
         extra = {}
+    ext_mon = builder.AddSystem(ExtrinsicErrorMonitor(len(specs), lambda t: true_camera_poses(specs, cfg.faults, t),
+                                                      X_WO_nom.translation()))
+    ext_mon.set_name("camera_extrinsic_error")
+    builder.Connect(est.GetOutputPort("extrinsics"), ext_mon.GetInputPort("extrinsics"))
     mon = builder.AddSystem(PoseErrorMonitor(workpiece_body.index()))
     mon.set_name("workpiece_pose_error")
     builder.Connect(est.GetOutputPort("X_WO"), mon.GetInputPort("X_WO"))
@@ -143,4 +160,18 @@ def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
                  pose_error=mon.GetOutputPort("error"), X_true=mon.GetOutputPort("X_true"), **extra)
     ports["calibration"] = report
     ports["cameras"] = specs
+    ports["extrinsic_error"] = ext_mon.GetOutputPort("error")
+    ports["events"] = events
     return ports
+
+
+def _bump_events(cfg: VisionConfig, specs, sensors) -> list:
+    """(t, callback(root context)) that move the in-diagram RgbdSensors to the bumped true poses
+    (camera fault kind "bump"; the vision worker moves its own sensors)."""
+    out = []
+    for t in sorted({f.t_start for f in cfg.faults if f.kind == "bump"}):
+        def move(root_context, t=t) -> None:
+            for sensor, X in zip(sensors, true_camera_poses(specs, cfg.faults, t)):
+                sensor.SetX_PB(sensor.GetMyMutableContextFromRoot(root_context), RigidTransform(X))
+        out.append((float(t), move))
+    return out

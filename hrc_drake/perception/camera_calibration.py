@@ -44,7 +44,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from pydrake.geometry import Box, Mesh, Convex, SceneGraph
+from pydrake.geometry import Box, Convex, Mesh, Role, SceneGraph
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex, RigidBody
 
@@ -54,6 +54,7 @@ from hrc_drake.perception.perception_proxies import proxy_mesh
 from hrc_drake.perception.vision_config import VisionConfig
 from hrc_drake.perception.vision_worker import FramePipeline, PipelineSpec, perception_geometries
 from hrc_drake.vision.depth_noise import apply_depth_noise, frame_rng
+from hrc_drake.vision.extrinsic_refinement import ReferenceMesh
 from hrc_drake.vision.extrinsic_calibration import (CALIBRATION_STAGES, GridSurface, MeshSurface, Observation,
                                                     pose_difference, solve_extrinsics)
 from hrc_drake.vision.icp import icp
@@ -209,6 +210,28 @@ def _logdet(H: np.ndarray, n_ref: float) -> float:
     """log det of an information matrix (normalised by n_ref points, floored at 1e-9)."""
     ev = np.linalg.eigvalsh(0.5 * (H + H.T)) / max(n_ref, 1.0)
     return float(np.sum(np.log(np.maximum(ev, 1e-9))))
+
+
+def reference_meshes(plant: MultibodyPlant, scene_graph: SceneGraph, instances: list[ModelInstanceIndex]
+                     ) -> tuple[list, list[ReferenceMesh]]:
+    """(SceneGraph frame ids, meshes) of the perception geometry of the bodies of `instances`
+    (the arm and its tool): the known moving geometry of the online refinement, each mesh in
+    its frame (ReferenceMesh.frame indexes the returned frame ids)."""
+    insp = scene_graph.model_inspector()
+    wanted = {int(i) for i in instances}
+    fids: list = []
+    out: list[ReferenceMesh] = []
+    for gid in insp.GetAllGeometryIds(Role.kPerception):
+        fid = insp.GetFrameId(gid)
+        body = plant.GetBodyFromFrameId(fid)
+        if body is None or int(body.model_instance()) not in wanted:
+            continue
+        v, t = shape_mesh(insp.GetShape(gid), 64)
+        X = insp.GetPoseInFrame(gid).GetAsMatrix4()
+        if fid not in fids:
+            fids.append(fid)
+        out.append(ReferenceMesh(fids.index(fid), v @ X[:3, :3].T + X[:3, 3], t))
+    return fids, out
 
 
 # ------------------------------------------------------------------------------ the procedure

@@ -34,7 +34,7 @@ from typing import Any, Callable
 
 import numpy as np
 from pydrake.common.value import AbstractValue, Value
-from pydrake.geometry import (ClippingRange, DepthRange, DepthRenderCamera, MakeRenderEngineVtk,
+from pydrake.geometry import (ClippingRange, DepthRange, DepthRenderCamera, MakeRenderEngineVtk, QueryObject,
                               RenderCameraCore, RenderEngineVtkParams, SceneGraph)
 from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
@@ -43,6 +43,7 @@ from pydrake.systems.sensors import CameraInfo, ImageDepth32F, RgbdSensor
 from hrc_drake.vision.depth_noise import DepthNoiseConfig
 from hrc_drake.perception.vision_config import CameraFaultConfig, VisionConfig
 from hrc_drake.vision.cloud import CameraProjector, PointCloudFrame, merge_cloud
+from hrc_drake.vision.extrinsic_refinement import ExtrinsicsState, RefineParams, initial_extrinsics
 from hrc_drake.vision.icp import IcpStage, so3_exp
 from hrc_drake.vision.pinhole import PinholeIntrinsics, look_at
 from hrc_drake.vision.tracker import TrackerParams
@@ -76,7 +77,9 @@ class CameraNetwork(LeafSystem):
 
     def __init__(self, cameras: list[CameraSpec], intr: PinholeIntrinsics, noise: DepthNoiseConfig,
                  work_volume: tuple[np.ndarray, np.ndarray], voxel: float, period: float,
-                 stride: int = 1, faults: list[CameraFaultConfig] = (), offset: float = 0.0) -> None:
+                 stride: int = 1, faults: list[CameraFaultConfig] = (), offset: float = 0.0,
+                 refine_points: int = 0, reference_frame_ids: list | None = None,
+                 extrinsics_input: bool = False) -> None:
         super().__init__()
         self._cams = list(cameras)
         self._intr = intr
@@ -90,8 +93,15 @@ class CameraNetwork(LeafSystem):
         self._masks = {}
         # Constants of the configuration (pixel rays in world, work-box pixels), not state.
         self._projectors = [CameraProjector(intr, c.X_WC_calibrated, self._lo, self._hi, stride) for c in self._cams]
+        self._projector_cache: list[dict] = [{} for _ in self._cams]
+        self._refine_points = int(refine_points)
         self._ports = [self.DeclareAbstractInputPort(f"depth_{c.name}", Value(ImageDepth32F(intr.width, intr.height)))
                        for c in self._cams]
+        self._reference_frame_ids = list(reference_frame_ids or [])
+        self._query = (self.DeclareAbstractInputPort("query", AbstractValue.Make(QueryObject()))
+                       if reference_frame_ids is not None else None)
+        self._extrinsics = (self.DeclareAbstractInputPort("extrinsics", AbstractValue.Make(
+            initial_extrinsics([c.X_WC_calibrated for c in self._cams]))) if extrinsics_input else None)
         self._state_index = self.DeclareAbstractState(Value(PointCloudFrame(
             camera_points=[0] * len(self._cams), camera_ok=[False] * len(self._cams),
             camera_positions=np.array([c.X_WC_calibrated[:3, 3] for c in self._cams]))))
@@ -102,8 +112,34 @@ class CameraNetwork(LeafSystem):
     def cameras(self) -> list[CameraSpec]:
         return list(self._cams)
 
-    def capture(self, context) -> PointCloudFrame:
-        """The frame the periodic update would store at the context's time (renders now)."""
+    def _projector(self, i: int, X_WC: np.ndarray) -> CameraProjector:
+        """The projector of camera i for the believed pose X_WC (built once per pose; the last
+        few are kept)."""
+        if X_WC is self._cams[i].X_WC_calibrated or np.array_equal(X_WC, self._cams[i].X_WC_calibrated):
+            return self._projectors[i]
+        key = np.asarray(X_WC, float).tobytes()
+        cache = self._projector_cache[i]
+        pr = cache.get(key)
+        if pr is None:
+            pr = CameraProjector(self._intr, X_WC, self._lo, self._hi, self._stride)
+            if len(cache) >= 4:
+                cache.pop(next(iter(cache)))
+            cache[key] = pr
+        return pr
+
+    def capture(self, context, extrinsics: ExtrinsicsState | None = None,
+                reference_poses: np.ndarray | None = None) -> PointCloudFrame:
+        """The frame the periodic update would store at the context's time (renders now).
+        extrinsics: the believed camera poses and which cameras are kept out of the merge
+        (default: the "extrinsics" input if declared, else the specs' believed poses);
+        reference_poses: the known moving frames' poses (default: from the "query" input if
+        declared)."""
+        if extrinsics is None and self._extrinsics is not None:
+            extrinsics = self._extrinsics.Eval(context)
+        if reference_poses is None and self._query is not None:
+            query = self._query.Eval(context)
+            reference_poses = np.array([query.GetPoseInWorld(f).GetAsMatrix4()
+                                        for f in self._reference_frame_ids]).reshape(-1, 4, 4)
         t = context.get_time()
         t0, c0 = time.perf_counter(), time.process_time()
         frame = int(round(t / self._period))
@@ -116,11 +152,21 @@ class CameraNetwork(LeafSystem):
             img = port.Eval(context)  # renders now (only at the camera rate)
             images.append((np.asarray(img.data).reshape(img.height(), img.width()), mask))
         t1, c1 = time.perf_counter(), time.process_time()
-        P, counts, ok = merge_cloud(images, self._projectors, self._noise, frame, self._voxel)
+        X_bel = (list(extrinsics.X_WC) if extrinsics is not None else [c.X_WC_calibrated for c in self._cams])
+        projectors = [self._projector(i, X) for i, X in enumerate(X_bel)]
+        excluded = extrinsics.excluded() if extrinsics is not None else None
+        own: list = []
+        if self._refine_points > 0:
+            P, counts, ok, own = merge_cloud(images, projectors, self._noise, frame, self._voxel, excluded,
+                                             self._refine_points)
+        else:
+            P, counts, ok = merge_cloud(images, projectors, self._noise, frame, self._voxel, excluded)
+        ref = np.zeros((0, 4, 4)) if reference_poses is None else np.asarray(reference_poses, float)
         return PointCloudFrame(points=P, t_capture=t, camera_points=counts, camera_ok=ok,
-                               camera_positions=np.array([c.X_WC_calibrated[:3, 3] for c in self._cams]),
+                               camera_positions=np.array([X[:3, 3] for X in X_bel]),
                                frame=frame, wall_time=time.perf_counter() - t0, render_wall_time=t1 - t0,
-                               cpu_time=time.process_time() - c0, render_cpu_time=c1 - c0)
+                               cpu_time=time.process_time() - c0, render_cpu_time=c1 - c0,
+                               camera_points_C=own, reference_poses=ref)
 
     def set_frame(self, context, frame: PointCloudFrame) -> None:
         context.get_mutable_abstract_state(self._state_index).set_value(frame)
@@ -210,6 +256,34 @@ def camera_specs(cfg: VisionConfig, believed: dict[str, np.ndarray] | None = Non
     return out
 
 
+def true_camera_poses(specs: list[CameraSpec], faults: list[CameraFaultConfig], t: float) -> list[np.ndarray]:
+    """Every camera's true pose at time t: its mounting (spec.X_WC) turned and shifted by the
+    "bump" faults that have happened by t (in the order given; rotation vector and shift in the
+    camera frame)."""
+    out = []
+    for c in specs:
+        X = np.array(c.X_WC, float)
+        for f in faults:
+            if f.kind == "bump" and (f.camera == "all" or f.camera == c.name) and t >= f.t_start - 1e-9:
+                D = np.eye(4)
+                D[:3, :3] = so3_exp(np.deg2rad(np.asarray(f.rotation_deg, float)))
+                D[:3, 3] = np.asarray(f.translation, float)
+                X = X @ D
+        out.append(X)
+    return out
+
+
+def refine_params(cfg: VisionConfig) -> RefineParams | None:
+    """The online refinement's parameters, None when it is off."""
+    r = cfg.calibration.refine
+    if not r.enabled:
+        return None
+    return RefineParams(period=r.period, gain=r.gain, bump_threshold=r.bump_threshold,
+                        settle_threshold=r.settle_threshold, bump_frames=r.bump_frames, drop_after=r.drop_after,
+                        max_correction=r.max_correction, max_rotation=np.deg2rad(r.max_rotation_deg),
+                        max_points=r.max_points, min_inliers=r.min_inliers, min_eigenvalue=r.min_eigenvalue)
+
+
 def intrinsics(cfg: VisionConfig) -> PinholeIntrinsics:
     d = cfg.depth_camera
     return PinholeIntrinsics(width=d.width, height=d.height, fx=d.fx, fy=d.fy, cx=d.width / 2.0,
@@ -247,11 +321,15 @@ def depth_render_camera(cfg: VisionConfig) -> DepthRenderCamera:
 
 
 def add_camera_network(builder: DiagramBuilder, scene_graph: SceneGraph, cfg: VisionConfig,
-                       name: str = "camera_network", specs: list[CameraSpec] | None = None
+                       name: str = "camera_network", specs: list[CameraSpec] | None = None,
+                       reference_frame_ids: list | None = None, extrinsics_input: bool = False
                        ) -> tuple[CameraNetwork, list[RgbdSensor]]:
     """Adds the VTK renderer (if missing), one RgbdSensor per camera (at its true pose) and the
     CameraNetwork (back-projecting with the believed poses); specs: the cameras (default
-    camera_specs(cfg))."""
+    camera_specs(cfg)). With the online refinement on (cfg.calibration.refine) the network keeps
+    each camera's own points for it; reference_frame_ids (the known moving frames: their poses
+    are read from a "query" input, connected here) and extrinsics_input (an "extrinsics" input,
+    for the caller to connect) are for an in-diagram refinement."""
     if not scene_graph.HasRenderer(cfg.renderer):
         scene_graph.AddRenderer(cfg.renderer, MakeRenderEngineVtk(RenderEngineVtkParams()))
     intr = intrinsics(cfg)
@@ -264,9 +342,15 @@ def add_camera_network(builder: DiagramBuilder, scene_graph: SceneGraph, cfg: Vi
         s.set_name(f"rgbd_{spec.name}")
         builder.Connect(scene_graph.get_query_output_port(), s.query_object_input_port())
         sensors.append(s)
+    rp = refine_params(cfg)
     net = builder.AddSystem(CameraNetwork(specs, intr, cfg.noise, cfg.work_volume(), cfg.registration.voxel,
-                                          cfg.period, cfg.depth_camera.pixel_stride, cfg.faults))
+                                          cfg.period, cfg.depth_camera.pixel_stride, cfg.faults,
+                                          refine_points=rp.max_points if rp else 0,
+                                          reference_frame_ids=reference_frame_ids,
+                                          extrinsics_input=extrinsics_input))
     net.set_name(name)
+    if reference_frame_ids is not None:
+        builder.Connect(scene_graph.get_query_output_port(), net.GetInputPort("query"))
     for i, s in enumerate(sensors):
         builder.Connect(s.depth_image_32F_output_port(), net.depth_input_port(i))
     return net, sensors

@@ -456,14 +456,14 @@ class VisionConfig:
                     raise ConfigError(f"{prefix}.faults[{i}].kind: 'worker_kill' needs pipeline = 'process' "
                                       f"(got {self.pipeline!r}: there is no worker process)")
                 continue
-            if not (math.isfinite(f.t_start) and f.t_end >= f.t_start):
-                raise ConfigError(f"{prefix}.faults[{i}]: need finite t_start <= t_end")
             if f.kind == "bump":
                 if not math.isfinite(f.t_start):
                     raise ConfigError(f"{prefix}.faults[{i}].t_start: must be finite (got {f.t_start})")
                 finite_vec(f"faults[{i}].rotation_deg", f.rotation_deg, 3)
                 finite_vec(f"faults[{i}].translation", f.translation, 3)
                 continue
+            if not (math.isfinite(f.t_start) and f.t_end >= f.t_start):
+                raise ConfigError(f"{prefix}.faults[{i}]: need finite t_start <= t_end")
             if f.kind == "mask":
                 r = list(f.region)
                 if len(r) != 4 or not (0 <= r[0] < r[2] <= 1 and 0 <= r[1] < r[3] <= 1):

@@ -63,10 +63,12 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import DiagramBuilder
 
 from hrc_drake.perception.camera_network import (CameraSpec, add_camera_network, declare_cloud_outputs,
-                                              model_params, tracker_params)
+                                                 model_params, refine_params, tracker_params, true_camera_poses)
 from hrc_drake.perception.vision_config import VisionConfig
 from hrc_drake.perception.workpiece_pose_estimator import EstimateOutputs
 from hrc_drake.vision.cloud import PointCloudFrame
+from hrc_drake.vision.extrinsic_refinement import (ExtrinsicsState, ReferenceMesh, initial_extrinsics,
+                                                   register_and_refine)
 from hrc_drake.vision.tracker import TrackerState, lose_track, tracker_step
 from hrc_drake.vision.workpiece_model import cached_model
 
@@ -85,7 +87,10 @@ class RenderGeometry:
 
 @dataclass
 class PipelineSpec:
-    """Everything the worker needs for one VisionPipeline (constant)."""
+    """Everything the worker needs for one VisionPipeline (constant). reference_frames: indices
+    into `frames` of the known moving frames (the arm) whose meshes `reference` the online
+    refinement of the extrinsics registers against (ReferenceMesh.frame indexes
+    reference_frames)."""
 
     frames: list[str]
     geometries: list[RenderGeometry]
@@ -95,12 +100,17 @@ class PipelineSpec:
     triangles: np.ndarray
     view_points_O: np.ndarray
     return_points: bool = False
+    reference_frames: list[int] = field(default_factory=list)
+    reference: list[ReferenceMesh] = field(default_factory=list)
 
 
 @dataclass
 class FrameRequest:
     """One camera frame: world poses of the spec's frames at t_capture, the tracker state to
-    continue from and the instant the result will be used (t_now)."""
+    continue from and the instant the result will be used (t_now); capture_extrinsics: the
+    believed camera poses the images are back-projected with (and the cameras kept out of the
+    merge), extrinsics: the refinement's state to continue from, refine: whether this frame
+    may refine it (not the start-up acquisition)."""
 
     key: tuple
     frame: int
@@ -108,12 +118,16 @@ class FrameRequest:
     X_WF: np.ndarray
     prior: TrackerState
     t_now: float
+    capture_extrinsics: ExtrinsicsState | None = None
+    extrinsics: ExtrinsicsState | None = None
+    refine: bool = True
 
 
 @dataclass
 class FrameResult:
     cloud: PointCloudFrame
     state: TrackerState
+    extrinsics: ExtrinsicsState | None = None
 
 
 def perception_geometries(scene_graph: SceneGraph) -> tuple[list, list[RenderGeometry]]:
@@ -167,15 +181,28 @@ class FramePipeline:
         self._net_ctx = self._net.GetMyContextFromRoot(self._ctx)
         self.model = cached_model(spec.vertices, spec.triangles, spec.view_points_O, model_params(cfg))
         self.params = tracker_params(cfg)
+        self.refine = refine_params(cfg)
+        self._sensor_poses = [c.X_WC for c in spec.cameras]
 
-    def capture(self, t: float, X_WF: np.ndarray) -> PointCloudFrame:
-        """The CameraNetwork's frame (render + cloud) with the spec's frames at poses X_WF, time t."""
+    def _place_sensors(self, t: float) -> None:
+        """Moves the RgbdSensors to the cameras' true poses at t (bump faults)."""
+        poses = true_camera_poses(self.spec.cameras, self.spec.cfg.faults, t)
+        for i, (sensor, X) in enumerate(zip(self._sensors, poses)):
+            if not np.array_equal(X, self._sensor_poses[i]):
+                sensor.SetX_PB(sensor.GetMyMutableContextFromRoot(self._ctx), RigidTransform(X))
+                self._sensor_poses[i] = X
+
+    def capture(self, t: float, X_WF: np.ndarray, extrinsics: ExtrinsicsState | None = None) -> PointCloudFrame:
+        """The CameraNetwork's frame (render + cloud) with the spec's frames at poses X_WF, time t,
+        back-projected with `extrinsics` (default: the specs' believed poses)."""
         fpv = FramePoseVector()
         for fid, X in zip(self._frames, X_WF):
             fpv.set_value(fid, RigidTransform(X))
         self._diagram.get_input_port(self._pose_port).FixValue(self._ctx, fpv)
         self._ctx.SetTime(t)
-        return self._net.capture(self._net_ctx)
+        self._place_sensors(t)
+        ref = np.asarray(X_WF)[self.spec.reference_frames] if self.spec.reference_frames else None
+        return self._net.capture(self._net_ctx, extrinsics, ref)
 
     def depth_images(self, t: float, X_WF: np.ndarray) -> list[np.ndarray]:
         """Every camera's depth image (H, W) float32 with the spec's frames at poses X_WF
@@ -185,6 +212,7 @@ class FramePipeline:
             fpv.set_value(fid, RigidTransform(X))
         self._diagram.get_input_port(self._pose_port).FixValue(self._ctx, fpv)
         self._ctx.SetTime(t)
+        self._place_sensors(t)
         out = []
         for i in range(len(self.spec.cameras)):
             img = self._net.depth_input_port(i).Eval(self._net_ctx)
@@ -192,11 +220,13 @@ class FramePipeline:
         return out
 
     def process(self, req: FrameRequest) -> FrameResult:
-        frame = self.capture(req.t_capture, req.X_WF)
-        state = tracker_step(self.model, self.params, req.prior, frame, req.t_now)
+        frame = self.capture(req.t_capture, req.X_WF, req.capture_extrinsics)
+        state, ext = register_and_refine(self.model, self.params, self.refine, self.spec.reference, req.prior,
+                                         req.extrinsics, frame, req.t_now, req.refine)
+        frame = replace(frame, camera_points_C=[], reference_poses=np.zeros((0, 4, 4)))
         if not self.spec.return_points:
             frame = replace(frame, points=np.zeros((0, 3)))
-        return FrameResult(frame, state)
+        return FrameResult(frame, state, ext)
 
 
 # ------------------------------------------------------------------------------ worker process
@@ -519,7 +549,10 @@ class PipelineState:
     first camera instant >= resume_at (inf: not restarted, MAX_WORKER_RESTARTS reached).
     died / exit_code: the worker was found dead in this update, and its exit code. down: this
     update received no frame because of a dead worker. kills: indices (in the config's faults)
-    of the worker_kill faults applied so far.
+    of the worker_kill faults applied so far. extrinsics: the believed camera poses after the
+    last frame taken (hrc_drake/vision/extrinsic_refinement.py); a request captures with the
+    state before that frame was taken (the one-frame delay of the in-diagram network, which
+    reads the estimator's state from before its update).
     """
 
     tracker: TrackerState = field(default_factory=TrackerState)
@@ -533,6 +566,7 @@ class PipelineState:
     exit_code: int = 0
     down: bool = False
     kills: tuple[int, ...] = ()
+    extrinsics: ExtrinsicsState | None = None
 
     def __deepcopy__(self, memo) -> "PipelineState":
         # Values are never modified in place (each update stores a new PipelineState), so the
@@ -593,7 +627,8 @@ class VisionPipeline(EstimateOutputs):
         self._k = len(spec.cameras)
         self._query = self.DeclareAbstractInputPort("query", AbstractValue.Make(QueryObject()))
         self._state_index = self.DeclareAbstractState(Value(PipelineState(
-            tracker=TrackerState(X_WO=X0), cloud=self._no_cloud())))
+            tracker=TrackerState(X_WO=X0), cloud=self._no_cloud(),
+            extrinsics=initial_extrinsics([c.X_WC_calibrated for c in spec.cameras]))))
         self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, 0.0, self._update)
         self._declare_estimate_outputs()
         # The cloud carries no points (the worker strips them): the merged count is the tracker's.
@@ -601,6 +636,9 @@ class VisionPipeline(EstimateOutputs):
         self.DeclareVectorOutputPort("wait_ms", 1, lambda c, o: o.SetAtIndex(0, 1e3 * self._ps(c).wait_time),
                                      prerequisites_of_calc={self.all_state_ticket()})
         self.DeclareVectorOutputPort("worker", 4, self._calc_worker, prerequisites_of_calc={self.all_state_ticket()})
+        self.DeclareAbstractOutputPort("extrinsics", lambda: AbstractValue.Make(initial_extrinsics([])),
+                                       lambda c, o: o.set_value(self._ps(c).extrinsics),
+                                       prerequisites_of_calc={self.all_state_ticket()})
 
     # -------------------------------------------------------------- state helpers
     def _ps(self, context) -> PipelineState:
@@ -618,13 +656,14 @@ class VisionPipeline(EstimateOutputs):
         output.SetFromVector([ps.restarts, float(ps.died), ps.exit_code, float(ps.down)])
 
     # -------------------------------------------------------------- event
-    def _request(self, context, tracker: TrackerState, t_now: float) -> FrameRequest:
+    def _request(self, context, tracker: TrackerState, t_now: float, capture: ExtrinsicsState | None,
+                 extrinsics: ExtrinsicsState | None, refine: bool = True) -> FrameRequest:
         t = context.get_time()
         query: QueryObject = self._query.Eval(context)
         X_WF = np.array([query.GetPoseInWorld(f).GetAsMatrix4() for f in self._frame_ids]).reshape(-1, 4, 4)
         k = int(round(t / self._period))
         return FrameRequest(key=(self._sid, next(_KEYS)), frame=k, t_capture=t, X_WF=X_WF, prior=tracker,
-                            t_now=t_now)
+                            t_now=t_now, capture_extrinsics=capture, extrinsics=extrinsics, refine=refine)
 
     def _inject_kills(self, ps: PipelineState, t: float) -> tuple[int, ...]:
         """Applies the worker_kill faults due at t (each once, while a worker serves the pipeline);
@@ -663,12 +702,14 @@ class VisionPipeline(EstimateOutputs):
         t = context.get_time()
         kills = self._inject_kills(ps, t)
         tracker, cloud, wait, code = ps.tracker, ps.cloud, 0.0, None
+        capture, extrinsics = ps.extrinsics, ps.extrinsics
         restarts, resume_at, generation = ps.restarts, ps.resume_at, ps.generation
         down = resume_at is not None
         if not down:
             res, wait, code = self._take(ps)
             if res is not None:
                 tracker, cloud = res.state, res.cloud
+                extrinsics = res.extrinsics if res.extrinsics is not None else extrinsics
         if code is not None:            # the worker is dead: its frames are lost until the restart
             tracker, cloud, down = lose_track(tracker, self._params), self._no_cloud(), True
             restarts, resume_at, generation = self._restart(restarts, t)
@@ -677,19 +718,19 @@ class VisionPipeline(EstimateOutputs):
         k = int(round(t / self._period))
         req = None
         if resume_at is None and k != tracker.frame:   # (frame k already registered by `acquire`: nothing new to send)
-            req = self._request(context, tracker, (k + 1) * self._period)
+            req = self._request(context, tracker, (k + 1) * self._period, capture, extrinsics)
             generation = self._client.submit(self._sid, self._spec, req)
         state.get_mutable_abstract_state(self._state_index).set_value(PipelineState(
             tracker=tracker, cloud=cloud, pending=req, wait_time=wait, generation=generation, restarts=restarts,
             resume_at=resume_at, died=code is not None, exit_code=0 if code is None else code, down=down,
-            kills=kills))
+            kills=kills, extrinsics=extrinsics))
 
     def acquire(self, context) -> None:
         """Captures and registers a frame at the context's time now (waiting for the worker) and
         stores the result (hrc_drake.perception.add_vision.add_vision "initialize"). If the
         worker has died, nothing is acquired; the update at this instant finds it dead."""
         ps = self._ps(context)
-        req = self._request(context, ps.tracker, context.get_time())
+        req = self._request(context, ps.tracker, context.get_time(), ps.extrinsics, ps.extrinsics, refine=False)
         generation = self._client.submit(self._sid, self._spec, req)
         try:
             res = self._client.result(self._sid, self._spec, req, generation)

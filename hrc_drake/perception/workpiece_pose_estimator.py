@@ -40,6 +40,8 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from hrc_drake.systems.signals.pose_vector import pose_vector
 from hrc_drake.vision.cloud import PointCloudFrame
+from hrc_drake.vision.extrinsic_refinement import (ExtrinsicsState, ReferenceMesh, RefineParams, extrinsic_errors,
+                                                   initial_extrinsics, register_and_refine)
 from hrc_drake.vision.tracker import TrackerParams, TrackerState, extrapolate, tracker_step
 from hrc_drake.vision.workpiece_model import WorkpieceModel
 
@@ -144,8 +146,11 @@ class WorkpiecePoseEstimator(EstimateOutputs):
 
     def __init__(self, model: WorkpieceModel, params: TrackerParams, period: float, stale_time: float,
                  X_WO_default: RigidTransform | None = None, extrapolate: bool = False,
-                 offset: float = 0.0) -> None:
+                 offset: float = 0.0, X_WC: list[np.ndarray] | None = None, refine: RefineParams | None = None,
+                 reference: list[ReferenceMesh] = ()) -> None:
         super().__init__()
+        self._refine = refine
+        self._reference = list(reference)
         self._model = model
         self._params = params
         self._period = float(period)
@@ -154,8 +159,12 @@ class WorkpiecePoseEstimator(EstimateOutputs):
         X0 = (X_WO_default or RigidTransform()).GetAsMatrix4()
         self._cloud = self.DeclareAbstractInputPort("cloud", Value(PointCloudFrame()))
         self._state_index = self.DeclareAbstractState(Value(TrackerState(X_WO=X0)))
+        self._ext_index = self.DeclareAbstractState(Value(initial_extrinsics(list(X_WC or []))))
         self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, float(offset), self._update)
         self._declare_estimate_outputs()
+        self.DeclareAbstractOutputPort("extrinsics", lambda: AbstractValue.Make(initial_extrinsics([])),
+                                       lambda c, o: o.set_value(self._ext(c)),
+                                       prerequisites_of_calc={self.all_state_ticket()})
 
     @property
     def model(self) -> WorkpieceModel:
@@ -164,12 +173,18 @@ class WorkpiecePoseEstimator(EstimateOutputs):
     def _st(self, context) -> TrackerState:
         return context.get_abstract_state(self._state_index).get_value()
 
+    def _ext(self, context) -> ExtrinsicsState:
+        return context.get_abstract_state(self._ext_index).get_value()
+
     def _update(self, context, state) -> None:
         frame: PointCloudFrame = self._cloud.Eval(context)
-        s = self._st(context)
-        new = tracker_step(self._model, self._params, s, frame, context.get_time())
+        s, e = self._st(context), self._ext(context)
+        new, new_e = register_and_refine(self._model, self._params, self._refine, self._reference, s, e, frame,
+                                         context.get_time())
         if new is not s:
             state.get_mutable_abstract_state(self._state_index).set_value(new)
+        if new_e is not e:
+            state.get_mutable_abstract_state(self._ext_index).set_value(new_e)
 
     def acquire(self, context, frame: PointCloudFrame) -> None:
         """Registers `frame` now (e.g. captured at the initial time) and stores the result: the
@@ -223,3 +238,41 @@ class PoseErrorMonitor(LeafSystem):
 
     def _calc_true(self, context, output: BasicVector) -> None:
         output.SetFromVector(pose_vector(self._true(context)))
+
+
+#: The blocks of ExtrinsicErrorMonitor's "error" output, K values each, in this order.
+EXTRINSIC_ERROR_BLOCKS = ("extrinsic_error", "extrinsic_error_rot", "camera_status", "camera_correction",
+                          "extrinsic_error_at_workpiece")
+
+
+class ExtrinsicErrorMonitor(LeafSystem):
+    """Belief vs truth of the camera poses, for logs and checks (the cell never sees it): input
+    "extrinsics" (abstract ExtrinsicsState); output "error" (5K, EXTRINSIC_ERROR_BLOCKS: per
+    camera the position error m, the rotation error rad, the status
+    (hrc_drake/vision/extrinsic_refinement.py CAMERA_*), the last refinement's correction e (m,
+    0 before any) and the error at the workpiece: how far the belief puts the point p_W seen by
+    the camera from where it is, |X_bel X_true⁻¹ p_W − p_W| (m), p_W = `p_W` (the workpiece's
+    nominal origin)). True poses at the context time from `true_poses(t)` (the mounting moved by
+    bump faults)."""
+
+    def __init__(self, num_cameras: int, true_poses, p_W: np.ndarray) -> None:
+        super().__init__()
+        self._k = int(num_cameras)
+        self._true = true_poses
+        self._p = np.asarray(p_W, float)
+        self._in = self.DeclareAbstractInputPort("extrinsics", AbstractValue.Make(initial_extrinsics([])))
+        self.DeclareVectorOutputPort("error", 5 * self._k, self._calc)
+
+    def _calc(self, context, output: BasicVector) -> None:
+        e: ExtrinsicsState = self._in.Eval(context)
+        if e.num_cameras != self._k:
+            output.SetFromVector(np.zeros(5 * self._k))
+            return
+        X_true = self._true(context.get_time())
+        dp, dr = extrinsic_errors(e, X_true)
+        corr = np.nan_to_num(np.asarray(e.correction, float), nan=0.0)
+        at_wp = []
+        for Xb, Xt in zip(e.X_WC, X_true):
+            q = Xb @ np.linalg.solve(Xt, np.r_[self._p, 1.0])
+            at_wp.append(float(np.linalg.norm(q[:3] - self._p)))
+        output.SetFromVector(np.concatenate([dp, dr, np.asarray(e.status, float), corr, at_wp]))

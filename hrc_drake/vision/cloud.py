@@ -34,6 +34,11 @@ class PointCloudFrame:
     wall_time: wall-clock seconds spent rendering and building the cloud (diagnostic only);
     render_wall_time: the rendering part of it; cpu_time, render_cpu_time: the same in CPU
     seconds of this process (all threads; insensitive to other processes on the machine).
+    camera_points_C: per camera, at most the network's refine_points of its points in its own
+    frame (every camera that rendered, also those kept out of the merge), for the online
+    refinement of the extrinsics (hrc_drake/vision/extrinsic_refinement.py); empty when not asked.
+    reference_poses: (R, 4, 4) world poses at capture of the frames of the known moving geometry
+    (the arm), for the same refinement.
     """
 
     points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
@@ -46,6 +51,8 @@ class PointCloudFrame:
     render_wall_time: float = 0.0
     cpu_time: float = 0.0
     render_cpu_time: float = 0.0
+    camera_points_C: list = field(default_factory=list)
+    reference_poses: np.ndarray = field(default_factory=lambda: np.zeros((0, 4, 4)))
 
     @property
     def num_points(self) -> int:
@@ -152,18 +159,32 @@ def voxel_downsample(points: np.ndarray, voxel: float) -> np.ndarray:
 
 
 def merge_cloud(images: list[tuple[np.ndarray | None, np.ndarray | None]], projectors: list[CameraProjector],
-                noise: DepthNoiseConfig, frame: int, voxel: float) -> tuple[np.ndarray, list[int], list[bool]]:
+                noise: DepthNoiseConfig, frame: int, voxel: float, excluded: list[bool] | None = None,
+                keep_points: int = 0) -> tuple[np.ndarray, list[int], list[bool]] | tuple:
     """Merged, voxel-downsampled world cloud of one frame from (depth or None if blocked, mask)
-    per camera; returns (points, points per camera, camera ok)."""
-    pts, counts, ok = [], [], []
+    per camera; returns (points, points per camera, camera ok). excluded: cameras whose points
+    are not merged (they count as not ok). keep_points > 0: also returns, per camera, at most
+    that many of its points (evenly strided) in its own frame (empty for a blocked camera)."""
+    pts, counts, ok, own = [], [], [], []
     for i, (depth, mask) in enumerate(images):
         if depth is None:
             counts.append(0)
             ok.append(False)
+            own.append(np.zeros((0, 3)))
             continue
         p = projectors[i].points(depth, noise, frame_rng(noise.seed, i, frame), mask)
+        if keep_points > 0:
+            q = p if len(p) <= keep_points else p[::int(np.ceil(len(p) / keep_points))]
+            X = projectors[i].X_WC
+            own.append((q - X[:3, 3]) @ X[:3, :3])
+        if excluded is not None and excluded[i]:
+            counts.append(len(p))
+            ok.append(False)
+            continue
         pts.append(p)
         counts.append(len(p))
         ok.append(len(p) > 0)
     P = voxel_downsample(np.vstack(pts), voxel) if pts else np.zeros((0, 3))
+    if keep_points > 0:
+        return P, counts, ok, own
     return P, counts, ok

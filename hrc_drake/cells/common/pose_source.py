@@ -25,6 +25,8 @@ class PoseSourcePorts:
             acquisition).
         calibration: what the source found while it was built, for the run's summary (e.g.
             the camera calibration's report, hrc_drake/perception/camera_calibration.py).
+        events: (t, callback(root context)) for the cell's Cell.events (e.g. a camera bumped on
+            its mount).
     """
 
     X_WO: OutputPort
@@ -34,3 +36,4 @@ class PoseSourcePorts:
     recorders: list[SignalRecorder] = field(default_factory=list)
     initialize: Callable[[Context], None] | None = None
     calibration: Any = None
+    events: list[tuple[float, Callable[[Context], None]]] = field(default_factory=list)

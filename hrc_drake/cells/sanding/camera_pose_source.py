@@ -34,7 +34,12 @@ process's faults (hrc_drake/perception/vision_worker.py VisionPipeline: a dead w
 as all cameras blocked, then restarted): worker_restarts (restarts so far), worker_died (1 at the
 frame at which the worker was found dead), worker_exit_code (its exit code there, -9 = killed by
 SIGKILL; 0 elsewhere), worker_down (1 at the frames that got no image because of it). The timings
-are diagnostics of this machine, not simulated quantities. (One log group at the camera rate:
+are diagnostics of this machine, not simulated quantities. The camera extrinsics (ground truth,
+for logs and checks; hrc_drake/perception/workpiece_pose_estimator.py ExtrinsicErrorMonitor), per
+camera: extrinsic_error (m) and extrinsic_error_rot (rad) of the believed pose, camera_status
+(0 trusted, 1 recalibrating after a bump, 2 dropped), camera_correction (m, the last online
+refinement's rms correction) and extrinsic_error_at_workpiece (m, how far the belief misplaces
+the workpiece's origin). (One log group at the camera rate:
 ~20 more signals at T_s cost the simulation ~0.2 s of CPU per simulated second.)
 """
 
@@ -47,6 +52,7 @@ from hrc_drake.perception.add_vision import add_vision
 from hrc_drake.perception.camera_calibration import CalibrationReference
 from hrc_drake.perception.operator_occluder import add_operator_hand_geometry
 from hrc_drake.perception.workpiece_pose_estimator import DIAGNOSTIC_INDEX as D
+from hrc_drake.perception.workpiece_pose_estimator import EXTRINSIC_ERROR_BLOCKS
 
 #: The "vision" signals of the worker process (pipeline = process), in the order of the
 #: VisionPipeline's "worker" output.
@@ -86,11 +92,15 @@ def camera_pose_source(parts: SandingCellParts) -> PoseSourcePorts:
             ("render_ms", ports["camera_wall_ms"], [0]), ("render_cloud_ms", ports["camera_wall_ms"], [1]),
             ("icp_ms", diag, [D["update_wall_ms"]]), ("icp_cpu_ms", diag, [D["update_cpu_ms"]])):
         rec.add(name, port, idx, held=True)
+    k = len(ports["cameras"])
+    for b, name in enumerate(EXTRINSIC_ERROR_BLOCKS):
+        rec.add(name, ports["extrinsic_error"], list(range(b * k, (b + 1) * k)), held=True)
     if "wait_ms" in ports:
         rec.add("wait_ms", ports["wait_ms"], held=True)
     if "worker" in ports:
         for i, name in enumerate(WORKER_SIGNALS):
             rec.add(name, ports["worker"], [i], held=True)
     return PoseSourcePorts(X_WO=ports["X_WO"], valid=ports["usable"], fitness=ports["fitness"], recorders=[rec],
-                           initialize=ports["initialize"], calibration=ports["calibration"])
+                           initialize=ports["initialize"], calibration=ports["calibration"],
+                           events=ports["events"])
 

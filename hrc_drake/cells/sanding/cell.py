@@ -141,7 +141,8 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     return Cell(diagram=diagram, recorders=recorders, plant=plant,
                 initial_positions=[(scene.robot, q0), (scene.stand, stand_q0)],
                 initializers=[pose_src.initialize] if pose_src.initialize else [], meshcat=meshcat,
-                recording_fps=cfg.visualization.recording_fps, systems=systems, chunk_seconds=5.0)
+                recording_fps=cfg.visualization.recording_fps, systems=systems, chunk_seconds=5.0,
+                events=list(pose_src.events))
 
 
 def add_plant_and_scene(builder: DiagramBuilder, cfg: SandingCellConfig):

@@ -208,9 +208,19 @@ def sanding_cameras() -> CameraVisionConfig:
     - extrapolate = true: X_WO is the last estimate moved to the current time with the track's
       velocity (latency compensation). During the boundary experiment's relocation (7.8 cm and
       0.15 rad in 5 s) the held estimate lags the door by up to 2.0 mm, the extrapolated one by
-      0.43 mm at most; static error max 0.32 mm instead of 0.22 mm."""
+      0.43 mm at most; static error max 0.32 mm instead of 0.22 mm;
+    - cameras mounted as a real cell mounts them: the cell's belief of every camera's pose is
+      off by calibration_error (0.1° and 2 mm per axis, seeded; 000 §5.1 does not say how its
+      Kinects were calibrated), and the calibration with the robot runs before the experiment
+      (calibration.mode = "robot", hrc_drake/perception/camera_calibration.py), with the online
+      refinement during it (calibration.refine.enabled) that re-estimates a bumped camera.
+      Without the calibration that error puts the estimate ~5 mm off (sanding-approach, seed 4:
+      5.2-5.6 mm); with it, 0.2-0.5 mm."""
     c = CameraVisionConfig(pipeline="process", extrapolate=True, proxy_segments=16,
                            workpiece_render_triangles=3000)
+    c.calibration_error.rotation_std_deg, c.calibration_error.position_std = 0.1, 0.002
+    c.calibration.mode = "robot"
+    c.calibration.refine.enabled = True
     c.ring.azimuths_deg = [0.0, 135.0, -135.0]
     c.depth_camera.width, c.depth_camera.height = 256, 212
     c.depth_camera.fx = c.depth_camera.fy = 182.75
@@ -254,9 +264,11 @@ class FaultsConfig:
     force_nan: [[t_start, t_end], ...] intervals where the guidance sensor outputs NaN.
     force_freeze: intervals where it freezes (detected by the stale-reading guard, stale_repeats).
     cameras: camera faults (vision.mode = cameras): {camera: cam0 | cam1 | cam2 | all,
-        t_start, t_end, kind: block | mask | worker_kill, region: [u0, v0, u1, v1]}
-        (CameraFaultConfig; worker_kill: the vision worker process is killed at t_start,
-        vision.cameras.pipeline = process);
+        t_start, t_end, kind: block | mask | worker_kill | bump, region: [u0, v0, u1, v1],
+        rotation_deg, translation} (CameraFaultConfig; worker_kill: the vision worker process
+        is killed at t_start, vision.cameras.pipeline = process; bump: the camera is knocked
+        on its mount at t_start, turned by rotation_deg and shifted by translation in its own
+        frame);
         added to vision.cameras.faults.
     """
 
@@ -441,12 +453,15 @@ class SandingCellConfig:
                 if f.camera not in names:
                     raise ConfigError(f"faults.cameras[{i}].camera: unknown camera {f.camera!r} "
                                       f"(cameras: {', '.join(names)})")
-                if not (math.isfinite(f.t_start) and math.isfinite(f.t_end) and f.t_end >= f.t_start):
-                    raise ConfigError(f"faults.cameras[{i}]: need finite t_start <= t_end "
-                                      f"(got {f.t_start}, {f.t_end})")
                 if f.kind not in CAMERA_FAULT_KINDS:
                     raise ConfigError(f"faults.cameras[{i}].kind: one of {', '.join(CAMERA_FAULT_KINDS)} "
                                       f"(got {f.kind!r})")
+                if f.kind in ("worker_kill", "bump"):      # once, at t_start: t_end is not used
+                    if not math.isfinite(f.t_start):
+                        raise ConfigError(f"faults.cameras[{i}].t_start: must be finite (got {f.t_start})")
+                elif not (math.isfinite(f.t_start) and math.isfinite(f.t_end) and f.t_end >= f.t_start):
+                    raise ConfigError(f"faults.cameras[{i}]: need finite t_start <= t_end "
+                                      f"(got {f.t_start}, {f.t_end})")
 
         vz = self.visualization
         require_positive("visualization.overlay_period", vz.overlay_period)

@@ -22,6 +22,7 @@ import numpy as np
 from hrc_drake.cells.common.runtime import Cell, meshcat_if_needed
 from hrc_drake.cells.sanding.cell import build_sanding_cell
 from hrc_drake.cells.common.live_session import LiveAction
+from hrc_drake.cells.sanding.camera_checks import camera_checks, camera_metrics, camera_notes
 from hrc_drake.cells.sanding.checks import (
     approach_checks,
     boundary_checks,
@@ -237,10 +238,15 @@ class SandingExperiment(Experiment):
         signals["robot/outside_region"] = outside_region(signals, cfg)
 
     def metrics(self, signals: dict[str, np.ndarray], cfg: SandingCellConfig) -> dict[str, float]:
-        return _common_metrics(signals)
+        return {**_common_metrics(signals), **camera_metrics(signals, cfg)}
 
     def notes(self, signals, metrics: dict[str, float], cfg: SandingCellConfig) -> list[str]:
-        return constraint_notes(metrics, cfg) + pose_estimate_notes(metrics) + worker_notes(signals)
+        return (constraint_notes(metrics, cfg) + pose_estimate_notes(metrics) + worker_notes(signals)
+                + camera_notes(signals, cfg))
+
+    def checks(self, signals: dict[str, np.ndarray], cfg: SandingCellConfig) -> list:
+        """The experiment's CHECKS, then the camera network's (hrc_drake/cells/sanding/camera_checks.py)."""
+        return super().checks(signals, cfg) + camera_checks(signals, cfg)
 
     def check_kwargs(self) -> dict[str, float]:
         return {} if self.RELOCATION_TARGET is None else {"relocation_time": self.RELOCATION_START}
