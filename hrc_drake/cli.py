@@ -27,6 +27,8 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
+import numpy as np
+
 from hrc_drake.config import ConfigError, dump_config
 from hrc_drake.experiments.registry import CellImportError
 from hrc_drake.sweep.spec import SpecError
@@ -113,6 +115,11 @@ def _parser() -> argparse.ArgumentParser:
                     help="applied to every trial after its draw, e.g. --set level1.activation=paper")
     sw.add_argument("--keep", default="failed", choices=("failed", "all", "none"),
                     help="which trials keep their signals and summary in DIR/trials/SEED (default: failed)")
+    cal = sub.add_parser("calibrate", help="calibrate a cell's cameras with the robot and write their extrinsics "
+                                           "(YAML for vision.cameras.calibration.mode=file)")
+    cal.add_argument("cell", help="an experiment (its configuration) or a cell name, e.g. sanding")
+    cal.add_argument("--out", type=Path, required=True, help="the extrinsics file to write (a figure beside it)")
+    cal.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     b = sub.add_parser("bench", help="time the control laws, systems and experiments")
     b.add_argument("--quick", action="store_true", help="fewer calls and short experiment runs")
     b.add_argument("--out", type=Path, default=Path("runs/bench/bench.json"), help="JSON file to write")
@@ -280,6 +287,47 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_calibrate(args: argparse.Namespace) -> int:
+    """`calibrate CELL --out FILE`: the camera calibration of an experiment's cell (or of the
+    first experiment of cell CELL / CELL_cell), its extrinsics YAML and figure."""
+    from hrc_drake.experiments.registry import experiments
+    from hrc_drake.perception.camera_calibration import calibration_figure, write_extrinsics
+
+    exps = experiments()
+    name = args.cell
+    if name not in exps:
+        cells = {e.cell: n for n, e in reversed(list(exps.items()))}
+        key = name if name in cells else f"{name}_cell"
+        if key not in cells:
+            raise UsageError(f"calibrate: {name!r} is neither an experiment nor a cell (cells: "
+                             + ", ".join(sorted(c.removesuffix("_cell") for c in cells)) + ")")
+        name = cells[key]
+    exp = get_experiment(name)
+    cfg = resolve_config(exp, args.overrides)
+    if args.out.suffix.lower() not in (".yaml", ".yml"):
+        raise UsageError(f"--out: a .yaml file (got {str(args.out)!r})")
+
+    def log(line: str) -> None:
+        print(line, file=sys.stderr, flush=True)
+
+    report = exp.calibrate_cameras(cfg, log)
+    if report is None:
+        raise UsageError(f"calibrate: the {exp.cell} ({name}) has no camera network to calibrate")
+    path = write_extrinsics(args.out, report, exp.cell)
+    fig = calibration_figure(report, path.with_suffix(".png"), f"{exp.cell}: camera calibration with the robot "
+                             f"({len(report.poses)} poses)")
+    print(f"{exp.cell}: {len(report.cameras)} cameras calibrated from {len(report.poses)} robot poses "
+          f"in {report.wall_seconds:.1f} s")
+    for c in report.cameras:
+        print(f"  {c.name}: rms residual {1e3 * c.rmse:.2f} mm on {c.inliers} points, condition {c.condition:.0f}, "
+              f"1-sigma {1e3 * c.sigma_position:.3f} mm / {np.degrees(c.sigma_rotation):.4f} deg; calibrated - true "
+              f"{1e3 * c.error_position:.2f} mm / {np.degrees(c.error_rotation):.3f} deg (believed before: "
+              f"{1e3 * c.error_before_position:.2f} mm / {np.degrees(c.error_before_rotation):.3f} deg)")
+    print(f"extrinsics in {path.resolve()} (use: --set vision.cameras.calibration.mode=file "
+          f"--set vision.cameras.calibration.file={path}); figure {fig}")
+    return EXIT_OK
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from hrc_drake.bench import run_bench
 
@@ -300,6 +348,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _cmd_compare_activation(args)
         if args.command == "bench":
             return _cmd_bench(args)
+        if args.command == "calibrate":
+            return _cmd_calibrate(args)
         if args.command == "reproduce":
             return _cmd_reproduce(args)
         if args.command == "report":

@@ -261,7 +261,8 @@ def sanding_cases(quick: bool) -> list[BenchCase]:
     vp = cell.diagram.GetSubsystemByName("vision_pipeline")
     ctx = cell.create_context()
     fp = FramePipeline(replace(vp._spec, return_points=True))
-    req = vp._request(vp.GetMyContextFromRoot(ctx), vp.tracker_state(vp.GetMyContextFromRoot(ctx)), 1.0)
+    ext0 = vp.GetOutputPort("extrinsics").Eval(vp.GetMyContextFromRoot(ctx))
+    req = vp._request(vp.GetMyContextFromRoot(ctx), vp.tracker_state(vp.GetMyContextFromRoot(ctx)), 1.0, ext0, ext0)
     period = cfg.camera_config().period
     k = [0]
 
@@ -291,6 +292,42 @@ def sanding_cases(quick: bool) -> list[BenchCase]:
                          fast_fn, calls=100, group=GROUP))
     out.append(BenchCase("sanding cell ICP update, method open3d (registration_icp p2plane Tukey, same stages)",
                          o3d_fn, calls=40, group=GROUP))
+    out += calibration_cases(fp, req, res, cell, cfg)
+    return out
+
+
+def calibration_cases(fp, req, res, cell, cfg) -> list[BenchCase]:
+    """The online refinement of the extrinsics on one of the cell's frames (the arm's mesh posed,
+    every camera registered on the arm and the door), and the whole calibration with the robot
+    (hrc_drake/perception/camera_calibration.py, uncached)."""
+    from hrc_drake.perception import camera_calibration as cc
+    from hrc_drake.vision.extrinsic_calibration import GridSurface
+    from hrc_drake.vision.extrinsic_refinement import PosedSurface, RefineParams, reference_surface, refine_extrinsics
+
+    frame = fp.capture(req.t_capture, req.X_WF, req.capture_extrinsics)
+    params = fp.refine or RefineParams()
+    n = sum(len(p) for p in frame.camera_points_C)
+
+    def refine_fn():
+        arm = reference_surface(fp.spec.reference, frame.reference_poses)
+        wp = PosedSurface(GridSurface(fp.model.grid), res.state.X_WO)
+        return refine_extrinsics(req.extrinsics, params, 1.0, frame.camera_points_C, arm, wp)
+
+    out = [BenchCase(f"extrinsics refinement step (3 cameras, {n} points, arm + door; every "
+                     f"{params.period:g} s)", refine_fn, calls=40, group=GROUP)]
+    rep = cell.systems.get("camera_calibration")
+    if rep is not None:
+        from hrc_drake.cells.sanding.experiments import SandingBoundary
+
+        exp = SandingBoundary()
+
+        def calibrate_fn():
+            cc._CACHE.clear()
+            _sanding_cell(exp, ["vision.mode=cameras", "vision.cameras.pipeline=process"])
+
+        out.append(BenchCase(f"camera calibration with the robot + cell build ({cfg.camera_config().calibration.poses} "
+                             f"poses of {cfg.camera_config().calibration.candidates})", calibrate_fn, calls=2,
+                             group=GROUP))
     return out
 
 

@@ -230,6 +230,12 @@ class Experiment:
     def check_kwargs(self) -> dict[str, Any]:
         return {}
 
+    def calibrate_cameras(self, cfg: Any, log: Callable[[str], None]) -> Any:
+        """The camera calibration of this experiment's cell with `cfg` (`hrc-drake calibrate`):
+        a report with .as_dict() and the file writer's input, or None when the cell has no
+        camera network."""
+        return None
+
     def figure_kwargs(self) -> dict[str, Any]:
         return self.check_kwargs()
 

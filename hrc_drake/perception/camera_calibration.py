@@ -124,15 +124,19 @@ class CalibrationReport:
         cams = []
         for c in self.cameras:
             cams.append({
-                "name": c.name, "rmse_mm": 1e3 * c.rmse, "inliers": c.inliers, "condition": c.condition,
-                "sigma_position_mm": 1e3 * c.sigma_position, "sigma_rotation_deg": math.degrees(c.sigma_rotation),
-                "error_before_mm": 1e3 * c.error_before_position,
-                "error_before_deg": math.degrees(c.error_before_rotation),
-                "error_after_mm": 1e3 * c.error_position, "error_after_deg": math.degrees(c.error_rotation),
-                "calibrated_minus_true": c.error_vector})
-        return {"cameras": cams, "poses": len(self.poses), "candidates": self.candidates,
-                "workpiece_found": self.workpiece_found,
-                "workpiece_error_mm": 1e3 * self.workpiece_error_position, "wall_seconds": self.wall_seconds}
+                "name": c.name, "rmse_mm": float(1e3 * c.rmse), "inliers": int(c.inliers),
+                "condition": float(c.condition),
+                "sigma_position_mm": float(1e3 * c.sigma_position),
+                "sigma_rotation_deg": float(math.degrees(c.sigma_rotation)),
+                "error_before_mm": float(1e3 * c.error_before_position),
+                "error_before_deg": float(math.degrees(c.error_before_rotation)),
+                "error_after_mm": float(1e3 * c.error_position), "error_after_deg": float(math.degrees(c.error_rotation)),
+                "calibrated_minus_true_xyz_mm": [float(1e3 * v) for v in c.error_vector[:3]],
+                "calibrated_minus_true_rotvec_deg": [float(math.degrees(v)) for v in c.error_vector[3:]]})
+        return {"cameras": cams, "poses": len(self.poses), "candidates": int(self.candidates),
+                "workpiece_found": bool(self.workpiece_found),
+                "workpiece_error_mm": float(1e3 * self.workpiece_error_position),
+                "wall_seconds": float(self.wall_seconds)}
 
 
 # ------------------------------------------------------------------------------ geometry
@@ -287,7 +291,7 @@ def calibrate_cameras(plant: MultibodyPlant, scene_graph: SceneGraph, cfg: Visio
     samples = {}
     for i in ref_idx:
         g, (v, t) = meshes[i]
-        samples[i] = np.vstack([sample_triangles(v, t, 200, seed=0)[0], v]) if len(t) else v
+        samples[i] = np.vstack([sample_triangles(v, t, 120, seed=0)[0], v]) if len(t) else v
 
     def distances(X_WF: np.ndarray) -> np.ndarray:
         """Per reference geometry: its distance to the rest of the cell (m)."""
@@ -428,6 +432,42 @@ def _cache_key(plant, scene_graph, cfg: VisionConfig, specs, reference: Calibrat
     return h.hexdigest()
 
 
+def calibration_line(report: CalibrationReport) -> str:
+    """One progress line: per camera the rms residual and, in simulation, the errors before and
+    after (mm at the camera, degrees)."""
+    parts = []
+    for c in report.cameras:
+        parts.append(f"{c.name} rmse {1e3 * c.rmse:.2f} mm, error {1e3 * c.error_before_position:.1f} mm "
+                     f"{math.degrees(c.error_before_rotation):.2f} deg -> {1e3 * c.error_position:.2f} mm "
+                     f"{math.degrees(c.error_rotation):.3f} deg")
+    return (f"[calibrate] {len(report.poses)} poses, {report.wall_seconds:.1f} s: " + "; ".join(parts))
+
+
+def calibration_figure(report: CalibrationReport, path: Path, title: str) -> Path:
+    """Per camera: believed-minus-true position and rotation error before and after the
+    calibration, and the rms residual with its 1-σ uncertainty (mm, degrees)."""
+    from hrc_drake.experiments.figure_style import new_figure, save_figure
+
+    names = [c.name for c in report.cameras]
+    x = np.arange(len(names))
+    fig, axes = new_figure(1, 3, size=(11.0, 3.4), sharex=False)
+    ax = axes[0]
+    for a, key, unit, scale in ((ax[0], "position", "mm", 1e3), (ax[1], "rotation", "deg", math.degrees(1.0))):
+        before = [scale * getattr(c, f"error_before_{key}") for c in report.cameras]
+        after = [scale * getattr(c, f"error_{key}") for c in report.cameras]
+        a.bar(x - 0.2, before, 0.4, label="before (believed)", color="#c44")
+        a.bar(x + 0.2, after, 0.4, label="after calibration", color="#37a")
+        a.set_xticks(x, names)
+        a.set_ylabel(f"{key} error [{unit}]")
+        a.legend(fontsize=8)
+    ax[2].bar(x, [1e3 * c.rmse for c in report.cameras], 0.5, color="#777",
+              yerr=[1e3 * c.sigma_position for c in report.cameras])
+    ax[2].set_xticks(x, names)
+    ax[2].set_ylabel("rms residual [mm] (bar: 1-σ position)")
+    fig.suptitle(title, fontsize=10)
+    return save_figure(fig, path)
+
+
 # ------------------------------------------------------------------------------ file
 def write_extrinsics(path: Path, report: CalibrationReport, cell: str) -> Path:
     """The extrinsics YAML (loaded with VisionConfig.calibration.mode = "file"): per camera its
@@ -443,10 +483,10 @@ def write_extrinsics(path: Path, report: CalibrationReport, cell: str) -> Path:
             "name": c.name,
             "translation": [float(x) for x in c.X_WC[:3, 3]],
             "rotation": [[float(x) for x in row] for row in c.X_WC[:3, :3]],
-            "rmse_mm": round(1e3 * c.rmse, 4), "inliers": int(c.inliers),
-            "condition": float(round(c.condition, 3)) if math.isfinite(c.condition) else None,
-            "sigma_position_mm": round(1e3 * c.sigma_position, 4),
-            "sigma_rotation_deg": round(math.degrees(c.sigma_rotation), 5)})
+            "rmse_mm": round(float(1e3 * c.rmse), 4), "inliers": int(c.inliers),
+            "condition": round(float(c.condition), 3) if math.isfinite(c.condition) else None,
+            "sigma_position_mm": round(float(1e3 * c.sigma_position), 4),
+            "sigma_rotation_deg": round(float(math.degrees(c.sigma_rotation)), 5)})
     doc["report"] = report.as_dict()
     path.write_text(yaml.safe_dump(doc, sort_keys=False))
     return path

@@ -10,6 +10,7 @@ of a cell's YAML); `validate()` raises ConfigError("vision.key: message").
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -379,6 +380,12 @@ class VisionConfig:
         if cal.mode == "file" and not cal.file:
             raise ConfigError(f"{prefix}.calibration.file: mode 'file' needs the extrinsics file "
                               f"(written by hrc-drake calibrate)")
+        if cal.file and cal.mode != "file":
+            raise ConfigError(f"{prefix}.calibration.file: given, but calibration.mode is {cal.mode!r}: set "
+                              f"calibration.mode=file to use it")
+        if cal.mode == "file" and not Path(cal.file).is_file():
+            raise ConfigError(f"{prefix}.calibration.file: no such file {cal.file!r} (write one with "
+                              f"hrc-drake calibrate)")
         for name, lim in (("poses", 2), ("candidates", 2), ("max_points", 100)):
             v = getattr(cal, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < lim:

@@ -91,7 +91,10 @@ sanding-approach:
     - quote: "The Cartesian position of the end-effector of the robotic arm in the first experiment is represented in Fig. 7, where it can be noted that the trajectory followed by the robot end-effector is approximately a vertical straight line of about 0.25m."
       where: "§5.3, Fig. 7"
       checks: []
-  not_claimed_by_paper: [signals_finite]
+    - quote: "The maximum workpiece position error given by the used 3D camera network was around 1mm, which was acceptable for the proposed application."
+      where: "§5.1"
+      checks: [pose_estimate_error]   # the estimate the controller used, after the calibration with the robot (hrc_drake/perception/camera_calibration.py)
+  not_claimed_by_paper: [signals_finite, pose_estimate_rotation, extrinsics_after_calibration]
 
 sanding-boundary:
   paper: 000_a0458bdf489b65e5.txt
@@ -114,7 +117,10 @@ sanding-boundary:
     - quote: "Note that the commanded acceleration computed by Level 1 (see the top graph) is non-zero when the boundary constraint is active"
       where: "§5.3, Fig. 14"
       checks: []
-  not_claimed_by_paper: [signals_finite]
+    - quote: "The maximum workpiece position error given by the used 3D camera network was around 1mm, which was acceptable for the proposed application."
+      where: "§5.1"
+      checks: [pose_estimate_error]   # the estimate the controller used, after the calibration with the robot (hrc_drake/perception/camera_calibration.py)
+  not_claimed_by_paper: [signals_finite, pose_estimate_rotation, extrinsics_after_calibration]
 
 sanding-manual-auto:
   paper: 000_a0458bdf489b65e5.txt
@@ -134,7 +140,10 @@ sanding-manual-auto:
     - quote: "That is, the tool approaching and perpendicularity are properly controlled by the robot system despite the previous workpiece relocation."
       where: "§5.3, Fig. 15"
       checks: [never_collides, rigid_parts_never_touch]   # perpendicularity is not checked in this experiment
-  not_claimed_by_paper: [stays_inside_boundary, outside_region_max, signals_finite]
+    - quote: "The maximum workpiece position error given by the used 3D camera network was around 1mm, which was acceptable for the proposed application."
+      where: "§5.1"
+      checks: [pose_estimate_error]   # the estimate the controller used, after the calibration with the robot (hrc_drake/perception/camera_calibration.py)
+  not_claimed_by_paper: [stays_inside_boundary, outside_region_max, signals_finite, pose_estimate_rotation, extrinsics_after_calibration]
 
 # ---------------------------------------------------------------------------------------------
 # 003_add137451ab957de.txt: bimanual cell (§6.3, Experiments 1-7)
@@ -148,7 +157,39 @@ sanding-random-push:
     - quote: "a boundary constraint becomes active to prevent the tool from leaving the allowed area close to the workpiece."
       where: "§3.2"
       checks: [free_sigma_max, free_outside_region]
-  not_claimed_by_paper: [signals_finite]
+    - quote: "The maximum workpiece position error given by the used 3D camera network was around 1mm, which was acceptable for the proposed application."
+      where: "§5.1"
+      checks: [pose_estimate_error]   # the estimate the controller used, after the calibration with the robot (hrc_drake/perception/camera_calibration.py)
+  not_claimed_by_paper: [signals_finite, pose_estimate_rotation, extrinsics_after_calibration]
+
+sanding-camera-bump:
+  paper: 000_a0458bdf489b65e5.txt
+  claims:
+    - quote: 'Note that the reduction rate is roughly constant during the interval 2.3s-6.3s, see the middle graph of Fig. 5(a) This is because the tool guidance of the manual operation in Level 3 converts the small weight, which is constant, to a downward speed $v_{n,z}$ for the end-effector of the robotic arm'
+      where: "§5.3, Fig. 5(a)"
+      checks: [approach_admittance_follow]
+    - quote: 'as shown in the bottom graph of Fig. 5(a) at about 6.3s the approach constraint becomes active. From then, the distance reduction rate and the negative vertical velocity $v_{n,z}$ of the end-effector of the robotic arm are progressively reduced due to the approach constraint in Level 1.'
+      where: "§5.3, Fig. 5(a)"
+      checks: [approach_rate_bound]   # the activation time (6.3 s) itself is not checked
+    - quote: 'Finally, at about 22s the robot arm approximately reaches the security distance, i.e., $d = \epsilon_d$, and stops its movement.'
+      where: "§5.3, Fig. 5(a)"
+      checks: [approach_rest_distance, approach_at_rest, approach_distance_positive]   # the time (22 s) is not checked
+    - quote: 'A graph relating the distance and the distance reduction rate is shown in Fig. 5(b), where it can be appreciated that the system has a switching behavior (as usual in SMC) around the boundary of the approach constraint, which is obtained from (10) as $\dot{d} = -(1/K_2)(d - \epsilon_d)$.'
+      where: "§5.3, Fig. 5(b), Eq. (10)"
+      checks: [approach_rate_bound]
+    - quote: "In particular, the first and second graphs show that the values of roll and yaw angles are very similar to the reference values supplied by the machine vision system, which is due to the orientation control implemented in Level 2. Moreover, the yaw angle is approximately constant, see the bottom graph."
+      where: "§5.3, Fig. 6"
+      checks: [approach_tool_axis_on_normal, approach_no_spin]
+    - quote: "The Cartesian position of the end-effector of the robotic arm in the first experiment is represented in Fig. 7, where it can be noted that the trajectory followed by the robot end-effector is approximately a vertical straight line of about 0.25m."
+      where: "§5.3, Fig. 7"
+      checks: []
+    - quote: "The maximum workpiece position error given by the used 3D camera network was around 1mm, which was acceptable for the proposed application."
+      where: "§5.1"
+      checks: [pose_estimate_error]   # the estimate the controller used, after the calibration with the robot (hrc_drake/perception/camera_calibration.py)
+    - quote: "Moreover, note that the camera network represents a *redundant* system that provides accuracy and robustness, e.g., when the robot or human operator occlude the field of view of a camera, the remaining cameras are able to properly locate the workpiece."
+      where: "§1.3.2"
+      checks: [bump_detected_cam1, bump_recovered_cam1]   # 000 calibrates its cameras once; a camera knocked on its mount is this project's scenario: the others locate the workpiece while it is re-estimated
+  not_claimed_by_paper: [signals_finite, pose_estimate_rotation, extrinsics_after_calibration]
 
 bimanual-wr-boundary:
   paper: 003_add137451ab957de.txt

@@ -162,6 +162,22 @@ def _transform(X: np.ndarray, p: np.ndarray) -> np.ndarray:
     return p @ X[:3, :3].T + X[:3, 3]
 
 
+def _centroids(observations: list[Observation], X_WC: list[np.ndarray], X_WB: list[np.ndarray]
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """The points about which the increments turn: per camera the centroid of its points in
+    world (its position if it has none), per free body its origin."""
+    K = len(X_WC)
+    gc = np.zeros((K, 3))
+    cnt = np.zeros(K)
+    for o in observations:
+        if len(o.points_C):
+            gc[o.camera] += _transform(X_WC[o.camera], o.points_C).sum(axis=0)
+            cnt[o.camera] += len(o.points_C)
+    gc = np.where(cnt[:, None] > 0, gc / np.maximum(cnt, 1)[:, None], np.array([X[:3, 3] for X in X_WC]))
+    gb = np.array([X[:3, 3] for X in X_WB]).reshape(len(X_WB), 3)
+    return gc, gb
+
+
 def _rows(obs: list[Observation], X_WC: list[np.ndarray], X_WB: list[np.ndarray], g_cam: np.ndarray,
           g_body: np.ndarray, stage: IcpStage):
     """Per observation: (weights, residuals, camera Jacobian rows, body Jacobian rows or None)."""
@@ -208,39 +224,42 @@ def solve_extrinsics(observations: list[Observation], X_WC0: list[np.ndarray],
     n_par = 6 * (K + B)
 
     def centroids():
-        gc = np.zeros((K, 3))
-        cnt = np.zeros(K)
-        for o in observations:
-            if len(o.points_C):
-                gc[o.camera] += _transform(X_WC[o.camera], o.points_C).sum(axis=0)
-                cnt[o.camera] += len(o.points_C)
-        gc = np.where(cnt[:, None] > 0, gc / np.maximum(cnt, 1)[:, None], np.array([X[:3, 3] for X in X_WC]))
-        gb = np.array([X[:3, 3] for X in X_WB]).reshape(B, 3)
-        return gc, gb
+        return _centroids(observations, X_WC, X_WB)
 
     iterations, converged = 0, False
     active = np.ones(K + B, bool)
     for st in stages:
+        # Points farther than twice the gate at the stage's start cannot come within it during
+        # the stage (its increments are below the gate): only the others are matched again.
+        g_cam, g_body = centroids()
+        stage_obs = []
+        for (w, r, Jc, Jb, q), o in zip(_rows(observations, X_WC, X_WB, g_cam, g_body,
+                                              IcpStage(2.0 * st.gate, 1e9, 1)), observations):
+            keep = w > 0
+            stage_obs.append(o if keep.all() else Observation(o.camera, o.points_C[keep], o.surface, o.body))
         for _ in range(st.iterations):
             g_cam, g_body = centroids()
             H = np.zeros((n_par, n_par))
             b = np.zeros(n_par)
             n_in = np.zeros(K + B, int)
-            for (w, r, Jc, Jb, _), o in zip(_rows(observations, X_WC, X_WB, g_cam, g_body, st), observations):
-                if not w.any():
+            for (w, r, Jc, Jb, _), o in zip(_rows(stage_obs, X_WC, X_WB, g_cam, g_body, st), stage_obs):
+                sel = w > 0
+                if not sel.any():
                     continue
                 k = 6 * o.camera
-                J = np.zeros((len(r), n_par))
-                J[:, k:k + 6] = Jc
-                n_in[o.camera] += int(np.count_nonzero(w))
+                Jc, ws, rs = Jc[sel], w[sel], r[sel]
+                Jcw = Jc * ws[:, None]
+                H[k:k + 6, k:k + 6] += Jcw.T @ Jc
+                b[k:k + 6] -= Jcw.T @ rs
+                n_in[o.camera] += int(sel.sum())
                 if Jb is not None:
                     j = 6 * (K + o.body)
-                    J[:, j:j + 6] = Jb
-                    n_in[K + o.body] += int(np.count_nonzero(w))
-                sel = w > 0
-                Jw = J[sel] * w[sel, None]
-                H += Jw.T @ J[sel]
-                b -= Jw.T @ r[sel]
+                    Jb = Jb[sel]
+                    H[k:k + 6, j:j + 6] += Jcw.T @ Jb
+                    H[j:j + 6, k:k + 6] += Jb.T @ Jcw
+                    H[j:j + 6, j:j + 6] += (Jb * ws[:, None]).T @ Jb
+                    b[j:j + 6] -= (Jb * ws[:, None]).T @ rs
+                    n_in[K + o.body] += int(sel.sum())
             active = n_in >= min_inliers
             for k in fixed_cameras:
                 active[k] = False
@@ -270,14 +289,7 @@ def _report(observations, X_WC, X_WB, stage, min_inliers, fixed_cameras) -> list
     """Per-camera residuals, information and marginal uncertainty at the solution."""
     K, B = len(X_WC), len(X_WB)
     n_par = 6 * (K + B)
-    gc = np.zeros((K, 3))
-    cnt = np.zeros(K)
-    for o in observations:
-        if len(o.points_C):
-            gc[o.camera] += _transform(X_WC[o.camera], o.points_C).sum(axis=0)
-            cnt[o.camera] += len(o.points_C)
-    gc = np.where(cnt[:, None] > 0, gc / np.maximum(cnt, 1)[:, None], np.array([X[:3, 3] for X in X_WC]))
-    gb = np.array([X[:3, 3] for X in X_WB]).reshape(B, 3)
+    gc, gb = _centroids(observations, X_WC, X_WB)
     H = np.zeros((n_par, n_par))
     ss = np.zeros(K)
     n_in = np.zeros(K, int)
@@ -287,12 +299,15 @@ def _report(observations, X_WC, X_WB, stage, min_inliers, fixed_cameras) -> list
         if not sel.any():
             continue
         k = 6 * o.camera
-        J = np.zeros((int(sel.sum()), n_par))
-        J[:, k:k + 6] = Jc[sel]
+        Jc, ws = Jc[sel], w[sel]
+        Jcw = Jc * ws[:, None]
+        H[k:k + 6, k:k + 6] += Jcw.T @ Jc
         if Jb is not None:
             j = 6 * (K + o.body)
-            J[:, j:j + 6] = Jb[sel]
-        H += (J * w[sel, None]).T @ J
+            Jb = Jb[sel]
+            H[k:k + 6, j:j + 6] += Jcw.T @ Jb
+            H[j:j + 6, k:k + 6] += Jb.T @ Jcw
+            H[j:j + 6, j:j + 6] += (Jb * ws[:, None]).T @ Jb
         ss[o.camera] += float(np.sum(r[sel] ** 2))
         n_in[o.camera] += int(sel.sum())
         lev[o.camera] += float(np.sum(np.sum((q[sel] - gc[o.camera]) ** 2, axis=1)))

@@ -28,6 +28,29 @@ def box_mesh(lo, hi) -> tuple[np.ndarray, np.ndarray]:
     return v, t
 
 
+def merge_meshes(meshes: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+    """One (vertices, triangles) of several meshes."""
+    vs, ts, n = [], [], 0
+    for v, t in meshes:
+        vs.append(np.asarray(v, float))
+        ts.append(np.asarray(t, np.int64) + n)
+        n += len(v)
+    return np.vstack(vs), np.vstack(ts)
+
+
+def raycasting_scene(meshes: list[tuple[np.ndarray, np.ndarray]]):
+    """An open3d RaycastingScene of world meshes (for `raycast_depth`)."""
+    import open3d as o3d
+
+    scene = o3d.t.geometry.RaycastingScene()
+    for v, t in meshes:
+        m = o3d.t.geometry.TriangleMesh()
+        m.vertex.positions = o3d.core.Tensor(np.asarray(v, np.float32))
+        m.triangle.indices = o3d.core.Tensor(np.asarray(t, np.int32))
+        scene.add_triangles(m)
+    return scene
+
+
 def ring_camera_poses(center, radius: float, height: float, azimuths_deg) -> list[np.ndarray]:
     """X_WC of cameras on a horizontal ring around `center`, looking at it."""
     c = np.asarray(center, float)

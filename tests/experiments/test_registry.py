@@ -15,6 +15,7 @@ def test_every_registered_cell_loads_with_its_experiments():
     assert list(cells) == list(registry.CELL_MODULES)
     names = list(registry.experiments())
     assert names == ["dc-motor-smc", "sanding-approach", "sanding-boundary", "sanding-manual-auto", "sanding-random-push",
+                     "sanding-camera-bump",
                      "guided-treatment", "guided-chattering", "bimanual-wr-boundary", "bimanual-wr-orientation",
                      "bimanual-str-boundary", "bimanual-moving-boundary", "bimanual-push", "bimanual-tilt",
                      "bimanual-teleop"]

@@ -10,31 +10,15 @@ from hrc_drake.vision.extrinsic_calibration import (GridSurface, MeshSurface, Ob
                                                     pose_difference, solve_extrinsics)
 from hrc_drake.vision.icp import so3_exp
 from hrc_drake.vision.pinhole import PinholeIntrinsics, raycast_depth, valid_depth_mask
-from hrc_drake.vision.synthetic import box_mesh, ring_camera_poses, transform_points
+from hrc_drake.vision.synthetic import (box_mesh, merge_meshes, raycasting_scene, ring_camera_poses,
+                                        transform_points)
 from hrc_drake.vision.workpiece_model import ClosestPointGrid
 
 INTR = PinholeIntrinsics(width=256, height=212, fx=182.75, fy=182.75, cx=128.0, cy=106.0)
 
 
-def _scene(meshes):
-    import open3d as o3d
-
-    scene = o3d.t.geometry.RaycastingScene()
-    for v, t in meshes:
-        m = o3d.t.geometry.TriangleMesh()
-        m.vertex.positions = o3d.core.Tensor(np.asarray(v, np.float32))
-        m.triangle.indices = o3d.core.Tensor(np.asarray(t, np.int32))
-        scene.add_triangles(m)
-    return scene
 
 
-def _merge(meshes):
-    vs, ts, n = [], [], 0
-    for v, t in meshes:
-        vs.append(v)
-        ts.append(t + n)
-        n += len(v)
-    return np.vstack(vs), np.vstack(ts)
 
 
 def _arm(k: int):
@@ -46,7 +30,7 @@ def _arm(k: int):
     for lo, hi in (((-0.05, -0.05, -0.25), (0.05, 0.05, 0.25)), ((0.05, -0.04, 0.15), (0.35, 0.04, 0.23))):
         v, t = box_mesh(lo, hi)
         parts.append((v @ R.T + base, t))
-    return _merge(parts)
+    return merge_meshes(parts)
 
 
 def _perturbed(X, rot_deg, pos, rng):
@@ -81,7 +65,7 @@ def test_joint_calibration_recovers_cameras_and_workpiece(rot_deg, pos, seed):
     obs = []
     for k in range(6):
         arm = _arm(k)
-        depths = [raycast_depth(_scene([arm, (transform_points(X_WB, wp[0]), wp[1])]), INTR, X) for X in true]
+        depths = [raycast_depth(raycasting_scene([arm, (transform_points(X_WB, wp[0]), wp[1])]), INTR, X) for X in true]
         arm_s = MeshSurface(*arm)
         for c, d in enumerate(depths):
             p = _points_C(d, noise, np.random.default_rng(100 * k + c))
@@ -103,7 +87,7 @@ def test_one_pose_of_a_box_leaves_a_camera_unconstrained_and_says_so():
     information matrix shows it (a near-zero eigenvalue, a huge condition number)."""
     true = ring_camera_poses([0.0, 0.0, 0.0], 1.5, 1.5, [0.0])
     plane = box_mesh((-0.4, -0.4, -0.02), (0.4, 0.4, 0.0))
-    d = raycast_depth(_scene([plane]), INTR, true[0])
+    d = raycast_depth(raycasting_scene([plane]), INTR, true[0])
     sol = solve_extrinsics([Observation(0, _points_C(d), MeshSurface(*plane))], true)
     assert sol.cameras[0].eigenvalues[0] < 1e-6 * sol.cameras[0].eigenvalues[-1]
     assert sol.cameras[0].condition > 1e6
@@ -113,7 +97,7 @@ def test_a_camera_that_sees_nothing_is_kept_and_reported():
     true = ring_camera_poses([0.0, 0.0, 0.4], 1.6, 1.0, [0.0, 135.0])
     arm = _arm(0)
     s = MeshSurface(*arm)
-    d = raycast_depth(_scene([arm]), INTR, true[0])
+    d = raycast_depth(raycasting_scene([arm]), INTR, true[0])
     sol = solve_extrinsics([Observation(0, _points_C(d), s), Observation(1, np.zeros((0, 3)), s)], true)
     assert sol.cameras[1].inliers == 0 and np.isinf(sol.cameras[1].condition)
     assert np.array_equal(sol.cameras[1].X_WC, true[1])

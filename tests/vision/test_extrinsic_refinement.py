@@ -15,20 +15,14 @@ from hrc_drake.vision.extrinsic_refinement import (CAMERA_DROPPED, CAMERA_RECALI
                                                    refine_extrinsics)
 from hrc_drake.vision.icp import so3_exp
 from hrc_drake.vision.pinhole import PinholeIntrinsics, raycast_depth, valid_depth_mask
-from hrc_drake.vision.synthetic import box_mesh, ring_camera_poses, transform_points
+from hrc_drake.vision.synthetic import (box_mesh, merge_meshes, raycasting_scene, ring_camera_poses,
+                                        transform_points)
 from hrc_drake.vision.workpiece_model import ClosestPointGrid
 
 INTR = PinholeIntrinsics(width=200, height=160, fx=143.0, fy=143.0, cx=100.0, cy=80.0)
 TRUE = ring_camera_poses([0.0, 0.0, 0.3], 1.6, 1.0, [0.0, 135.0, -135.0])
 
 
-def _merge(parts):
-    vs, ts, n = [], [], 0
-    for v, t in parts:
-        vs.append(v)
-        ts.append(t + n)
-        n += len(v)
-    return np.vstack(vs), np.vstack(ts)
 
 
 def _turned(mesh, w, c):
@@ -38,23 +32,11 @@ def _turned(mesh, w, c):
 
 # A workpiece of three boxes turned differently (every motion of a camera shows in its view) and
 # an arm of two links.
-WP = _merge([box_mesh((-0.35, -0.25, 0.0), (0.35, 0.25, 0.08)),
+WP = merge_meshes([box_mesh((-0.35, -0.25, 0.0), (0.35, 0.25, 0.08)),
              _turned(box_mesh((-0.25, -0.1, 0.08), (0.05, 0.1, 0.2)), [0.0, 0.0, 0.6], np.array([-0.1, 0, 0.14])),
              _turned(box_mesh((0.1, -0.2, 0.08), (0.3, 0.0, 0.16)), [0.3, 0.2, -0.4], np.array([0.2, -0.1, 0.12]))])
-ARM = _merge([box_mesh((-0.05, -0.05, 0.2), (0.05, 0.35, 0.6)),
+ARM = merge_meshes([box_mesh((-0.05, -0.05, 0.2), (0.05, 0.35, 0.6)),
               _turned(box_mesh((-0.04, 0.3, 0.55), (0.25, 0.38, 0.63)), [0.0, 0.5, 0.3], np.array([0.1, 0.34, 0.59]))])
-
-
-def _scene():
-    import open3d as o3d
-
-    scene = o3d.t.geometry.RaycastingScene()
-    for v, t in (WP, ARM):
-        m = o3d.t.geometry.TriangleMesh()
-        m.vertex.positions = o3d.core.Tensor(np.asarray(v, np.float32))
-        m.triangle.indices = o3d.core.Tensor(np.asarray(t, np.int32))
-        scene.add_triangles(m)
-    return scene
 
 
 def _bumped(X, deg):
@@ -66,7 +48,7 @@ def _bumped(X, deg):
 def _points(true_poses, seed):
     """Per camera, its points in its own frame (1 mm depth noise)."""
     rng = np.random.default_rng(seed)
-    scene = _scene()
+    scene = raycasting_scene([WP, ARM])
     out = []
     for X in true_poses:
         d = raycast_depth(scene, INTR, X)

@@ -45,14 +45,20 @@ the workpiece's origin). (One log group at the camera rate:
 
 from __future__ import annotations
 
+import sys
+
 from hrc_drake.cells.common.pose_source import PoseSourcePorts
 from hrc_drake.cells.sanding.parts import SandingCellParts
 from hrc_drake.outputs import SignalRecorder
 from hrc_drake.perception.add_vision import add_vision
-from hrc_drake.perception.camera_calibration import CalibrationReference
+from hrc_drake.perception.camera_calibration import CalibrationReference, calibration_line
 from hrc_drake.perception.operator_occluder import add_operator_hand_geometry
 from hrc_drake.perception.workpiece_pose_estimator import DIAGNOSTIC_INDEX as D
 from hrc_drake.perception.workpiece_pose_estimator import EXTRINSIC_ERROR_BLOCKS
+
+def _stderr(line: str) -> None:
+    print(line, file=sys.stderr, flush=True)
+
 
 #: The "vision" signals of the worker process (pipeline = process), in the order of the
 #: VisionPipeline's "worker" output.
@@ -77,7 +83,10 @@ def camera_pose_source(parts: SandingCellParts) -> PoseSourcePorts:
     if parts.q0 is not None:
         others = [(parts.stand, parts.stand_q0)] if parts.stand_q0 is not None else []
         reference = CalibrationReference(parts.robot, [parts.robot, parts.tool], parts.q0, others)
-    ports = add_vision(parts.builder, plant, sg, body, parts.mesh, cam, reference)
+    ports = add_vision(parts.builder, plant, sg, body, parts.mesh, cam, reference,
+                       log=parts.calibration_log or _stderr)
+    if ports["calibration"] is not None:
+        (parts.calibration_log or _stderr)(calibration_line(ports["calibration"]))
     diag = ports["diagnostics"]
     # One row per camera frame; every port is the estimator's / network's state, so held=True:
     # row k = the values right after the update at the k-th camera instant.

@@ -65,11 +65,12 @@ NUM_JOINTS = 6
 def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
                        operator_script: OperatorScript | None = None,
                        relocation_script: RelocationScript | None = None, seed: int = 0,
-                       live_hand: bool = False) -> Cell:
+                       live_hand: bool = False, calibration_log=None) -> Cell:
     """Builds the sanding-cell diagram (module docstring): cfg validated here; with `meshcat`
     the scene and overlays are drawn; the operator and stand follow their scripts (default:
     nobody, still); `seed` seeds the guidance sensor's noise. live_hand (needs `meshcat`): the
-    operator is the person at the Meshcat page (MeshcatHand) instead of the script."""
+    operator is the person at the Meshcat page (MeshcatHand) instead of the script.
+    calibration_log: takes the camera calibration's progress lines (default: stderr)."""
     if live_hand and meshcat is None:
         raise ValueError("build_sanding_cell: live_hand needs a meshcat")
     cfg.validate()
@@ -89,7 +90,7 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     builder.Connect(plant.get_body_poses_output_port(), true_pose.get_input_port(0))
     pose_src = POSE_SOURCES[cfg.vision.mode](SandingCellParts(
         cfg, builder, plant, scene_graph, scene.robot, scene.tool, scene.stand, scene.panel, mesh,
-        true_pose, meshcat, operator_script, q0=q0, stand_q0=stand_q0))
+        true_pose, meshcat, operator_script, q0=q0, stand_q0=stand_q0, calibration_log=calibration_log))
     X_WO = pose_src.X_WO
     if cfg.vision.pose_smoothing > 0.0:
         smoother = builder.AddNamedSystem("workpiece_pose_smoother", PoseSmoother(T_s, cfg.vision.pose_smoothing))

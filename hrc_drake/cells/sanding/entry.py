@@ -9,6 +9,7 @@ from hrc_drake.cells.sanding.cell import build_sanding_cell
 from hrc_drake.cells.sanding.physics_floor import build_sanding_physics_floor
 from hrc_drake.cells.sanding.config import SandingCellConfig
 from hrc_drake.cells.sanding.experiments import SandingApproach, SandingBoundary, SandingManualAuto
+from hrc_drake.cells.sanding.camera_bump import SandingCameraBump
 from hrc_drake.cells.sanding.random_push import SandingRandomPush
 from hrc_drake.experiments.cell_entry import CellEntry
 
@@ -22,7 +23,8 @@ def default_diagram() -> Diagram:
 
 
 CELL = CellEntry(name="sanding_cell",
-                 experiments=lambda: [SandingApproach(), SandingBoundary(), SandingManualAuto(), SandingRandomPush()],
+                 experiments=lambda: [SandingApproach(), SandingBoundary(), SandingManualAuto(), SandingRandomPush(),
+                                      SandingCameraBump()],
                  diagram=default_diagram, bench_cases=cases,
                  physics_floor=build_sanding_physics_floor, floor_experiment="sanding-boundary",
                  floor_overrides=("vision.mode=ground_truth",))

@@ -23,6 +23,7 @@ from hrc_drake.cells.common.runtime import Cell, meshcat_if_needed
 from hrc_drake.cells.sanding.cell import build_sanding_cell
 from hrc_drake.cells.common.live_session import LiveAction
 from hrc_drake.cells.sanding.camera_checks import camera_checks, camera_metrics, camera_notes
+from hrc_drake.cells.sanding.camera_figures import extrinsics_figure
 from hrc_drake.cells.sanding.checks import (
     approach_checks,
     boundary_checks,
@@ -244,6 +245,17 @@ class SandingExperiment(Experiment):
         return (constraint_notes(metrics, cfg) + pose_estimate_notes(metrics) + worker_notes(signals)
                 + camera_notes(signals, cfg))
 
+    def calibrate_cameras(self, cfg: SandingCellConfig, log):
+        """Builds the cell with the camera network and the calibration with the robot on, and
+        returns the calibration's report (hrc_drake/perception/camera_calibration.py)."""
+        cfg = copy.deepcopy(cfg)
+        cfg.vision.mode = "cameras"
+        cfg.vision.cameras.calibration.mode = "robot"
+        cfg.validate()
+        cell = build_sanding_cell(cfg, operator_script=self.operator_script(cfg),
+                                  relocation_script=self.relocation_script(), calibration_log=log)
+        return cell.systems["camera_calibration"]
+
     def checks(self, signals: dict[str, np.ndarray], cfg: SandingCellConfig) -> list:
         """The experiment's CHECKS, then the camera network's (hrc_drake/cells/sanding/camera_checks.py)."""
         return super().checks(signals, cfg) + camera_checks(signals, cfg)
@@ -257,6 +269,9 @@ class SandingExperiment(Experiment):
                                         Path(fig_dir) / "constraints.png",
                                         f"{self.name}: Level 1 constraints (level1.activation = "
                                         f"{cfg.level1.activation})"))
+        paths += extrinsics_figure(signals, cfg, Path(fig_dir) / "camera_extrinsics.png",
+                                   f"{self.name}: the cameras' believed poses and the workpiece estimate "
+                                   f"(calibration.mode = {cfg.vision.cameras.calibration.mode})")
         return paths
 
 

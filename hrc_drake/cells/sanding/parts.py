@@ -35,3 +35,4 @@ class SandingCellParts:
     operator_script: OperatorScript | None = None
     q0: Any = None                # the arm's start configuration (the camera calibration moves around it)
     stand_q0: Any = None          # the stand's start positions
+    calibration_log: Any = None   # takes the camera calibration's progress lines (None: stderr)

@@ -40,7 +40,8 @@ def test_sanding_approach(tmp_path):
     cfg, res, checks = _run(SandingApproach(), tmp_path)
     failed = [f"{c.name}={c.value:.4g} ({c.limit})" for c in checks.values() if not c.passed]
     assert not failed, failed
-    assert len(checks) == 7
+    assert len(checks) == 10
+    assert {"pose_estimate_error", "pose_estimate_rotation", "extrinsics_after_calibration"} <= set(checks)
     s = res.signals
     t = s["robot/time"]
     # The weight is placed at 2.3 s: automatic (hold) before, manual after.
