@@ -109,10 +109,14 @@ VALID_BY_DESIGN: dict[tuple[str, str, str], str] = {
     ("sanding_cell", "vision.cameras.noise.dropout", "0"): "no random dropout",
     ("sanding_cell", "vision.cameras.noise.edge_dropout", "0"): "no edge dropout",
     ("sanding_cell", "vision.cameras.noise.seed", "0"): "a seed (the default)",
-    ("sanding_cell", "vision.cameras.calibration_error.position_std", "0"): "perfect calibration (the default)",
-    ("sanding_cell", "vision.cameras.calibration_error.rotation_std_deg", "0"): "perfect calibration "
-                                                                                "(the default)",
+    ("sanding_cell", "vision.cameras.calibration_error.position_std", "0"): "the cameras mounted exactly where "
+                                                                            "the cell believes",
+    ("sanding_cell", "vision.cameras.calibration_error.rotation_std_deg", "0"): "the cameras mounted exactly "
+                                                                                "where the cell believes",
     ("sanding_cell", "vision.cameras.calibration_error.seed", "0"): "a seed (the default)",
+    ("sanding_cell", "vision.cameras.calibration.seed", "0"): "a seed (the default)",
+    ("sanding_cell", "vision.cameras.calibration.refine.min_eigenvalue", "0"): "any conditioning is refined "
+                                                                               "(min_inliers still applies)",
     ("sanding_cell", "vision.cameras.work_volume_center", "0"): "the crop box around the origin: fewer "
                                                                 "than min_points = no data, stale",
     ("sanding_cell", "vision.cameras.work_volume_center", "-1"): "a crop box below the floor: no points, "

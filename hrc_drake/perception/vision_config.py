@@ -68,9 +68,10 @@ class DepthCameraConfig:
 
 @dataclass
 class CalibrationErrorConfig:
-    """Extrinsic calibration error: the network back-projects with X_WC ⊕ error (Gaussian, seeded;
-    default 0: perfectly calibrated cameras). Sets how far the estimate can be from the truth
-    independently of the registration: a real multi-camera cell has ~1 mm / 0.1° residuals."""
+    """How far the cell's belief of every camera's pose is from where it is mounted, before any
+    calibration: the true pose X_WC ⊕ error (Gaussian per axis, seeded; default 0 here, 0.1° and
+    2 mm in the sanding cell). Without a calibration (CameraCalibrationConfig.mode = "none") the
+    network back-projects with that belief, which moves the estimate by about as much."""
 
     position_std: float = 0.0
     rotation_std_deg: float = 0.0
@@ -396,7 +397,7 @@ class VisionConfig:
         positive("calibration.spread", cal.spread)
         if not (math.isfinite(cal.spread) and cal.spread <= math.pi):
             raise ConfigError(f"{prefix}.calibration.spread: at most pi rad (got {cal.spread})")
-        nonnegative("calibration.clearance", cal.clearance)
+        positive("calibration.clearance", cal.clearance)
         seed("calibration.seed", cal.seed)
         rf = cal.refine
         for name in ("period", "bump_threshold", "settle_threshold", "drop_after", "max_correction",

@@ -135,3 +135,21 @@ def test_refinement_settings_are_validated():
                                ("vision.cameras.calibration.mode", "file", "calibration.file")):
         with pytest.raises(ConfigError, match=needle):
             apply_overrides(cfg, [f"{key}={value}"]).validate()
+
+
+def test_the_bump_and_the_refinement_give_the_same_numbers_inline_and_in_the_worker(tmp_path):
+    """The refinement runs in the estimator (inline) or in the vision worker (process) with the
+    same one-frame delays, and a bump moves the in-diagram sensors (a cell event) or the worker's
+    own: the same estimate and the same camera status either way."""
+    out = {}
+    for pipe in ("inline", "process"):
+        run = run_experiment("sanding-approach", tmp_path / pipe, duration=1.2, figures=False, replay=False,
+                             overrides=[f"vision.cameras.pipeline={pipe}",
+                                        "faults.cameras=[{camera: cam2, kind: bump, t_start: 0.3, "
+                                        "rotation_deg: [0.0, 0.5, 0.0]}]"])
+        out[pipe] = run.signals
+    a, b = out["inline"], out["process"]
+    np.testing.assert_allclose(a["workpiece/X_est"], b["workpiece/X_est"], atol=1e-9)
+    np.testing.assert_array_equal(a["vision/camera_status"], b["vision/camera_status"])
+    np.testing.assert_allclose(a["vision/extrinsic_error"], b["vision/extrinsic_error"], atol=1e-9)
+    assert np.any(a["vision/camera_status"][:, 2] == 1)       # the bump was seen in both
