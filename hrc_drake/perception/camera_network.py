@@ -93,7 +93,6 @@ class CameraNetwork(LeafSystem):
         self._masks = {}
         # Constants of the configuration (pixel rays in world, work-box pixels), not state.
         self._projectors = [CameraProjector(intr, c.X_WC_calibrated, self._lo, self._hi, stride) for c in self._cams]
-        self._projector_cache: list[dict] = [{} for _ in self._cams]
         self._refine_points = int(refine_points)
         self._ports = [self.DeclareAbstractInputPort(f"depth_{c.name}", Value(ImageDepth32F(intr.width, intr.height)))
                        for c in self._cams]
@@ -112,20 +111,15 @@ class CameraNetwork(LeafSystem):
     def cameras(self) -> list[CameraSpec]:
         return list(self._cams)
 
-    def _projector(self, i: int, X_WC: np.ndarray) -> CameraProjector:
-        """The projector of camera i for the believed pose X_WC (built once per pose; the last
-        few are kept)."""
-        if X_WC is self._cams[i].X_WC_calibrated or np.array_equal(X_WC, self._cams[i].X_WC_calibrated):
-            return self._projectors[i]
-        key = np.asarray(X_WC, float).tobytes()
-        cache = self._projector_cache[i]
-        pr = cache.get(key)
-        if pr is None:
-            pr = CameraProjector(self._intr, X_WC, self._lo, self._hi, self._stride)
-            if len(cache) >= 4:
-                cache.pop(next(iter(cache)))
-            cache[key] = pr
-        return pr
+    def _correction(self, i: int, X_WC: np.ndarray) -> np.ndarray | None:
+        """The rigid change from camera i's projector pose (its believed pose at the start) to
+        the belief X_WC, applied to its back-projected points (None: no change). The crop to the
+        work volume stays the one of the start belief (a box boundary in free space moved by the
+        correction, a few millimetres at most); the points themselves are exactly X_WC's."""
+        X0 = self._cams[i].X_WC_calibrated
+        if X_WC is X0 or np.array_equal(X_WC, X0):
+            return None
+        return X_WC @ np.linalg.inv(X0)
 
     def capture(self, context, extrinsics: ExtrinsicsState | None = None,
                 reference_poses: np.ndarray | None = None) -> PointCloudFrame:
@@ -153,14 +147,15 @@ class CameraNetwork(LeafSystem):
             images.append((np.asarray(img.data).reshape(img.height(), img.width()), mask))
         t1, c1 = time.perf_counter(), time.process_time()
         X_bel = (list(extrinsics.X_WC) if extrinsics is not None else [c.X_WC_calibrated for c in self._cams])
-        projectors = [self._projector(i, X) for i, X in enumerate(X_bel)]
+        corrections = [self._correction(i, X) for i, X in enumerate(X_bel)]
         excluded = extrinsics.excluded() if extrinsics is not None else None
         own: list = []
         if self._refine_points > 0:
-            P, counts, ok, own = merge_cloud(images, projectors, self._noise, frame, self._voxel, excluded,
-                                             self._refine_points)
+            P, counts, ok, own = merge_cloud(images, self._projectors, self._noise, frame, self._voxel, excluded,
+                                             self._refine_points, corrections)
         else:
-            P, counts, ok = merge_cloud(images, projectors, self._noise, frame, self._voxel, excluded)
+            P, counts, ok = merge_cloud(images, self._projectors, self._noise, frame, self._voxel, excluded,
+                                        corrections=corrections)
         ref = np.zeros((0, 4, 4)) if reference_poses is None else np.asarray(reference_poses, float)
         return PointCloudFrame(points=P, t_capture=t, camera_points=counts, camera_ok=ok,
                                camera_positions=np.array([X[:3, 3] for X in X_bel]),

@@ -102,7 +102,7 @@ class ExtrinsicRefinementConfig:
     drop_after: float = 5.0
     max_correction: float = 0.1
     max_rotation_deg: float = 5.0
-    max_points: int = 2000
+    max_points: int = 1000
     min_inliers: int = 200
     min_eigenvalue: float = 1e-4
 

@@ -160,11 +160,14 @@ def voxel_downsample(points: np.ndarray, voxel: float) -> np.ndarray:
 
 def merge_cloud(images: list[tuple[np.ndarray | None, np.ndarray | None]], projectors: list[CameraProjector],
                 noise: DepthNoiseConfig, frame: int, voxel: float, excluded: list[bool] | None = None,
-                keep_points: int = 0) -> tuple[np.ndarray, list[int], list[bool]] | tuple:
+                keep_points: int = 0, corrections: list[np.ndarray | None] | None = None
+                ) -> tuple[np.ndarray, list[int], list[bool]] | tuple:
     """Merged, voxel-downsampled world cloud of one frame from (depth or None if blocked, mask)
     per camera; returns (points, points per camera, camera ok). excluded: cameras whose points
     are not merged (they count as not ok). keep_points > 0: also returns, per camera, at most
-    that many of its points (evenly strided) in its own frame (empty for a blocked camera)."""
+    that many of its points (evenly strided) in its own frame (empty for a blocked camera).
+    corrections: per camera a 4×4 applied to its world points after the projector (a belief of
+    its pose other than the projector's; None = none)."""
     pts, counts, ok, own = [], [], [], []
     for i, (depth, mask) in enumerate(images):
         if depth is None:
@@ -177,6 +180,9 @@ def merge_cloud(images: list[tuple[np.ndarray | None, np.ndarray | None]], proje
             q = p if len(p) <= keep_points else p[::int(np.ceil(len(p) / keep_points))]
             X = projectors[i].X_WC
             own.append((q - X[:3, 3]) @ X[:3, :3])
+        D = corrections[i] if corrections is not None else None
+        if D is not None and len(p):
+            p = p @ D[:3, :3].T + D[:3, 3]
         if excluded is not None and excluded[i]:
             counts.append(len(p))
             ok.append(False)

@@ -203,11 +203,12 @@ def _rows(obs: list[Observation], X_WC: list[np.ndarray], X_WB: list[np.ndarray]
 
 def solve_extrinsics(observations: list[Observation], X_WC0: list[np.ndarray],
                      X_WB0: list[np.ndarray] = (), stages: tuple[IcpStage, ...] = CALIBRATION_STAGES,
-                     tol: float = 1e-7, min_inliers: int = 50, fixed_cameras: tuple[int, ...] = ()
-                     ) -> ExtrinsicSolution:
+                     tol: float = 1e-7, min_inliers: int = 50, fixed_cameras: tuple[int, ...] = (),
+                     prefilter: bool = True) -> ExtrinsicSolution:
     """Joint Gauss-Newton of all cameras (and free bodies) from X_WC0 (and X_WB0); see the module
     docstring. fixed_cameras: cameras kept at their start pose (they still constrain the free
-    bodies; used by the online refinement to hold the trusted cameras). Raises ValueError on
+    bodies). prefilter: at each stage's start, drop the points farther than twice its gate
+    (fewer queries in its iterations; not worth it for a few points). Raises ValueError on
     bad input; a camera with fewer than `min_inliers` inliers is kept where it is and reported
     with zero information (condition inf)."""
     K = len(X_WC0)
@@ -232,11 +233,13 @@ def solve_extrinsics(observations: list[Observation], X_WC0: list[np.ndarray],
         # Points farther than twice the gate at the stage's start cannot come within it during
         # the stage (its increments are below the gate): only the others are matched again.
         g_cam, g_body = centroids()
-        stage_obs = []
-        for (w, r, Jc, Jb, q), o in zip(_rows(observations, X_WC, X_WB, g_cam, g_body,
-                                              IcpStage(2.0 * st.gate, 1e9, 1)), observations):
-            keep = w > 0
-            stage_obs.append(o if keep.all() else Observation(o.camera, o.points_C[keep], o.surface, o.body))
+        stage_obs = observations
+        if prefilter:
+            stage_obs = []
+            for (w, r, Jc, Jb, q), o in zip(_rows(observations, X_WC, X_WB, g_cam, g_body,
+                                                  IcpStage(2.0 * st.gate, 1e9, 1)), observations):
+                keep = w > 0
+                stage_obs.append(o if keep.all() else Observation(o.camera, o.points_C[keep], o.surface, o.body))
         for _ in range(st.iterations):
             g_cam, g_body = centroids()
             H = np.zeros((n_par, n_par))

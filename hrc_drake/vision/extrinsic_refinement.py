@@ -2,20 +2,22 @@
 is bumped on its mount (pure numpy / open3d; VisionConfig.calibration.refine).
 
 After the calibration before work (hrc_drake/perception/camera_calibration.py) a real cell's
-cameras still drift and get knocked. Every `period` seconds of capture time, for the frame just
-registered, each camera's own points (camera frame, at most max_points) are registered against
-the known geometry it sees: the workpiece at the pose just estimated and the arm at the joint
-state of the capture (hrc_drake/vision/extrinsic_calibration.py, one camera, coarse to fine:
-3 cm then 1 cm gates). The result X_new moves the camera's points by e (rms, m) from where the
-current belief X puts them. Then, per camera status:
+cameras still drift and get knocked. The cameras are refined one at a time, in turn, so that each
+is refined every `period` seconds of capture time: for the frame just registered, the camera's
+own points (camera frame, at most max_points) are registered against the known geometry it sees:
+the workpiece at the pose just estimated and the arm at the joint state of the capture
+(hrc_drake/vision/extrinsic_calibration.py, one camera: a 1.5 cm gate for a trusted camera,
+3 cm then 1 cm for one being re-estimated). The result X_new moves the camera's points by e
+(rms, m) from where the current belief X puts them; the decisions compare it with the other
+cameras' last e. Then, per camera status:
 
-- trusted (its points make the workpiece estimate): if the camera with the largest e has
-  e > bump_threshold while every other trusted camera's e is below half of it (the others agree
-  with each other and the estimate; with fewer than three trusted cameras nothing is
-  attributed), it counts; after bump_frames refinements in a row it is "recalibrating":
-  out of the estimate, its belief set to X_new. When every trusted camera has e ≤
-  bump_threshold (a quiet refinement), each belief moves `gain` of the way to X_new (slowly:
-  one frame's result is mostly noise); otherwise the trusted beliefs stay.
+- trusted (its points make the workpiece estimate): if its e > bump_threshold while every
+  other trusted camera's e is below half of it (the others agree with each other and the
+  estimate; with fewer than three trusted cameras nothing is attributed), it counts; after
+  bump_frames of its refinements in a row it is "recalibrating": out of the estimate, its
+  belief set to X_new. When its e and every other trusted camera's are ≤ bump_threshold (a
+  quiet refinement), its belief moves `gain` of the way to X_new (slowly: one frame's result is
+  mostly noise); otherwise it stays.
 - recalibrating: its belief is set to X_new at every refinement (the estimate now comes from
   the other cameras, so the reference is unbiased); after bump_frames refinements in a row
   with e < settle_threshold it is trusted again; if that takes longer than drop_after seconds
@@ -50,6 +52,9 @@ STATUS_NAMES = {CAMERA_TRUSTED: "trusted", CAMERA_RECALIBRATING: "recalibrating"
 
 #: Stages of one refinement (gate, Tukey width, iterations).
 REFINE_STAGES: tuple[IcpStage, ...] = (IcpStage(0.03, 0.02, 2), IcpStage(0.01, 0.006, 2))
+#: Stages of a trusted camera's refinement: its belief is within millimetres, one stage measures
+#: it (a bumped camera's large correction, or no fit at all, shows in it as well).
+REFINE_STAGES_TRUSTED: tuple[IcpStage, ...] = (IcpStage(0.015, 0.008, 2),)
 
 #: A camera with at least this many times min_inliers points that cannot be registered on the
 #: known geometry is "lost" (e = inf): knocked so far that what it sees does not match.
@@ -71,7 +76,7 @@ class RefineParams:
     drop_after: float = 5.0
     max_correction: float = 0.1
     max_rotation: float = math.radians(5.0)
-    max_points: int = 2000
+    max_points: int = 1000
     min_inliers: int = 200
     min_eigenvalue: float = 1e-4
 
@@ -86,17 +91,47 @@ class ReferenceMesh:
     triangles: np.ndarray
 
 
-def reference_surface(meshes: list[ReferenceMesh], X_WF: np.ndarray) -> MeshSurface | None:
-    """The known geometry at poses X_WF (R, 4, 4) as one world surface (None without meshes)."""
+#: Points farther than this outside every part's bounding box are not matched to the arm (m):
+#: beyond the largest gate of REFINE_STAGES.
+BOX_MARGIN = 0.04
+
+
+class BoxedMeshSurface(MeshSurface):
+    """A MeshSurface of several parts that answers exact closest points only for the query points
+    inside one of the parts' bounding boxes grown by `margin` (the others: no match). Most of a
+    camera's points are on the workpiece, far from the arm: this skips their ray-casting queries."""
+
+    def __init__(self, vertices: np.ndarray, triangles: np.ndarray, boxes: np.ndarray, margin: float) -> None:
+        super().__init__(vertices, triangles)
+        self._lo = boxes[:, 0] - margin
+        self._hi = boxes[:, 1] + margin
+
+    def closest(self, points: np.ndarray):
+        p = np.asarray(points, float)
+        near = np.any(np.all((p[:, None, :] >= self._lo[None]) & (p[:, None, :] <= self._hi[None]), axis=2), axis=1)
+        c = p.copy()
+        n = np.zeros_like(p)
+        ok = np.zeros(len(p), bool)
+        if near.any():
+            c[near], n[near], ok[near] = super().closest(p[near])
+        return c, n, ok
+
+
+def reference_surface(meshes: list[ReferenceMesh], X_WF: np.ndarray, margin: float = BOX_MARGIN
+                      ) -> MeshSurface | None:
+    """The known geometry at poses X_WF (R, 4, 4) as one world surface (None without meshes),
+    matching only points within `margin` of a part's bounding box."""
     if not meshes or len(X_WF) == 0:
         return None
-    vs, ts, n = [], [], 0
+    vs, ts, boxes, n = [], [], [], 0
     for m in meshes:
         X = X_WF[m.frame]
-        vs.append(m.vertices_F @ X[:3, :3].T + X[:3, 3])
+        v = m.vertices_F @ X[:3, :3].T + X[:3, 3]
+        vs.append(v)
         ts.append(m.triangles + n)
-        n += len(m.vertices_F)
-    return MeshSurface(np.vstack(vs), np.vstack(ts))
+        boxes.append([v.min(axis=0), v.max(axis=0)])
+        n += len(v)
+    return BoxedMeshSurface(np.vstack(vs), np.vstack(ts), np.array(boxes), margin)
 
 
 class PosedSurface:
@@ -155,7 +190,8 @@ def initial_extrinsics(X_WC: list[np.ndarray]) -> ExtrinsicsState:
 
 
 def refinement_due(state: ExtrinsicsState, params: RefineParams, t_capture: float) -> bool:
-    return t_capture - state.t_last >= params.period - _T_EPS
+    """The cameras are refined one at a time, in turn, so that each is refined every `period`."""
+    return t_capture - state.t_last >= params.period / max(state.num_cameras, 1) - _T_EPS
 
 
 def _towards(X: np.ndarray, Y: np.ndarray, gain: float) -> np.ndarray:
@@ -171,70 +207,70 @@ def _towards(X: np.ndarray, Y: np.ndarray, gain: float) -> np.ndarray:
 
 
 def refine_extrinsics(state: ExtrinsicsState, params: RefineParams, t: float, points_C: list[np.ndarray],
-                      arm=None, workpiece=None) -> ExtrinsicsState:
-    """One refinement at capture time t (module docstring). points_C: per camera, its points in
-    the camera frame (empty: nothing seen); arm: world Surface of the known moving geometry (or
-    None); workpiece: world Surface of the workpiece at its estimate (or None: not registered
-    this frame)."""
+                      arm=None, workpiece=None, cameras: list[int] | None = None) -> ExtrinsicsState:
+    """One refinement at capture time t (module docstring) of the cameras in `cameras` (default:
+    all; the others' last corrections take part in the decisions). points_C: per camera, its
+    points in the camera frame (empty: nothing seen); arm: world Surface of the known moving
+    geometry (or None); workpiece: world Surface of the workpiece at its estimate (or None: not
+    registered this frame)."""
     t0 = time.perf_counter()
     K = state.num_cameras
+    which = list(range(K)) if cameras is None else [k for k in cameras if 0 <= k < K]
     surfaces = [s for s in (arm, workpiece) if s is not None]
     X = list(state.X_WC)
     status, count, since, corr = list(state.status), list(state.count), list(state.since), list(state.correction)
     events = list(state.events)
     X_new: list[np.ndarray | None] = [None] * K
-    e = [float("nan")] * K
+    measured: list[int] = []
     if surfaces:
-        for k in range(K):
+        for k in which:
             p = points_C[k] if k < len(points_C) else np.zeros((0, 3))
             if status[k] == CAMERA_DROPPED or len(p) < params.min_inliers:
                 continue
             if len(p) > params.max_points:
                 p = p[::int(math.ceil(len(p) / params.max_points))]
             obs = [Observation(0, p, s) for s in surfaces]
-            sol = solve_extrinsics(obs, [X[k]], stages=REFINE_STAGES, min_inliers=params.min_inliers).cameras[0]
+            stages = REFINE_STAGES_TRUSTED if status[k] == CAMERA_TRUSTED else REFINE_STAGES
+            sol = solve_extrinsics(obs, [X[k]], stages=stages, min_inliers=params.min_inliers,
+                                   prefilter=False).cameras[0]
             if sol.inliers < params.min_inliers or sol.eigenvalues[0] < params.min_eigenvalue:
                 if len(p) >= LOST_POINTS_FACTOR * params.min_inliers:
-                    e[k] = corr[k] = float("inf")  # plenty of points, not registrable on the known geometry
+                    corr[k] = float("inf")          # plenty of points, not registrable on the known geometry
+                    measured.append(k)
                 continue
             X_new[k] = sol.X_WC
-            e[k] = point_displacement(X[k], sol.X_WC, p)
-            corr[k] = e[k]
+            corr[k] = point_displacement(X[k], sol.X_WC, p)
+            measured.append(k)
 
     def set_status(k: int, s: int) -> None:
         status[k], count[k], since[k] = s, 0, t
         events.append((float(t), k, s))
 
-    trusted = [k for k in range(K) if status[k] == CAMERA_TRUSTED and not math.isnan(e[k])]
-    quiet = all(e[k] <= params.bump_threshold for k in trusted)
-    if not quiet and len(trusted) >= 3:
-        worst = max(trusted, key=lambda k: e[k])
-        others = [e[k] for k in trusted if k != worst]
-        if e[worst] > params.bump_threshold and max(others) < 0.5 * e[worst]:
-            count[worst] += 1
-            for k in trusted:
-                if k != worst:
+    e = corr
+    for k in measured:
+        if status[k] == CAMERA_TRUSTED:
+            others = [e[j] for j in range(K) if j != k and status[j] == CAMERA_TRUSTED and not math.isnan(e[j])]
+            if e[k] > params.bump_threshold:
+                if len(others) >= 2 and max(others) < 0.5 * e[k]:
+                    count[k] += 1
+                    if count[k] >= params.bump_frames:
+                        set_status(k, CAMERA_RECALIBRATING)
+                        if X_new[k] is not None:
+                            X[k] = X_new[k]
+                else:
                     count[k] = 0
-            if count[worst] >= params.bump_frames:
-                set_status(worst, CAMERA_RECALIBRATING)
-                if X_new[worst] is not None:
-                    X[worst] = X_new[worst]
-        else:
-            for k in trusted:
+            else:
                 count[k] = 0
+                if all(x <= params.bump_threshold for x in others):     # a quiet refinement
+                    X[k] = _towards(X[k], X_new[k], params.gain)
+        elif status[k] == CAMERA_RECALIBRATING and X_new[k] is not None and since[k] < t:
+            X[k] = X_new[k]                                  # (not at the refinement that flagged it)
+            count[k] = count[k] + 1 if e[k] < params.settle_threshold else 0
+            if count[k] >= params.bump_frames:
+                set_status(k, CAMERA_TRUSTED)
     for k in range(K):
-        if status[k] == CAMERA_TRUSTED and X_new[k] is not None:
-            if quiet:
-                count[k] = 0
-                X[k] = _towards(X[k], X_new[k], params.gain)
-        elif status[k] == CAMERA_RECALIBRATING:
-            if X_new[k] is not None and since[k] < t:    # (not at the refinement that flagged it)
-                X[k] = X_new[k]
-                count[k] = count[k] + 1 if e[k] < params.settle_threshold else 0
-                if count[k] >= params.bump_frames:
-                    set_status(k, CAMERA_TRUSTED)
-            if status[k] == CAMERA_RECALIBRATING and t - since[k] > params.drop_after:
-                set_status(k, CAMERA_DROPPED)
+        if status[k] == CAMERA_RECALIBRATING and t - since[k] > params.drop_after:
+            set_status(k, CAMERA_DROPPED)
         if status[k] != CAMERA_DROPPED:
             dp, dr = pose_difference(X[k], state.X_start[k])
             if dp > params.max_correction or dr > params.max_rotation:
@@ -271,4 +307,6 @@ def register_and_refine(model, tracker_params, refine: RefineParams | None, refe
     accepted = tracker.valid and tracker.t_estimate == frame.t_capture
     workpiece = PosedSurface(GridSurface(model.grid), tracker.X_WO) if accepted else None
     arm = reference_surface(reference, frame.reference_poses)
-    return tracker, refine_extrinsics(extrinsics, refine, frame.t_capture, frame.camera_points_C, arm, workpiece)
+    k = extrinsics.refinements % max(extrinsics.num_cameras, 1)
+    return tracker, refine_extrinsics(extrinsics, refine, frame.t_capture, frame.camera_points_C, arm, workpiece,
+                                      cameras=[k])
