@@ -301,8 +301,8 @@ def calibration_cases(fp, req, res, cell, cfg) -> list[BenchCase]:
     every camera registered on the arm and the door), and the whole calibration with the robot
     (hrc_drake/perception/camera_calibration.py, uncached)."""
     from hrc_drake.perception import camera_calibration as cc
-    from hrc_drake.vision.extrinsic_calibration import GridSurface
-    from hrc_drake.vision.extrinsic_refinement import PosedSurface, RefineParams, reference_surface, refine_extrinsics
+    from hrc_drake.vision.extrinsic_refinement import (RefineParams, WorkpieceReference, reference_surface,
+                                                       refine_extrinsics)
 
     frame = fp.capture(req.t_capture, req.X_WF, req.capture_extrinsics)
     params = fp.refine or RefineParams()
@@ -310,7 +310,7 @@ def calibration_cases(fp, req, res, cell, cfg) -> list[BenchCase]:
 
     def refine_fn():
         arm = reference_surface(fp.spec.reference, frame.reference_poses)
-        wp = PosedSurface(GridSurface(fp.model.grid), res.state.X_WO)
+        wp = WorkpieceReference(fp.model.grid, res.state.X_WO)
         return refine_extrinsics(req.extrinsics, params, 1.0, frame.camera_points_C, arm, wp)
 
     out = [BenchCase(f"extrinsics refinement step (3 cameras, {n} points, arm + door; every "
@@ -413,14 +413,16 @@ SUMMARY_KEY = "goal_update_p99"
 
 def _update_stats(s: dict) -> dict:
     """Wall ms of each camera update of one run's "vision" signals (rows after t = 0.1 s):
-    median / p95 / max of render, render + cloud, ICP, total (= render + cloud + ICP) and what the
-    simulation waited, the total's p99, the fraction of updates over one frame and the count."""
+    median / p95 / max of render, render + cloud, ICP, the extrinsics refinement (0 in the frames
+    without one), total (= render + cloud + ICP + refinement) and what the simulation waited, the
+    total's p99, the fraction of updates over one frame and the count."""
     rows_v = s["vision/time"] > 0.1
     rc = s["vision/render_cloud_ms"][rows_v]
     icp_ms = s["vision/icp_ms"][rows_v]
-    total = rc + icp_ms
+    ref_ms = s["vision/refine_ms"][rows_v] if "vision/refine_ms" in s else np.zeros_like(icp_ms)
+    total = rc + icp_ms + ref_ms
     return {"render": _stats(s["vision/render_ms"][rows_v]), "render_cloud": _stats(rc),
-            "icp": _stats(icp_ms), "total": _stats(total),
+            "icp": _stats(icp_ms), "refine": _stats(ref_ms), "total": _stats(total),
             "total_p99": float(np.percentile(total, 99)) if total.size else float("nan"),
             "wait": _stats(s["vision/wait_ms"][rows_v]) if "vision/wait_ms" in s else None,
             "over_frame_fraction": float(np.mean(total > GOALS["update_ms"])) if total.size else float("nan"),
@@ -468,7 +470,8 @@ def _print_report(rows: dict, quick: bool, stream) -> None:
             if u is None:
                 continue
             say(f"    per update, {label} panel ({u['frames']} frames): render {f1(u['render'])} ms, render + cloud "
-                f"{f1(u['render_cloud'])} ms, ICP {f1(u['icp'])} ms, total {f1(u['total'])} ms, p99 "
+                f"{f1(u['render_cloud'])} ms, ICP {f1(u['icp'])} ms, refinement {f1(u.get('refine', [0.0, 0.0, 0.0]))} ms, "
+                f"total {f1(u['total'])} ms, p99 "
                 f"{u.get('total_p99', float('nan')):.1f} ms"
                 + (f", simulation waited {f1(u['wait'])} ms" if u["wait"] else "")
                 + f"; {100 * u['over_frame_fraction']:.1f} % of the updates over {GOALS['update_ms']:g} ms")

@@ -161,6 +161,7 @@ def add_vision(builder: DiagramBuilder, plant: MultibodyPlant, scene_graph: Scen
     ports["calibration"] = report
     ports["cameras"] = specs
     ports["extrinsic_error"] = ext_mon.GetOutputPort("error")
+    ports["refine_ms"] = ext_mon.GetOutputPort("refine_ms")
     ports["events"] = events
     return ports
 

@@ -253,7 +253,8 @@ class ExtrinsicErrorMonitor(LeafSystem):
     0 before any) and the error at the workpiece: how far the belief puts the point p_W seen by
     the camera from where it is, |X_bel X_true⁻¹ p_W − p_W| (m), p_W = `p_W` (the workpiece's
     nominal origin)). True poses at the context time from `true_poses(t)` (the mounting moved by
-    bump faults)."""
+    bump faults). Output "refine_ms" (1): wall time of the refinement run with the last frame (0
+    when none ran; a diagnostic of this machine)."""
 
     def __init__(self, num_cameras: int, true_poses, p_W: np.ndarray) -> None:
         super().__init__()
@@ -262,6 +263,8 @@ class ExtrinsicErrorMonitor(LeafSystem):
         self._p = np.asarray(p_W, float)
         self._in = self.DeclareAbstractInputPort("extrinsics", AbstractValue.Make(initial_extrinsics([])))
         self.DeclareVectorOutputPort("error", 5 * self._k, self._calc)
+        self.DeclareVectorOutputPort("refine_ms", 1, lambda c, o: o.SetAtIndex(
+            0, 1e3 * self._in.Eval(c).wall_time))
 
     def _calc(self, context, output: BasicVector) -> None:
         e: ExtrinsicsState = self._in.Eval(context)

@@ -42,8 +42,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from hrc_drake.vision.extrinsic_calibration import (MeshSurface, Observation, point_displacement, pose_difference,
-                                                    solve_extrinsics)
+from hrc_drake.vision.extrinsic_calibration import MeshSurface, point_displacement, pose_difference
 from hrc_drake.vision.icp import IcpStage, so3_exp
 
 #: Camera status values (the "camera_status" signal).
@@ -52,9 +51,10 @@ STATUS_NAMES = {CAMERA_TRUSTED: "trusted", CAMERA_RECALIBRATING: "recalibrating"
 
 #: Stages of one refinement (gate, Tukey width, iterations).
 REFINE_STAGES: tuple[IcpStage, ...] = (IcpStage(0.03, 0.02, 2), IcpStage(0.01, 0.006, 2))
-#: Stages of a trusted camera's refinement: its belief is within millimetres, one stage measures
-#: it (a bumped camera's large correction, or no fit at all, shows in it as well).
-REFINE_STAGES_TRUSTED: tuple[IcpStage, ...] = (IcpStage(0.015, 0.008, 2),)
+#: Stages of a trusted camera's refinement: its belief is within millimetres, one Gauss-Newton
+#: iteration measures it (a bumped camera's large correction, or no fit at all, shows in it too;
+#: the slow gain averages the rest).
+REFINE_STAGES_TRUSTED: tuple[IcpStage, ...] = (IcpStage(0.015, 0.008, 1),)
 
 #: A camera with at least this many times min_inliers points that cannot be registered on the
 #: known geometry is "lost" (e = inf): knocked so far that what it sees does not match.
@@ -134,19 +134,77 @@ def reference_surface(meshes: list[ReferenceMesh], X_WF: np.ndarray, margin: flo
     return BoxedMeshSurface(np.vstack(vs), np.vstack(ts), np.array(boxes), margin)
 
 
-class PosedSurface:
-    """A surface given in a body frame (e.g. a workpiece model's closest-point grid), at pose
-    X_WB, as a world `Surface`."""
+@dataclass(frozen=True)
+class WorkpieceReference:
+    """The workpiece as a refinement reference: its model's closest-point grid (in its frame O,
+    hrc_drake/vision/workpiece_model.py) at the estimated pose X_WO."""
 
-    def __init__(self, surface, X_WB: np.ndarray) -> None:
-        self.surface = surface
-        self.X_WB = np.asarray(X_WB, float)
-        self._X_BW = np.linalg.inv(self.X_WB)
+    grid: object
+    X_WO: np.ndarray
 
-    def closest(self, points: np.ndarray):
-        q = points @ self._X_BW[:3, :3].T + self._X_BW[:3, 3]
-        c, n, ok = self.surface.closest(q)
-        return c @ self.X_WB[:3, :3].T + self.X_WB[:3, 3], n @ self.X_WB[:3, :3].T, ok
+
+def register_camera(points_C: np.ndarray, X_WC: np.ndarray, stages: tuple[IcpStage, ...],
+                    workpiece: WorkpieceReference | None, arm: MeshSurface | None
+                    ) -> tuple[np.ndarray, int, float]:
+    """One camera's points registered on the workpiece and the arm (point-to-plane,
+    Gauss-Newton, Tukey weights, coarse to fine), solved in the workpiece frame so that the
+    workpiece's rows are the compiled ones of the tracker (hrc_drake/vision/kernels.py
+    gauss_newton_system; the arm's few rows in numpy). Returns (the camera's new pose, and of the
+    last system solved: its inliers and the smallest eigenvalue of its normalised information,
+    rotation scaled by the points' rms lever arm, divided by the inliers)."""
+    from hrc_drake.vision import kernels as KN
+    from hrc_drake.vision.icp import _gauss_newton_update, _grid_args, tukey_weights
+
+    X_WO = workpiece.X_WO if workpiece is not None else np.eye(4)
+    T_OW = np.linalg.inv(X_WO)
+    A = T_OW @ X_WC                                    # camera frame -> O at the current belief
+    q = np.ascontiguousarray(points_C @ A[:3, :3].T + A[:3, 3])
+    g = q.mean(axis=0) if len(q) else np.zeros(3)
+    T = np.eye(4)                                      # the increment found, in O
+    gk = _grid_args(workpiece.grid) if workpiece is not None else None
+    R_OW = T_OW[:3, :3]
+
+    def system(st: IcpStage) -> tuple[np.ndarray, np.ndarray, int]:
+        H = np.zeros((6, 6))
+        b = np.zeros(6)
+        n_in = 0
+        if gk is not None:
+            Hd, bd = np.zeros((6, 6)), np.zeros(6)
+            n_in += KN.gauss_newton_system(q, np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]),
+                                           *gk, np.ascontiguousarray(g), st.gate * st.gate, st.kernel, Hd, bd)
+            H += Hd
+            b += bd
+        if arm is not None:
+            qq = q @ T[:3, :3].T + T[:3, 3]
+            pw = qq @ X_WO[:3, :3].T + X_WO[:3, 3]
+            c, n, ok = arm.closest(pw)
+            d = pw - c
+            r = np.einsum("ij,ij->i", d, n)
+            w = tukey_weights(r, st.kernel) * (ok & (np.einsum("ij,ij->i", d, d) <= st.gate ** 2))
+            sel = w > 0
+            if sel.any():
+                nO = n[sel] @ R_OW.T
+                J = np.hstack([np.cross(qq[sel] - g, nO), nO])
+                Jw = J * w[sel, None]
+                H += Jw.T @ J
+                b -= Jw.T @ r[sel]
+                n_in += int(sel.sum())
+        return H, b, n_in
+
+    n_in, H = 0, np.zeros((6, 6))
+    for st in stages:
+        for _ in range(st.iterations):
+            H, b, n_in = system(st)
+            if n_in < 6:
+                break
+            T, done = _gauss_newton_update(T, H, b, g, 1e-7)
+            if done:
+                break
+    # (inliers and information of the last system solved: one pass fewer than evaluating again)
+    L = float(np.sqrt(np.mean(np.sum((q - g) ** 2, axis=1)))) if len(q) else 1.0
+    S = np.diag([L, L, L, 1.0, 1.0, 1.0])
+    eig = float(np.linalg.eigvalsh(S @ H @ S / max(n_in, 1))[0]) if n_in else 0.0
+    return X_WO @ T @ A, int(n_in), eig
 
 
 @dataclass(frozen=True)
@@ -157,8 +215,8 @@ class ExtrinsicsState:
     CAMERA_* per camera. count: refinements in a row towards the next status change. since:
     time the status was entered (s). correction: e of the camera's last refinement (m; nan
     before any). t_last: capture time of the last refinement (-inf: none). refinements: count.
-    events: ((t, camera, status), ...) of every status change. wall_time: wall seconds the last
-    refinement took (diagnostic only)."""
+    events: ((t, camera, status), ...) of every status change. wall_time: wall seconds the
+    refinement with the last frame took (0 when that frame refined nothing; diagnostic only)."""
 
     X_WC: tuple
     X_start: tuple
@@ -211,35 +269,32 @@ def refine_extrinsics(state: ExtrinsicsState, params: RefineParams, t: float, po
     """One refinement at capture time t (module docstring) of the cameras in `cameras` (default:
     all; the others' last corrections take part in the decisions). points_C: per camera, its
     points in the camera frame (empty: nothing seen); arm: world Surface of the known moving
-    geometry (or None); workpiece: world Surface of the workpiece at its estimate (or None: not
-    registered this frame)."""
+    geometry (or None); workpiece: WorkpieceReference at its estimate (or None: not registered
+    this frame)."""
     t0 = time.perf_counter()
     K = state.num_cameras
     which = list(range(K)) if cameras is None else [k for k in cameras if 0 <= k < K]
-    surfaces = [s for s in (arm, workpiece) if s is not None]
     X = list(state.X_WC)
     status, count, since, corr = list(state.status), list(state.count), list(state.since), list(state.correction)
     events = list(state.events)
     X_new: list[np.ndarray | None] = [None] * K
     measured: list[int] = []
-    if surfaces:
+    if arm is not None or workpiece is not None:
         for k in which:
             p = points_C[k] if k < len(points_C) else np.zeros((0, 3))
             if status[k] == CAMERA_DROPPED or len(p) < params.min_inliers:
                 continue
             if len(p) > params.max_points:
                 p = p[::int(math.ceil(len(p) / params.max_points))]
-            obs = [Observation(0, p, s) for s in surfaces]
             stages = REFINE_STAGES_TRUSTED if status[k] == CAMERA_TRUSTED else REFINE_STAGES
-            sol = solve_extrinsics(obs, [X[k]], stages=stages, min_inliers=params.min_inliers,
-                                   prefilter=False).cameras[0]
-            if sol.inliers < params.min_inliers or sol.eigenvalues[0] < params.min_eigenvalue:
+            X_k, inliers, eig = register_camera(p, X[k], stages, workpiece, arm)
+            if inliers < params.min_inliers or eig < params.min_eigenvalue:
                 if len(p) >= LOST_POINTS_FACTOR * params.min_inliers:
                     corr[k] = float("inf")          # plenty of points, not registrable on the known geometry
                     measured.append(k)
                 continue
-            X_new[k] = sol.X_WC
-            corr[k] = point_displacement(X[k], sol.X_WC, p)
+            X_new[k] = X_k
+            corr[k] = point_displacement(X[k], X_k, p)
             measured.append(k)
 
     def set_status(k: int, s: int) -> None:
@@ -297,15 +352,16 @@ def register_and_refine(model, tracker_params, refine: RefineParams | None, refe
     accepted; not for a frame the tracker had already processed). Returns (tracker state,
     extrinsics state). The in-diagram estimator and the
     vision worker both call this, so both give the same numbers."""
-    from hrc_drake.vision.extrinsic_calibration import GridSurface
     from hrc_drake.vision.tracker import tracker_step
 
     tracker = tracker_step(model, tracker_params, tracker_prior, frame, t_now)
     if (tracker is tracker_prior or refine is None or extrinsics is None or not allow_refine or not frame.camera_points_C
             or not refinement_due(extrinsics, refine, frame.t_capture)):
+        if extrinsics is not None and extrinsics.wall_time != 0.0 and tracker is not tracker_prior:
+            extrinsics = replace(extrinsics, wall_time=0.0)     # no refinement with this frame
         return tracker, extrinsics
     accepted = tracker.valid and tracker.t_estimate == frame.t_capture
-    workpiece = PosedSurface(GridSurface(model.grid), tracker.X_WO) if accepted else None
+    workpiece = WorkpieceReference(model.grid, tracker.X_WO) if accepted else None
     arm = reference_surface(reference, frame.reference_poses)
     k = extrinsics.refinements % max(extrinsics.num_cameras, 1)
     return tracker, refine_extrinsics(extrinsics, refine, frame.t_capture, frame.camera_points_C, arm, workpiece,

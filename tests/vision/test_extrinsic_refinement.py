@@ -9,9 +9,9 @@ import math
 import numpy as np
 import pytest
 
-from hrc_drake.vision.extrinsic_calibration import GridSurface, MeshSurface, point_displacement, pose_difference
+from hrc_drake.vision.extrinsic_calibration import MeshSurface, point_displacement, pose_difference
 from hrc_drake.vision.extrinsic_refinement import (CAMERA_DROPPED, CAMERA_RECALIBRATING, CAMERA_TRUSTED,
-                                                   PosedSurface, RefineParams, initial_extrinsics,
+                                                   RefineParams, WorkpieceReference, initial_extrinsics,
                                                    refine_extrinsics)
 from hrc_drake.vision.icp import so3_exp
 from hrc_drake.vision.pinhole import PinholeIntrinsics, raycast_depth, valid_depth_mask
@@ -59,8 +59,7 @@ def _points(true_poses, seed):
 
 
 def _surfaces():
-    grid = GridSurface(ClosestPointGrid(*WP, 0.005, 0.03))
-    return MeshSurface(*ARM), PosedSurface(grid, np.eye(4))
+    return MeshSurface(*ARM), WorkpieceReference(ClosestPointGrid(*WP, 0.005, 0.03), np.eye(4))
 
 
 PARAMS = RefineParams(min_inliers=100)

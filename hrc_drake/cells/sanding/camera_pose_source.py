@@ -39,7 +39,8 @@ for logs and checks; hrc_drake/perception/workpiece_pose_estimator.py ExtrinsicE
 camera: extrinsic_error (m) and extrinsic_error_rot (rad) of the believed pose, camera_status
 (0 trusted, 1 recalibrating after a bump, 2 dropped), camera_correction (m, the last online
 refinement's rms correction) and extrinsic_error_at_workpiece (m, how far the belief misplaces
-the workpiece's origin). (One log group at the camera rate:
+the workpiece's origin); refine_ms (wall time of the online refinement run with that frame, 0
+when none; a diagnostic). (One log group at the camera rate:
 ~20 more signals at T_s cost the simulation ~0.2 s of CPU per simulated second.)
 """
 
@@ -104,6 +105,7 @@ def camera_pose_source(parts: SandingCellParts) -> PoseSourcePorts:
     k = len(ports["cameras"])
     for b, name in enumerate(EXTRINSIC_ERROR_BLOCKS):
         rec.add(name, ports["extrinsic_error"], list(range(b * k, (b + 1) * k)), held=True)
+    rec.add("refine_ms", ports["refine_ms"], held=True)
     if "wait_ms" in ports:
         rec.add("wait_ms", ports["wait_ms"], held=True)
     if "worker" in ports:

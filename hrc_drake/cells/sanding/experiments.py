@@ -112,7 +112,8 @@ def pose_estimate_metrics(signals: dict[str, np.ndarray]) -> dict[str, float]:
     """The workpiece pose the controller used against the plant's truth (group "workpiece", at
     T_s, where the estimate was usable) and, with the camera network (group "vision", one row per
     frame after the start-up acquisition), its registrations and wall time per update (over the
-    frames that got an image: not those lost with a dead worker process), and the worker
+    frames that got an image: not those lost with a dead worker process; render + cloud + ICP +
+    the extrinsics refinement), and the worker
     process's deaths and restarts (hrc_drake/cells/sanding/vision_faults.py). The wall times are
     diagnostics of this machine, not simulated quantities."""
     m: dict[str, float] = {}
@@ -130,6 +131,8 @@ def pose_estimate_metrics(signals: dict[str, np.ndarray]) -> dict[str, float]:
         run = signals["vision/time"] > 0.0
         busy = run & ~(signals["vision/worker_down"] > 0.5) if "vision/worker_down" in signals else run
         total = signals["vision/render_cloud_ms"][busy] + signals["vision/icp_ms"][busy]
+        if "vision/refine_ms" in signals:
+            total = total + signals["vision/refine_ms"][busy]
         m["vision_frames"] = float(np.sum(run))
         if total.size:
             m["vision_registered_fraction"] = float(np.mean(signals["vision/registered"][run] > 0.5))
