@@ -301,11 +301,11 @@ def calibration_cases(fp, req, res, cell, cfg) -> list[BenchCase]:
     every camera registered on the arm and the door), and the whole calibration with the robot
     (hrc_drake/perception/camera_calibration.py, uncached)."""
     from hrc_drake.perception import camera_calibration as cc
-    from hrc_drake.vision.extrinsic_refinement import (RefineParams, WorkpieceReference, reference_surface,
+    from hrc_drake.vision.extrinsic_refinement import (ExtrinsicRefinementConfig, WorkpieceReference, reference_surface,
                                                        refine_extrinsics)
 
     frame = fp.capture(req.t_capture, req.X_WF, req.capture_extrinsics)
-    params = fp.refine or RefineParams()
+    params = fp.refine or ExtrinsicRefinementConfig()
     n = sum(len(p) for p in frame.camera_points_C)
 
     def refine_fn():

@@ -43,7 +43,7 @@ from pydrake.systems.sensors import CameraInfo, ImageDepth32F, RgbdSensor
 from hrc_drake.vision.depth_noise import DepthNoiseConfig
 from hrc_drake.perception.vision_config import CameraFaultConfig, VisionConfig
 from hrc_drake.vision.cloud import CameraProjector, PointCloudFrame, merge_cloud
-from hrc_drake.vision.extrinsic_refinement import ExtrinsicsState, RefineParams, initial_extrinsics
+from hrc_drake.vision.extrinsic_refinement import ExtrinsicRefinementConfig, ExtrinsicsState, initial_extrinsics
 from hrc_drake.vision.icp import IcpStage, so3_exp
 from hrc_drake.vision.pinhole import PinholeIntrinsics, look_at
 from hrc_drake.vision.tracker import TrackerParams
@@ -268,15 +268,9 @@ def true_camera_poses(specs: list[CameraSpec], faults: list[CameraFaultConfig], 
     return out
 
 
-def refine_params(cfg: VisionConfig) -> RefineParams | None:
-    """The online refinement's parameters, None when it is off."""
-    r = cfg.calibration.refine
-    if not r.enabled:
-        return None
-    return RefineParams(period=r.period, gain=r.gain, bump_threshold=r.bump_threshold,
-                        settle_threshold=r.settle_threshold, bump_frames=r.bump_frames, drop_after=r.drop_after,
-                        max_correction=r.max_correction, max_rotation=np.deg2rad(r.max_rotation_deg),
-                        max_points=r.max_points, min_inliers=r.min_inliers, min_eigenvalue=r.min_eigenvalue)
+def refine_params(cfg: VisionConfig) -> ExtrinsicRefinementConfig | None:
+    """The online refinement's settings, None when it is off."""
+    return cfg.calibration.refine if cfg.calibration.refine.enabled else None
 
 
 def intrinsics(cfg: VisionConfig) -> PinholeIntrinsics:

@@ -16,6 +16,7 @@ import numpy as np
 
 from hrc_drake.config import ConfigError
 from hrc_drake.vision.depth_noise import DepthNoiseConfig
+from hrc_drake.vision.extrinsic_refinement import ExtrinsicRefinementConfig
 
 
 @dataclass
@@ -76,35 +77,6 @@ class CalibrationErrorConfig:
     position_std: float = 0.0
     rotation_std_deg: float = 0.0
     seed: int = 0
-
-
-@dataclass
-class ExtrinsicRefinementConfig:
-    """Online refinement of the camera extrinsics during a run (hrc_drake/vision/
-    extrinsic_refinement.py): every `period` seconds each camera's points of the last registered
-    frame are registered against the arm at its joint state and the workpiece at its estimate;
-    a trusted camera moves `gain` of the way to the result (slow: the correction of one frame is
-    mostly noise), a camera whose result moves its points by more than `bump_threshold` (rms,
-    m) on `bump_frames` refinements in a row is taken out of the workpiece estimate and
-    re-estimated at full gain until its correction stays below `settle_threshold` on
-    `bump_frames` refinements; a camera not settled within `drop_after` seconds, or asked to
-    move more than `max_correction` (m) or `max_rotation_deg`, is dropped for the rest of the
-    run. A refinement uses at most `max_points` points per camera and needs `min_inliers`
-    inliers and a smallest normalised information eigenvalue >= `min_eigenvalue`, else that
-    camera is not refined that time. All values chosen (nothing in 000)."""
-
-    enabled: bool = False
-    period: float = 0.2
-    gain: float = 0.1
-    bump_threshold: float = 0.002
-    settle_threshold: float = 0.0005
-    bump_frames: int = 2
-    drop_after: float = 5.0
-    max_correction: float = 0.1
-    max_rotation_deg: float = 5.0
-    max_points: int = 1000
-    min_inliers: int = 200
-    min_eigenvalue: float = 1e-4
 
 
 #: The values of CameraCalibrationConfig.mode.

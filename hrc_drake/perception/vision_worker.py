@@ -192,27 +192,26 @@ class FramePipeline:
                 sensor.SetX_PB(sensor.GetMyMutableContextFromRoot(self._ctx), RigidTransform(X))
                 self._sensor_poses[i] = X
 
-    def capture(self, t: float, X_WF: np.ndarray, extrinsics: ExtrinsicsState | None = None) -> PointCloudFrame:
-        """The CameraNetwork's frame (render + cloud) with the spec's frames at poses X_WF, time t,
-        back-projected with `extrinsics` (default: the specs' believed poses)."""
+    def _set_scene(self, t: float, X_WF: np.ndarray) -> None:
+        """The spec's frames at poses X_WF, time t, the sensors at their true poses then."""
         fpv = FramePoseVector()
         for fid, X in zip(self._frames, X_WF):
             fpv.set_value(fid, RigidTransform(X))
         self._diagram.get_input_port(self._pose_port).FixValue(self._ctx, fpv)
         self._ctx.SetTime(t)
         self._place_sensors(t)
+
+    def capture(self, t: float, X_WF: np.ndarray, extrinsics: ExtrinsicsState | None = None) -> PointCloudFrame:
+        """The CameraNetwork's frame (render + cloud) with the spec's frames at poses X_WF, time t,
+        back-projected with `extrinsics` (default: the specs' believed poses)."""
+        self._set_scene(t, X_WF)
         ref = np.asarray(X_WF)[self.spec.reference_frames] if self.spec.reference_frames else None
         return self._net.capture(self._net_ctx, extrinsics, ref)
 
     def depth_images(self, t: float, X_WF: np.ndarray) -> list[np.ndarray]:
         """Every camera's depth image (H, W) float32 with the spec's frames at poses X_WF
         (rendered from the cameras' true poses; no fault, no noise)."""
-        fpv = FramePoseVector()
-        for fid, X in zip(self._frames, X_WF):
-            fpv.set_value(fid, RigidTransform(X))
-        self._diagram.get_input_port(self._pose_port).FixValue(self._ctx, fpv)
-        self._ctx.SetTime(t)
-        self._place_sensors(t)
+        self._set_scene(t, X_WF)
         out = []
         for i in range(len(self.spec.cameras)):
             img = self._net.depth_input_port(i).Eval(self._net_ctx)

@@ -40,7 +40,8 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from hrc_drake.systems.signals.pose_vector import pose_vector
 from hrc_drake.vision.cloud import PointCloudFrame
-from hrc_drake.vision.extrinsic_refinement import (ExtrinsicsState, ReferenceMesh, RefineParams, extrinsic_errors,
+from hrc_drake.vision.extrinsic_refinement import (ExtrinsicsState, ExtrinsicRefinementConfig, ReferenceMesh,
+                                                   extrinsic_errors,
                                                    initial_extrinsics, register_and_refine)
 from hrc_drake.vision.tracker import TrackerParams, TrackerState, extrapolate, tracker_step
 from hrc_drake.vision.workpiece_model import WorkpieceModel
@@ -146,7 +147,7 @@ class WorkpiecePoseEstimator(EstimateOutputs):
 
     def __init__(self, model: WorkpieceModel, params: TrackerParams, period: float, stale_time: float,
                  X_WO_default: RigidTransform | None = None, extrapolate: bool = False,
-                 offset: float = 0.0, X_WC: list[np.ndarray] | None = None, refine: RefineParams | None = None,
+                 offset: float = 0.0, X_WC: list[np.ndarray] | None = None, refine: ExtrinsicRefinementConfig | None = None,
                  reference: list[ReferenceMesh] = ()) -> None:
         super().__init__()
         self._refine = refine

@@ -178,6 +178,25 @@ def _centroids(observations: list[Observation], X_WC: list[np.ndarray], X_WB: li
     return gc, gb
 
 
+def _accumulate(H: np.ndarray, b: np.ndarray, K: int, o: Observation, sel: np.ndarray, w: np.ndarray,
+                r: np.ndarray, Jc: np.ndarray, Jb: np.ndarray | None) -> None:
+    """Adds the rows `sel` of one observation to the Gauss-Newton system (H, b): its camera's
+    block, and with a free body the body's block and the coupling between them."""
+    k = 6 * o.camera
+    Jc, ws, rs = Jc[sel], w[sel], r[sel]
+    Jcw = Jc * ws[:, None]
+    H[k:k + 6, k:k + 6] += Jcw.T @ Jc
+    b[k:k + 6] -= Jcw.T @ rs
+    if Jb is not None:
+        j = 6 * (K + o.body)
+        Jb = Jb[sel]
+        Jbw = Jb * ws[:, None]
+        H[k:k + 6, j:j + 6] += Jcw.T @ Jb
+        H[j:j + 6, k:k + 6] += Jb.T @ Jcw
+        H[j:j + 6, j:j + 6] += Jbw.T @ Jb
+        b[j:j + 6] -= Jbw.T @ rs
+
+
 def _rows(obs: list[Observation], X_WC: list[np.ndarray], X_WB: list[np.ndarray], g_cam: np.ndarray,
           g_body: np.ndarray, stage: IcpStage):
     """Per observation: (weights, residuals, camera Jacobian rows, body Jacobian rows or None)."""
@@ -249,19 +268,9 @@ def solve_extrinsics(observations: list[Observation], X_WC0: list[np.ndarray],
                 sel = w > 0
                 if not sel.any():
                     continue
-                k = 6 * o.camera
-                Jc, ws, rs = Jc[sel], w[sel], r[sel]
-                Jcw = Jc * ws[:, None]
-                H[k:k + 6, k:k + 6] += Jcw.T @ Jc
-                b[k:k + 6] -= Jcw.T @ rs
+                _accumulate(H, b, K, o, sel, w, r, Jc, Jb)
                 n_in[o.camera] += int(sel.sum())
                 if Jb is not None:
-                    j = 6 * (K + o.body)
-                    Jb = Jb[sel]
-                    H[k:k + 6, j:j + 6] += Jcw.T @ Jb
-                    H[j:j + 6, k:k + 6] += Jb.T @ Jcw
-                    H[j:j + 6, j:j + 6] += (Jb * ws[:, None]).T @ Jb
-                    b[j:j + 6] -= (Jb * ws[:, None]).T @ rs
                     n_in[K + o.body] += int(sel.sum())
             active = n_in >= min_inliers
             for k in fixed_cameras:
@@ -301,16 +310,7 @@ def _report(observations, X_WC, X_WB, stage, min_inliers, fixed_cameras) -> list
         sel = w > 0
         if not sel.any():
             continue
-        k = 6 * o.camera
-        Jc, ws = Jc[sel], w[sel]
-        Jcw = Jc * ws[:, None]
-        H[k:k + 6, k:k + 6] += Jcw.T @ Jc
-        if Jb is not None:
-            j = 6 * (K + o.body)
-            Jb = Jb[sel]
-            H[k:k + 6, j:j + 6] += Jcw.T @ Jb
-            H[j:j + 6, k:k + 6] += Jb.T @ Jcw
-            H[j:j + 6, j:j + 6] += (Jb * ws[:, None]).T @ Jb
+        _accumulate(H, np.zeros(n_par), K, o, sel, w, r, Jc, Jb)
         ss[o.camera] += float(np.sum(r[sel] ** 2))
         n_in[o.camera] += int(sel.sum())
         lev[o.camera] += float(np.sum(np.sum((q[sel] - gc[o.camera]) ** 2, axis=1)))

@@ -23,7 +23,7 @@ cameras' last e. Then, per camera status:
   with e < settle_threshold it is trusted again; if that takes longer than drop_after seconds
   it is dropped.
 - dropped: never used again in this run (reported).
-A camera whose belief would move more than max_correction or max_rotation from its belief at
+A camera whose belief would move more than max_correction or max_rotation_deg from its belief at
 the start is dropped at once (knocked off its mount, not bumped). A camera with fewer than
 min_inliers inliers or a smallest normalised information eigenvalue below min_eigenvalue is
 not refined that time (its status and timers go on), unless it gave LOST_POINTS_FACTOR ·
@@ -31,14 +31,14 @@ min_inliers points or more and still could not be registered: then it counts as 
 without bound ("lost": flagged as a bumped one is and, never settling, dropped after
 drop_after).
 
-`ExtrinsicsState` is immutable; `refine_extrinsics` returns a new one.
+`ExtrinsicsState` is immutable; `refine_extrinsics` returns a new one. (No `from __future__
+import annotations` here: ExtrinsicRefinementConfig is loaded from YAML by
+pydrake.common.yaml.yaml_load_typed, which needs its field types evaluated.)
 """
-
-from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -64,10 +64,23 @@ LOST_POINTS_FACTOR = 3
 _T_EPS = 1e-9
 
 
-@dataclass(frozen=True)
-class RefineParams:
-    """The values of ExtrinsicRefinementConfig (hrc_drake/perception/vision_config.py), SI."""
+@dataclass
+class ExtrinsicRefinementConfig:
+    """Online refinement of the camera extrinsics during a run (this module; the `refine` section
+    of VisionConfig.calibration, hrc_drake/perception/vision_config.py; `enabled` switches it on):
+    every `period` seconds each camera's points of the last registered frame are registered
+    against the arm at its joint state and the workpiece at its estimate;
+    a trusted camera moves `gain` of the way to the result (slow: the correction of one frame is
+    mostly noise), a camera whose result moves its points by more than `bump_threshold` (rms,
+    m) on `bump_frames` refinements in a row is taken out of the workpiece estimate and
+    re-estimated at full gain until its correction stays below `settle_threshold` on
+    `bump_frames` refinements; a camera not settled within `drop_after` seconds, or asked to
+    move more than `max_correction` (m) or `max_rotation_deg`, is dropped for the rest of the
+    run. A refinement uses at most `max_points` points per camera and needs `min_inliers`
+    inliers and a smallest normalised information eigenvalue >= `min_eigenvalue`, else that
+    camera is not refined that time. All values chosen (nothing in 000)."""
 
+    enabled: bool = False
     period: float = 0.2
     gain: float = 0.1
     bump_threshold: float = 0.002
@@ -75,7 +88,7 @@ class RefineParams:
     bump_frames: int = 2
     drop_after: float = 5.0
     max_correction: float = 0.1
-    max_rotation: float = math.radians(5.0)
+    max_rotation_deg: float = 5.0
     max_points: int = 1000
     min_inliers: int = 200
     min_eigenvalue: float = 1e-4
@@ -247,7 +260,7 @@ def initial_extrinsics(X_WC: list[np.ndarray]) -> ExtrinsicsState:
     return ExtrinsicsState(X, X, (CAMERA_TRUSTED,) * k, (0,) * k, (0.0,) * k, (float("nan"),) * k)
 
 
-def refinement_due(state: ExtrinsicsState, params: RefineParams, t_capture: float) -> bool:
+def refinement_due(state: ExtrinsicsState, params: ExtrinsicRefinementConfig, t_capture: float) -> bool:
     """The cameras are refined one at a time, in turn, so that each is refined every `period`."""
     return t_capture - state.t_last >= params.period / max(state.num_cameras, 1) - _T_EPS
 
@@ -264,7 +277,7 @@ def _towards(X: np.ndarray, Y: np.ndarray, gain: float) -> np.ndarray:
     return Z
 
 
-def refine_extrinsics(state: ExtrinsicsState, params: RefineParams, t: float, points_C: list[np.ndarray],
+def refine_extrinsics(state: ExtrinsicsState, params: ExtrinsicRefinementConfig, t: float, points_C: list[np.ndarray],
                       arm=None, workpiece=None, cameras: list[int] | None = None) -> ExtrinsicsState:
     """One refinement at capture time t (module docstring) of the cameras in `cameras` (default:
     all; the others' last corrections take part in the decisions). points_C: per camera, its
@@ -328,7 +341,7 @@ def refine_extrinsics(state: ExtrinsicsState, params: RefineParams, t: float, po
             set_status(k, CAMERA_DROPPED)
         if status[k] != CAMERA_DROPPED:
             dp, dr = pose_difference(X[k], state.X_start[k])
-            if dp > params.max_correction or dr > params.max_rotation:
+            if dp > params.max_correction or dr > math.radians(params.max_rotation_deg):
                 set_status(k, CAMERA_DROPPED)
                 X[k] = state.X_WC[k]
     return replace(state, X_WC=tuple(X), status=tuple(status), count=tuple(count), since=tuple(since),
@@ -343,7 +356,7 @@ def extrinsic_errors(state: ExtrinsicsState, X_true: list[np.ndarray]) -> tuple[
     return np.array([o[0] for o in out]), np.array([o[1] for o in out])
 
 
-def register_and_refine(model, tracker_params, refine: RefineParams | None, reference: list[ReferenceMesh],
+def register_and_refine(model, tracker_params, refine: ExtrinsicRefinementConfig | None, reference: list[ReferenceMesh],
                         tracker_prior, extrinsics: ExtrinsicsState | None, frame, t_now: float,
                         allow_refine: bool = True):
     """One camera frame: the workpiece tracker step (hrc_drake/vision/tracker.py tracker_step)

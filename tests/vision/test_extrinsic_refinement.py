@@ -11,7 +11,7 @@ import pytest
 
 from hrc_drake.vision.extrinsic_calibration import MeshSurface, point_displacement, pose_difference
 from hrc_drake.vision.extrinsic_refinement import (CAMERA_DROPPED, CAMERA_RECALIBRATING, CAMERA_TRUSTED,
-                                                   RefineParams, WorkpieceReference, initial_extrinsics,
+                                                   ExtrinsicRefinementConfig, WorkpieceReference, initial_extrinsics,
                                                    refine_extrinsics)
 from hrc_drake.vision.icp import so3_exp
 from hrc_drake.vision.pinhole import PinholeIntrinsics, raycast_depth, valid_depth_mask
@@ -62,7 +62,7 @@ def _surfaces():
     return MeshSurface(*ARM), WorkpieceReference(ClosestPointGrid(*WP, 0.005, 0.03), np.eye(4))
 
 
-PARAMS = RefineParams(min_inliers=100)
+PARAMS = ExtrinsicRefinementConfig(min_inliers=100)
 
 
 def test_a_bumped_camera_is_flagged_reestimated_and_trusted_again():
@@ -87,7 +87,7 @@ def test_a_camera_knocked_off_its_mount_is_dropped():
     arm, wp = _surfaces()
     true = [TRUE[0], _bumped(TRUE[1], [0.0, 10.0, 0.0]), TRUE[2]]
     st = initial_extrinsics(TRUE)
-    p = RefineParams(min_inliers=100, max_rotation=math.radians(5.0), drop_after=0.6)
+    p = ExtrinsicRefinementConfig(min_inliers=100, max_rotation_deg=5.0, drop_after=0.6)
     for i in range(8):
         st = refine_extrinsics(st, p, 0.2 * i, _points(true, i), arm, wp)
     assert st.status[1] == CAMERA_DROPPED and st.status[0] == st.status[2] == CAMERA_TRUSTED
@@ -101,7 +101,7 @@ def test_quiet_refinements_move_a_trusted_camera_gain_of_the_way():
     belief = [TRUE[0].copy(), TRUE[1].copy(), TRUE[2].copy()]
     belief[0][:3, 3] += [0.001, 0.0, 0.0]
     st = initial_extrinsics(belief)
-    p = RefineParams(min_inliers=100, gain=0.25)
+    p = ExtrinsicRefinementConfig(min_inliers=100, gain=0.25)
     errs = []
     seen = _points(TRUE, 50)[0]
     for i in range(6):
