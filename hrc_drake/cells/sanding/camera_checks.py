@@ -91,7 +91,8 @@ def camera_checks(signals: dict[str, np.ndarray], cfg, **_) -> list[Check]:
 
 
 def camera_metrics(signals: dict[str, np.ndarray], cfg) -> dict[str, float]:
-    """The cameras' believed-pose errors at the start and the end (mm at the workpiece), the
+    """The cameras' believed-pose errors at the start (after the calibration: per camera the
+    position, rotation and misplacement of the workpiece) and the end (mm at the workpiece), the
     pose error inside the bump windows, and the status changes."""
     m: dict[str, float] = {}
     if "vision/extrinsic_error_at_workpiece" not in signals or not len(signals["vision/time"]):
@@ -100,6 +101,11 @@ def camera_metrics(signals: dict[str, np.ndarray], cfg) -> dict[str, float]:
     m["extrinsic_error_start_max_mm"] = float(1e3 * np.max(err[0]))
     m["extrinsic_error_end_max_mm"] = float(1e3 * np.max(err[-1]))
     m["extrinsic_error_rot_start_max_deg"] = float(np.degrees(np.max(signals["vision/extrinsic_error_rot"][0])))
+    pos, rot = signals["vision/extrinsic_error"], signals["vision/extrinsic_error_rot"]
+    for k, name in enumerate(_camera_names(cfg)[:err.shape[1]]):     # believed minus true, per camera
+        m[f"extrinsic_error_start_{name}_mm"] = float(1e3 * pos[0, k])
+        m[f"extrinsic_error_start_{name}_deg"] = float(np.degrees(rot[0, k]))
+        m[f"extrinsic_error_start_{name}_at_workpiece_mm"] = float(1e3 * err[0, k])
     status = signals["vision/camera_status"]
     m["cameras_dropped"] = float(np.sum(status[-1] == CAMERA_DROPPED))
     m["camera_status_changes"] = float(np.sum(np.diff(status, axis=0) != 0))
