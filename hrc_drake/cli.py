@@ -291,7 +291,8 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
     """`calibrate CELL --out FILE`: the camera calibration of an experiment's cell (or of the
     first experiment of cell CELL / CELL_cell), its extrinsics YAML and figure."""
     from hrc_drake.experiments.registry import experiments
-    from hrc_drake.perception.camera_calibration import calibration_figure, write_extrinsics
+    from hrc_drake.experiments.calibration_figure import calibration_figure
+    from hrc_drake.perception.camera_calibration import write_extrinsics
 
     exps = experiments()
     name = args.cell
