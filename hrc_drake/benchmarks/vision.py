@@ -261,8 +261,7 @@ def sanding_cases(quick: bool) -> list[BenchCase]:
     vp = cell.diagram.GetSubsystemByName("vision_pipeline")
     ctx = cell.create_context()
     fp = FramePipeline(replace(vp._spec, return_points=True))
-    ext0 = vp.GetOutputPort("extrinsics").Eval(vp.GetMyContextFromRoot(ctx))
-    req = vp._request(vp.GetMyContextFromRoot(ctx), vp.tracker_state(vp.GetMyContextFromRoot(ctx)), 1.0, ext0, ext0)
+    req = vp._request(vp.GetMyContextFromRoot(ctx), vp.tracker_state(vp.GetMyContextFromRoot(ctx)), 1.0)
     period = cfg.camera_config().period
     k = [0]
 

@@ -655,9 +655,15 @@ class VisionPipeline(EstimateOutputs):
         output.SetFromVector([ps.restarts, float(ps.died), ps.exit_code, float(ps.down)])
 
     # -------------------------------------------------------------- event
-    def _request(self, context, tracker: TrackerState, t_now: float, capture: ExtrinsicsState | None,
-                 extrinsics: ExtrinsicsState | None, refine: bool = True) -> FrameRequest:
+    def _request(self, context, tracker: TrackerState, t_now: float, capture: ExtrinsicsState | None = None,
+                 extrinsics: ExtrinsicsState | None = None, refine: bool = True) -> FrameRequest:
+        """The request for the frame at the context's time (capture / extrinsics: default the
+        extrinsics state in the context)."""
         t = context.get_time()
+        if capture is None or extrinsics is None:
+            ext = self._ps(context).extrinsics
+            capture = ext if capture is None else capture
+            extrinsics = ext if extrinsics is None else extrinsics
         query: QueryObject = self._query.Eval(context)
         X_WF = np.array([query.GetPoseInWorld(f).GetAsMatrix4() for f in self._frame_ids]).reshape(-1, 4, 4)
         k = int(round(t / self._period))
