@@ -39,7 +39,7 @@ from __future__ import annotations
 import hashlib
 import math
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -62,7 +62,7 @@ from hrc_drake.vision.tracker import so3_log
 from hrc_drake.vision.mesh_obj import parse_obj
 from hrc_drake.vision.pinhole import valid_depth_mask
 from hrc_drake.vision.synthetic import box_mesh
-from hrc_drake.vision.workpiece_model import WorkpieceModel, cached_model, sample_triangles
+from hrc_drake.vision.workpiece_model import cached_model, sample_triangles
 
 #: Gate of the points counted as "on the arm" when the candidates are scored (m).
 SELECTION_GATE = 0.03
