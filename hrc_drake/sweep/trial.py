@@ -29,6 +29,19 @@ def trial_overrides(draw: TrialDraw, extra: Sequence[str]) -> list[str]:
     return list(draw.overrides) + list(extra)
 
 
+def effective_values(values: dict[str, Any], extra: Sequence[str]) -> dict[str, Any]:
+    """The drawn values as the trial ran them: a drawn parameter that the campaign's own --set
+    also sets takes the --set value (it is applied after the draw)."""
+    import yaml
+
+    out = dict(values)
+    for item in extra:
+        key, sep, text = item.partition("=")
+        if sep and key.strip() in out:
+            out[key.strip()] = yaml.safe_load(text)
+    return out
+
+
 def flat_values(values: dict[str, Any]) -> dict[str, Any]:
     """The drawn values as CSV cells (a list as JSON text)."""
     return {f"param:{k}": (json.dumps(v) if isinstance(v, list) else v) for k, v in values.items()}
@@ -48,7 +61,7 @@ def run_trial(experiment: str, seed: int, duration: float | None = None, extra_s
     try:
         spec = load_spec(experiment, Path(spec_file) if spec_file else None)
         draw = spec.draw(seed)
-        row.update(flat_values(draw.values))
+        row.update(flat_values(effective_values(draw.values, extra_set)))
         row["faults"] = json.dumps([{k: f[k] for k in ("kind", "t_start", "t_end") if k in f}
                                     | ({"camera": f["camera"]} if "camera" in f else {})
                                     for f in draw.faults])

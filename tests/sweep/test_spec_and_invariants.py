@@ -145,3 +145,12 @@ def test_the_figure_takes_the_parameters_that_separate_the_violations():
     axes, scores = figure_parameters(spec, rows)
     assert axes[0] == "motor.J_m" and scores["motor.J_m"] == 0.5
     assert figure_parameters(spec, [dict(r, passed="True") for r in rows])[0] == spec.figure
+
+
+def test_a_parameter_the_campaign_sets_is_recorded_as_it_ran():
+    """--set applies after the draw, so the trial's row shows the --set value, not the draw."""
+    from hrc_drake.sweep.trial import effective_values
+
+    drawn = {"vision.cameras.calibration_error.rotation_std_deg": 0.23, "scenario.push_force": 12.0}
+    got = effective_values(drawn, ["vision.cameras.calibration_error.rotation_std_deg=0.3", "level1.activation=paper"])
+    assert got == {"vision.cameras.calibration_error.rotation_std_deg": 0.3, "scenario.push_force": 12.0}
