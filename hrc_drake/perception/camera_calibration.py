@@ -53,15 +53,15 @@ from hrc_drake.perception.camera_network import CameraSpec, intrinsics, model_pa
 from hrc_drake.perception.perception_proxies import proxy_mesh
 from hrc_drake.perception.vision_config import VisionConfig
 from hrc_drake.perception.vision_worker import FramePipeline, PipelineSpec, perception_geometries
-from hrc_drake.vision.depth_noise import apply_depth_noise, frame_rng
+from hrc_drake.vision.cloud import CameraProjector
+from hrc_drake.vision.depth_noise import frame_rng
 from hrc_drake.vision.extrinsic_refinement import ReferenceMesh
 from hrc_drake.vision.extrinsic_calibration import (CALIBRATION_STAGES, GridSurface, MeshSurface, Observation,
                                                     pose_difference, solve_extrinsics)
 from hrc_drake.vision.icp import icp
 from hrc_drake.vision.tracker import so3_log
 from hrc_drake.vision.mesh_obj import parse_obj
-from hrc_drake.vision.pinhole import valid_depth_mask
-from hrc_drake.vision.synthetic import box_mesh
+from hrc_drake.vision.synthetic import box_mesh, transform_points
 from hrc_drake.vision.workpiece_model import cached_model, sample_triangles
 
 #: Gate of the points counted as "on the arm" when the candidates are scored (m).
@@ -176,26 +176,11 @@ def _posed(geoms, X_WF: np.ndarray, which: list[int]) -> tuple[np.ndarray, np.nd
     return np.vstack(vs), np.vstack(ts)
 
 
-def _points_C(depth: np.ndarray, cfg: VisionConfig, camera: int, frame: int) -> np.ndarray:
-    """Camera-frame points of a depth image: stride, valid range, depth noise (seeded)."""
-    intr = intrinsics(cfg)
-    s = cfg.depth_camera.pixel_stride
-    m = valid_depth_mask(depth, intr)
-    lattice = np.zeros_like(m)
-    lattice[::s, ::s] = True
-    m &= lattice
-    pix = np.flatnonzero(m.reshape(-1))
-    z = depth.reshape(-1)[pix].astype(float)
-    noise = cfg.noise
-    if noise.enabled:
-        keep, z = apply_depth_noise(z, pix, depth, noise,
-                                    frame_rng(noise.seed + cfg.calibration.seed, camera, NOISE_FRAME_BASE + frame))
-        pix, z = pix[keep], z[keep]
-    return intr.rays.reshape(-1, 3)[pix] * z[:, None]
-
-
-def _transform(X: np.ndarray, p: np.ndarray) -> np.ndarray:
-    return p @ X[:3, :3].T + X[:3, 3]
+def camera_frame_projector(cfg: VisionConfig) -> CameraProjector:
+    """The camera network's back-projection (hrc_drake/vision/cloud.py: stride, valid range, depth
+    noise) with the camera at the origin and no crop: a depth image's points in the camera frame."""
+    return CameraProjector(intrinsics(cfg), np.eye(4), np.full(3, -np.inf), np.full(3, np.inf),
+                           cfg.depth_camera.pixel_stride)
 
 
 def _information(points_W: np.ndarray, surface: MeshSurface, g: np.ndarray) -> np.ndarray:
@@ -299,7 +284,7 @@ def calibrate_cameras(plant: MultibodyPlant, scene_graph: SceneGraph, cfg: Visio
         for j, i in enumerate(ref_idx):
             g = meshes[i][0]
             X = (np.eye(4) if g.frame < 0 else X_WF[g.frame]) @ g.X_FG
-            pts.append(_transform(X, samples[i]))
+            pts.append(transform_points(X, samples[i]))
             owner.append(np.full(len(samples[i]), j))
         d = static_surface.distance(np.vstack(pts))
         out = np.full(len(ref_idx), np.inf)
@@ -341,21 +326,23 @@ def calibrate_cameras(plant: MultibodyPlant, scene_graph: SceneGraph, cfg: Visio
     K = len(specs)
     X_bel = [s.X_WC_calibrated for s in specs]
     data, infos, arms = [], [], []
+    projector = camera_frame_projector(cfg)
+    noise_seed = cfg.noise.seed + cal.seed
     for i, q in enumerate(cands):
         X_WF = frame_poses(q)
         depths = pipe.depth_images(0.0, X_WF)
         arm = MeshSurface(*_posed(meshes, X_WF, ref_idx))
         pts = []
         for k, d in enumerate(depths):
-            p = _points_C(d, cfg, k, i)
+            p = projector.points(d, cfg.noise, frame_rng(noise_seed, k, NOISE_FRAME_BASE + i))
             if static_only is not None and len(p):
-                p = p[static_only.distance(_transform(X_bel[k], p)) > STATIC_MARGIN]
+                p = p[static_only.distance(transform_points(X_bel[k], p)) > STATIC_MARGIN]
             if len(p) > cal.max_points:
                 p = p[::int(math.ceil(len(p) / cal.max_points))]
             pts.append(p)
         data.append(pts)
         arms.append(arm)
-        infos.append([_information(_transform(X_bel[k], pts[k]), arm, X_bel[k][:3, 3]) for k in range(K)])
+        infos.append([_information(transform_points(X_bel[k], pts[k]), arm, X_bel[k][:3, 3]) for k in range(K)])
 
     chosen: list[int] = []
     H = [np.zeros((6, 6)) for _ in range(K)]
@@ -390,7 +377,7 @@ def calibrate_cameras(plant: MultibodyPlant, scene_graph: SceneGraph, cfg: Visio
     X1 = [c.X_WC for c in sol.cameras]
     model = cached_model(vertices, triangles, view_points_O, model_params(cfg))
     i0 = order[0]
-    merged = np.vstack([_transform(X1[k], data[i0][k]) for k in range(K)])
+    merged = np.vstack([transform_points(X1[k], data[i0][k]) for k in range(K)])
     T_OW0 = np.linalg.inv(X_WO_nominal)
     res = icp(model, merged, T_OW0, tracker_params(cfg).stages)
     found = res.fitness >= 0.5 and res.num_inliers >= 300

@@ -302,6 +302,10 @@ class VisionConfig:
             if not (math.isfinite(v) and v >= 0):
                 raise ConfigError(f"{prefix}.{name}: must be finite and >= 0 (got {v})")
 
+        def integer_at_least(name: str, v, lim: int) -> None:
+            if isinstance(v, bool) or not isinstance(v, int) or v < lim:
+                raise ConfigError(f"{prefix}.{name}: an integer >= {lim} (got {v!r})")
+
         def seed(name: str, v) -> None:
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
                 raise ConfigError(f"{prefix}.{name}: a random seed, an integer >= 0 (got {v!r})")
@@ -360,9 +364,7 @@ class VisionConfig:
             raise ConfigError(f"{prefix}.calibration.file: no such file {cal.file!r} (write one with "
                               f"hrc-drake calibrate)")
         for name, lim in (("poses", 2), ("candidates", 2), ("max_points", 100)):
-            v = getattr(cal, name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < lim:
-                raise ConfigError(f"{prefix}.calibration.{name}: an integer >= {lim} (got {v!r})")
+            integer_at_least(f"calibration.{name}", getattr(cal, name), lim)
         if cal.candidates < cal.poses:
             raise ConfigError(f"{prefix}.calibration.candidates: at least calibration.poses = {cal.poses} "
                               f"(got {cal.candidates})")
@@ -381,9 +383,7 @@ class VisionConfig:
             raise ConfigError(f"{prefix}.calibration.refine.settle_threshold: must be < bump_threshold = "
                               f"{rf.bump_threshold} m (got {rf.settle_threshold})")
         for name, lim in (("bump_frames", 1), ("max_points", 50), ("min_inliers", 10)):
-            v = getattr(rf, name)
-            if isinstance(v, bool) or not isinstance(v, int) or v < lim:
-                raise ConfigError(f"{prefix}.calibration.refine.{name}: an integer >= {lim} (got {v!r})")
+            integer_at_least(f"calibration.refine.{name}", getattr(rf, name), lim)
         if not (math.isfinite(rf.min_eigenvalue) and 0.0 <= rf.min_eigenvalue <= 1.0):
             raise ConfigError(f"{prefix}.calibration.refine.min_eigenvalue: in [0, 1] (got {rf.min_eigenvalue})")
         if self.work_volume_center:

@@ -37,6 +37,7 @@ from typing import Protocol
 import numpy as np
 
 from hrc_drake.vision.icp import IcpStage, so3_exp, tukey_weights
+from hrc_drake.vision.synthetic import transform_points
 
 
 class Surface(Protocol):
@@ -158,10 +159,6 @@ def _increment(xi: np.ndarray, g: np.ndarray) -> np.ndarray:
     return T
 
 
-def _transform(X: np.ndarray, p: np.ndarray) -> np.ndarray:
-    return p @ X[:3, :3].T + X[:3, 3]
-
-
 def _centroids(observations: list[Observation], X_WC: list[np.ndarray], X_WB: list[np.ndarray]
                ) -> tuple[np.ndarray, np.ndarray]:
     """The points about which the increments turn: per camera the centroid of its points in
@@ -171,7 +168,7 @@ def _centroids(observations: list[Observation], X_WC: list[np.ndarray], X_WB: li
     cnt = np.zeros(K)
     for o in observations:
         if len(o.points_C):
-            gc[o.camera] += _transform(X_WC[o.camera], o.points_C).sum(axis=0)
+            gc[o.camera] += transform_points(X_WC[o.camera], o.points_C).sum(axis=0)
             cnt[o.camera] += len(o.points_C)
     gc = np.where(cnt[:, None] > 0, gc / np.maximum(cnt, 1)[:, None], np.array([X[:3, 3] for X in X_WC]))
     gb = np.array([X[:3, 3] for X in X_WB]).reshape(len(X_WB), 3)
@@ -202,14 +199,14 @@ def _rows(obs: list[Observation], X_WC: list[np.ndarray], X_WB: list[np.ndarray]
     """Per observation: (weights, residuals, camera Jacobian rows, body Jacobian rows or None)."""
     out = []
     for o in obs:
-        q = _transform(X_WC[o.camera], o.points_C)
+        q = transform_points(X_WC[o.camera], o.points_C)
         if o.body is None:
             c, n, ok = o.surface.closest(q)
         else:
             X = X_WB[o.body]
             X_BW = np.linalg.inv(X)
-            c_B, n_B, ok = o.surface.closest(_transform(X_BW, q))
-            c = _transform(X, c_B)
+            c_B, n_B, ok = o.surface.closest(transform_points(X_BW, q))
+            c = transform_points(X, c_B)
             n = n_B @ X[:3, :3].T
         d = q - c
         r = np.einsum("ij,ij->i", d, n)
@@ -222,12 +219,10 @@ def _rows(obs: list[Observation], X_WC: list[np.ndarray], X_WB: list[np.ndarray]
 
 def solve_extrinsics(observations: list[Observation], X_WC0: list[np.ndarray],
                      X_WB0: list[np.ndarray] = (), stages: tuple[IcpStage, ...] = CALIBRATION_STAGES,
-                     tol: float = 1e-7, min_inliers: int = 50, fixed_cameras: tuple[int, ...] = (),
-                     prefilter: bool = True) -> ExtrinsicSolution:
+                     tol: float = 1e-7, min_inliers: int = 50) -> ExtrinsicSolution:
     """Joint Gauss-Newton of all cameras (and free bodies) from X_WC0 (and X_WB0); see the module
-    docstring. fixed_cameras: cameras kept at their start pose (they still constrain the free
-    bodies). prefilter: at each stage's start, drop the points farther than twice its gate
-    (fewer queries in its iterations; not worth it for a few points). Raises ValueError on
+    docstring. At each stage's start the points farther than twice its gate are dropped (fewer
+    closest-point queries in its iterations). Raises ValueError on
     bad input; a camera with fewer than `min_inliers` inliers is kept where it is and reported
     with zero information (condition inf)."""
     K = len(X_WC0)
@@ -252,13 +247,11 @@ def solve_extrinsics(observations: list[Observation], X_WC0: list[np.ndarray],
         # Points farther than twice the gate at the stage's start cannot come within it during
         # the stage (its increments are below the gate): only the others are matched again.
         g_cam, g_body = centroids()
-        stage_obs = observations
-        if prefilter:
-            stage_obs = []
-            for (w, r, Jc, Jb, q), o in zip(_rows(observations, X_WC, X_WB, g_cam, g_body,
-                                                  IcpStage(2.0 * st.gate, 1e9, 1)), observations):
-                keep = w > 0
-                stage_obs.append(o if keep.all() else Observation(o.camera, o.points_C[keep], o.surface, o.body))
+        stage_obs = []
+        for (w, r, Jc, Jb, q), o in zip(_rows(observations, X_WC, X_WB, g_cam, g_body,
+                                              IcpStage(2.0 * st.gate, 1e9, 1)), observations):
+            keep = w > 0
+            stage_obs.append(o if keep.all() else Observation(o.camera, o.points_C[keep], o.surface, o.body))
         for _ in range(st.iterations):
             g_cam, g_body = centroids()
             H = np.zeros((n_par, n_par))
@@ -273,8 +266,6 @@ def solve_extrinsics(observations: list[Observation], X_WC0: list[np.ndarray],
                 if Jb is not None:
                     n_in[K + o.body] += int(sel.sum())
             active = n_in >= min_inliers
-            for k in fixed_cameras:
-                active[k] = False
             idx = np.flatnonzero(np.repeat(active, 6))
             if len(idx) == 0:
                 break
@@ -293,11 +284,11 @@ def solve_extrinsics(observations: list[Observation], X_WC0: list[np.ndarray],
             converged = bool(np.all(step[:, :3] < tol) and np.all(step[:, 3:] < tol))
             if converged:
                 break
-    return ExtrinsicSolution(_report(observations, X_WC, X_WB, stages[-1], min_inliers, fixed_cameras),
+    return ExtrinsicSolution(_report(observations, X_WC, X_WB, stages[-1], min_inliers),
                              X_WB, iterations, converged)
 
 
-def _report(observations, X_WC, X_WB, stage, min_inliers, fixed_cameras) -> list[CameraSolution]:
+def _report(observations, X_WC, X_WB, stage, min_inliers) -> list[CameraSolution]:
     """Per-camera residuals, information and marginal uncertainty at the solution."""
     K, B = len(X_WC), len(X_WB)
     n_par = 6 * (K + B)
@@ -316,7 +307,7 @@ def _report(observations, X_WC, X_WB, stage, min_inliers, fixed_cameras) -> list
         lev[o.camera] += float(np.sum(np.sum((q[sel] - gc[o.camera]) ** 2, axis=1)))
     est = np.ones(K + B, bool)
     for k in range(K):
-        est[k] = n_in[k] >= min_inliers and k not in fixed_cameras
+        est[k] = n_in[k] >= min_inliers
     idx = np.flatnonzero(np.repeat(est, 6))
     cov = np.full((n_par, n_par), np.nan)
     if len(idx):
@@ -358,5 +349,5 @@ def point_displacement(X_a: np.ndarray, X_b: np.ndarray, points_C: np.ndarray) -
     extrinsics from X_a to X_b moves what the camera sees."""
     if len(points_C) == 0:
         return 0.0
-    d = _transform(X_b, points_C) - _transform(X_a, points_C)
+    d = transform_points(X_b, points_C) - transform_points(X_a, points_C)
     return float(np.sqrt(np.mean(np.sum(d * d, axis=1))))
