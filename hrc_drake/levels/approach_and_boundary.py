@@ -38,8 +38,14 @@ superellipsoid axes are the workpiece axes). W, H, M are the semi-axes, as Eq 13
 (see hrc_drake/control/superellipsoid.py).
 
 Readings chosen:
-- ḋ is the robot-velocity estimate of Eq 11 (the workpiece is assumed slow, as in the paper),
-  not a backward difference of the measured d.
+- ḋ is the robot-velocity estimate of Eq 11, not a backward difference of the measured d. 000
+  assumes the workpiece still while the constraints act; here both rates are taken relative to
+  the workpiece (not in 000): v = J_v q̇ − v_O(p), with v_O(p) = v_WO + ω_WO × (p − p_WO) the
+  velocity of the workpiece's material point at the tool point, from the input "V_WO"
+  (hrc_drake/systems/signals/pose_velocity.py explains why: without it a moving door is trailed
+  by K_b1 |v| and approached K_d1 |v| closer than ε_d). V_WO = 0 (or the input unconnected) is
+  000 Eqs 11 and 14 exactly. The one-tick predictions take the workpiece as moving at V_WO over
+  the tick.
 - `vision_valid` < 0.5, non-finite d / n / X_WO, or an invalid Kinematics make the level output
   the holding equation of hrc_drake/levels/hold.py (stop), flagged on the "hold" port; the
   paper does not say what to do with missing vision data.
@@ -62,27 +68,46 @@ from hrc_drake.levels.base import LevelResult, PriorityLevel
 from hrc_drake.levels.hold import DEFAULT_HOLD_GAIN, all_finite, kinematics_usable
 from hrc_drake.systems.controller.types import Kinematics, TaskEquation
 
-#: Order of the "diagnostics" output (8).
+#: Order of the "diagnostics" output (11; the last three: v_O(p) at the tool point, world, m/s).
 DIAGNOSTICS = ("approach_phi", "approach_active", "boundary_sigma", "boundary_phi",
-               "boundary_active", "tool_p_boundary_x", "tool_p_boundary_y", "tool_p_boundary_z")
+               "boundary_active", "tool_p_boundary_x", "tool_p_boundary_y", "tool_p_boundary_z",
+               "workpiece_v_x", "workpiece_v_y", "workpiece_v_z")
 
 
-def approach_phi(kin: Kinematics, d: float, n_W: np.ndarray, eps_d: float, K_d1: float) -> float:
-    """000 Eqs 10-11: φ_d = ε_d − d − K_d1 ḋ with ḋ = −nᵀ J_v q̇ (Table 1 line 5)."""
+def tool_velocity_relative(kin: Kinematics, v_workpiece_W: ArrayLike | None = None) -> np.ndarray:
+    """v = J_v q̇ − v_O(p): the tool point's velocity relative to the workpiece (world frame;
+    module docstring); v_workpiece_W = v_O(p), None for a still workpiece (000 Eq 11)."""
     v_W = np.asarray(kin.J, dtype=float)[:3] @ np.asarray(kin.qd, dtype=float)
+    return v_W if v_workpiece_W is None else v_W - np.asarray(v_workpiece_W, dtype=float)
+
+
+def workpiece_point_velocity(V_WO: ArrayLike, X_WO: RigidTransform, p_W: ArrayLike) -> np.ndarray:
+    """v_O(p) = v_WO + ω_WO × (p − p_WO): the velocity of the workpiece-fixed point at p (world),
+    from V_WO = [ω_WO, v_WO] (world frame, the origin's velocity)."""
+    V = np.asarray(V_WO, dtype=float).reshape(6)
+    return V[3:] + np.cross(V[:3], np.asarray(p_W, dtype=float) - X_WO.translation())
+
+
+def approach_phi(kin: Kinematics, d: float, n_W: np.ndarray, eps_d: float, K_d1: float,
+                 v_workpiece_W: ArrayLike | None = None) -> float:
+    """000 Eqs 10-11: φ_d = ε_d − d − K_d1 ḋ with ḋ = −nᵀ v (Table 1 line 5), v the tool's
+    velocity relative to the workpiece (`tool_velocity_relative`; J_v q̇ for a still one)."""
+    v_W = tool_velocity_relative(kin, v_workpiece_W)
     return float(eps_d - d + K_d1 * float(np.asarray(n_W, dtype=float) @ v_W))
 
 
 def boundary_values(kin: Kinematics, X_WO: RigidTransform, K_b1: float, W: float, H: float, M: float,
-                    m: float, center_O: np.ndarray) -> tuple[float, float, np.ndarray, np.ndarray]:
+                    m: float, center_O: np.ndarray, v_workpiece_W: ArrayLike | None = None,
+                    ) -> tuple[float, float, np.ndarray, np.ndarray]:
     """(σ_b, φ_b, g_W, p_w): 000 Eqs 12-15 for the tool point kin.p_WT — σ_b of Eq 13, φ_b = σ_b +
     K_b1 Cᵀ R_wᵀ J_v q̇ (Table 1 line 7), the gradient of σ_b w.r.t. the world position g_W = R_w C,
-    and the tool position in the workpiece frame."""
+    and the tool position in the workpiece frame. The rate is relative to the workpiece
+    (`tool_velocity_relative`)."""
     R_WO = X_WO.rotation().matrix()
     p_WO = X_WO.translation()
     center_W = p_WO + R_WO @ np.asarray(center_O, dtype=float)
     sigma_b, g_W = superellipsoid_constraint(kin.p_WT, center_W, R_WO.T, W, H, M, m)
-    v_W = np.asarray(kin.J, dtype=float)[:3] @ np.asarray(kin.qd, dtype=float)
+    v_W = tool_velocity_relative(kin, v_workpiece_W)
     phi_b = sigma_b + K_b1 * float(g_W @ v_W)
     p_w = R_WO.T @ (np.asarray(kin.p_WT, dtype=float) - p_WO)
     return float(sigma_b), float(phi_b), g_W, p_w
@@ -95,8 +120,9 @@ def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO:
                                activation: str = "paper", T_s: float = 0.01,
                                switching: Switching | None = None,
                                switching_state: ArrayLike | None = None,
+                               v_workpiece_W: ArrayLike | None = None,
                                ) -> tuple[TaskEquation, np.ndarray, np.ndarray, np.ndarray]:
-    """(A_1, b_1) of 000 Eq 17, the 8 diagnostics, L_g φ_1 (2, n) and the next switching memory,
+    """(A_1, b_1) of 000 Eq 17, the 11 diagnostics, L_g φ_1 (2, n) and the next switching memory,
     for valid, finite inputs.
 
     Args:
@@ -113,14 +139,16 @@ def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO:
         switching: a one-side Switching replacing pos(φ) (001 §7.4, module docstring); None:
             pos, 000 Eq 17. switching_state: its memory at this tick (size
             switching.state_size(2); None: its initial state).
+        v_workpiece_W: velocity of the workpiece's point at the tool point (world, m/s;
+            `workpiece_point_velocity`); None: a still workpiece (000 Eqs 11, 14).
 
     Returns:
-        (task, diagnostics (8,), L_g φ_1 (2, n), next switching memory (empty without memory)).
+        (task, diagnostics (11,), L_g φ_1 (2, n), next switching memory (empty without memory)).
     """
     J_v = np.asarray(kin.J, dtype=float)[:3]
     n = np.asarray(n_W, dtype=float)
-    phi_d = approach_phi(kin, d, n, eps_d, K_d1)
-    sigma_b, phi_b, g_W, p_w = boundary_values(kin, X_WO, K_b1, W, H, M, m, center_O)
+    phi_d = approach_phi(kin, d, n, eps_d, K_d1, v_workpiece_W)
+    sigma_b, phi_b, g_W, p_w = boundary_values(kin, X_WO, K_b1, W, H, M, m, center_O, v_workpiece_W)
     # Eq 18: L_g φ_1 = [K_d1 nᵀ ; K_b1 Cᵀ R_wᵀ] J_v ; Eq 17 / Table 1 lines 16-17.
     Lg = np.vstack([K_d1 * (n @ J_v), K_b1 * (g_W @ J_v)])
     phi = np.array([phi_d, phi_b])
@@ -129,12 +157,13 @@ def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO:
     rows = None
     if activation == "predictive":
         rows = next_tick_rows(kin, d, n, X_WO, eps_d, K_d1, K_b1, u1_plus, W, H, M, m, center_O,
-                              weights, T_s, phi, switch)
+                              weights, T_s, phi, switch, v_workpiece_W)
         A, b = predictive_rows(rows)
     else:
         A, b = one_side_smc(phi, Lg, weights, u1_plus, switch)
     active = pos(phi)
-    diag = np.array([phi_d, float(active[0]), sigma_b, phi_b, float(active[1]), *p_w])
+    v_wp = np.zeros(3) if v_workpiece_W is None else np.asarray(v_workpiece_W, dtype=float)
+    diag = np.array([phi_d, float(active[0]), sigma_b, phi_b, float(active[1]), *p_w, *v_wp])
     task = TaskEquation(A=A, b=b, name="approach_and_boundary",
                         diagnostics=dict(zip(DIAGNOSTICS, diag.tolist()), hold=0.0), one_side=rows)
     return task, diag, Lg, sw_next
@@ -144,14 +173,19 @@ def next_tick_rows(kin: Kinematics, d: float, n_W: np.ndarray, X_WO: RigidTransf
                    eps_d: float, K_d1: float, K_b1: float, u1_plus: float,
                    W: float, H: float, M: float, m: float, center_O: np.ndarray,
                    weights: ArrayLike, T_s: float, phi: np.ndarray,
-                   switch: SwitchingFunction = pos) -> OneSideRows:
+                   switch: SwitchingFunction = pos,
+                   v_workpiece_W: ArrayLike | None = None) -> OneSideRows:
     """The one-tick prediction (hrc_drake/control/one_side.py, P1) of the approach and boundary
     rows (module docstring): φ_{k+1} ≈ φ_free + T_s L q̈_c.
+
+    Relative to the workpiece, which moves on at v_workpiece_W over the tick (its acceleration
+    and the turn of its axes over T_s neglected): the tool's relative velocity is
+    v = J_v q̇ − v_workpiece_W and the relative displacement over the tick T_s (v + T_s a).
 
     The reaching rate of a violated row (φ > 0) is W switch(φ) u_1⁺ (module docstring; with
     ``pos`` the paper's W u_1⁺, 001 Eq 14); rows with φ ≤ 0 keep W u_1⁺ (unused there, P2)."""
     J_v = np.asarray(kin.J, dtype=float)[:3]
-    v = J_v @ np.asarray(kin.qd, dtype=float)
+    v = tool_velocity_relative(kin, v_workpiece_W)
     a0 = np.asarray(kin.a_bias_W, dtype=float)
     n = np.asarray(n_W, dtype=float)
     phi_d_free = eps_d - d + (T_s + K_d1) * float(n @ (v + T_s * a0))
@@ -170,10 +204,12 @@ class ApproachAndBoundaryLevel(PriorityLevel):
     """Level 1 (000 Eqs 10-18): one-side SMC on the approach (φ_d) and boundary (φ_b) constraints.
 
     Inputs:  "kinematics" (abstract Kinematics), "d" (1, m), "n_W" (3), "X_WO" (abstract
-             RigidTransform: boundary frame = workpiece frame), "vision_valid" (1, > 0.5 valid).
+             RigidTransform: boundary frame = workpiece frame), "vision_valid" (1, > 0.5 valid),
+             "V_WO" (6: the workpiece's [ω, v] in the world frame, rad/s and m/s of its origin;
+             may be left unconnected: a still workpiece, 000 Eqs 11 and 14; non-finite: hold).
     Outputs: "task" (abstract TaskEquation, A (2, n), b (2,)),
-             "diagnostics" (8: approach_phi, approach_active, boundary_sigma, boundary_phi,
-             boundary_active, tool_p_boundary xyz), "hold" (1: 1 while the holding equation is
+             "diagnostics" (11: approach_phi, approach_active, boundary_sigma, boundary_phi,
+             boundary_active, tool_p_boundary xyz, workpiece_v xyz = v_O(p) at the tool point), "hold" (1: 1 while the holding equation is
              output because an input was non-finite or invalid), "Lg_phi" (2n: the rows
              L_g φ_d and L_g φ_b of Eq 18, zero while holding; with the applied q̈_c they give
              the chattering band of 001 Eq 24, Δφ = T_s |L_g φ q̈_c|).
@@ -226,6 +262,7 @@ class ApproachAndBoundaryLevel(PriorityLevel):
         self._n_W = self.declare_input("n_W", 3)
         self._X_WO = self.declare_input("X_WO", RigidTransform())
         self._valid = self.declare_input("vision_valid", 1)
+        self._V_WO = self.declare_input("V_WO", 6)
         self.declare_outputs(("diagnostics", len(DIAGNOSTICS)), "hold", ("Lg_phi", 2 * self.n))
 
     def calc_result(self, context: Context) -> LevelResult:
@@ -234,14 +271,16 @@ class ApproachAndBoundaryLevel(PriorityLevel):
         n_W = np.asarray(self._n_W.Eval(context), dtype=float)
         X_WO: RigidTransform = self._X_WO.Eval(context)
         valid = float(self._valid.Eval(context)[0])
+        V_WO = np.asarray(self._V_WO.Eval(context), dtype=float) if self._V_WO.HasValue(context) else None
         pose_ok = all_finite(X_WO.GetAsMatrix4())
         ok = (kinematics_usable(kin) and all_finite(d, n_W) and pose_ok and valid > 0.5
-              and float(np.linalg.norm(n_W)) > 0.5)
+              and float(np.linalg.norm(n_W)) > 0.5 and (V_WO is None or all_finite(V_WO)))
         stateful = self._sw0.size > 0
         if ok:
+            v_wp = None if V_WO is None else workpiece_point_velocity(V_WO, X_WO, kin.p_WT)
             task, diag, Lg, sw_next = approach_and_boundary_task(
                 kin, d, n_W, X_WO, **self._params,
-                switching_state=self.state(context) if stateful else None)
+                switching_state=self.state(context) if stateful else None, v_workpiece_W=v_wp)
             return LevelResult(task, 0.0, {"diagnostics": diag, "Lg_phi": Lg.reshape(-1)},
                                sw_next if stateful else None)
         diag = self._holding_diagnostics(kin, d, n_W, X_WO, pose_ok)
@@ -256,11 +295,12 @@ class ApproachAndBoundaryLevel(PriorityLevel):
         P = self._params
         diag = np.full(len(DIAGNOSTICS), np.nan)
         if kinematics_usable(kin) and pose_ok:
-            diag[2], diag[3], _, diag[5:] = boundary_values(kin, X_WO, P["K_b1"], P["W"], P["H"], P["M"],
+            diag[2], diag[3], _, diag[5:8] = boundary_values(kin, X_WO, P["K_b1"], P["W"], P["H"], P["M"],
                                                             P["m"], P["center_O"])
             if all_finite(d, n_W) and float(np.linalg.norm(n_W)) > 0.5:
                 diag[0] = approach_phi(kin, d, n_W, P["eps_d"], P["K_d1"])
         elif pose_ok and all_finite(kin.p_WT):
-            diag[5:] = X_WO.inverse().multiply(np.asarray(kin.p_WT, dtype=float))
+            diag[5:8] = X_WO.inverse().multiply(np.asarray(kin.p_WT, dtype=float))
         diag[[1, 4]] = 0.0
+        diag[8:] = 0.0      # holding: the rates are not used
         return diag

@@ -51,7 +51,7 @@ def test_level1_approach_active_row_is_eq18_and_boundary_row_zero(random_kinemat
     assert diag[0] == pytest.approx(0.01)
     assert diag[1] == 1.0 and diag[4] == 0.0
     assert diag[2] == pytest.approx(-1.0)
-    np.testing.assert_allclose(diag[5:], [0.0, 0.0, 0.1], atol=1e-12)
+    np.testing.assert_allclose(diag[5:8], [0.0, 0.0, 0.1], atol=1e-12)
 
 
 def test_level1_boundary_row_against_eqs_13_to_18_in_a_rotated_workpiece(random_kinematics, level1, N, L1):
@@ -77,7 +77,7 @@ def test_level1_boundary_row_against_eqs_13_to_18_in_a_rotated_workpiece(random_
     phi_b = sigma + L1["K_b1"] * sigma_dot                            # Eq 12
     assert diag[2] == pytest.approx(sigma, rel=1e-10)
     assert diag[3] == pytest.approx(phi_b, rel=1e-10)
-    np.testing.assert_allclose(diag[5:], p_O, atol=1e-12)
+    np.testing.assert_allclose(diag[5:8], p_O, atol=1e-12)
     if phi_b > 0:
         np.testing.assert_allclose(task.A[1], L1["K_b1"] * C @ Rw.T @ kin.J[:3], rtol=1e-10)
         assert task.b[1] == pytest.approx(-L1["u1_plus"]) and diag[4] == 1.0
@@ -216,3 +216,68 @@ def test_level1_predictive_rows_predict_the_next_tick(N, random_kinematics, T_S,
     task, diag, _ = eval_level1(sys, kin, 0.01, n_W)
     assert diag[0] > 0.0 and task.A[0].any()
     assert task.b[0] == pytest.approx(task.one_side.rhs()[0])
+
+
+def eval_level1_moving(sys, kin, d, n_W, X_WO, V_WO):
+    ctx = sys.CreateDefaultContext()
+    for name, value in (("kinematics", kin), ("d", [d]), ("n_W", n_W), ("X_WO", X_WO),
+                        ("vision_valid", [1.0]), ("V_WO", V_WO)):
+        sys.GetInputPort(name).FixValue(ctx, value)
+    return (sys.GetOutputPort("task").Eval(ctx), sys.GetOutputPort("diagnostics").Eval(ctx),
+            sys.GetOutputPort("hold").Eval(ctx)[0])
+
+
+def test_level1_rates_are_relative_to_a_moving_workpiece(random_kinematics, N, T_S, L1):
+    """V_WO (hrc_drake/systems/signals/pose_velocity.py): ḋ and σ̇_b use the tool's velocity
+    relative to the workpiece's material point at the tool, v_WO + ω × (p − p_WO); a tool that
+    moves with the workpiece has the rates of a still tool on a still workpiece; the one-tick
+    predictions move with it too; V_WO = 0 is 000 Eqs 11 and 14 exactly; non-finite: hold."""
+    center = np.array([0.0, 0.0, 0.1])
+    X_WO = RigidTransform(RotationMatrix(RollPitchYaw(0.1, 0.2, -0.3)), [0.5, 0.05, 0.2])
+    n_W = np.array([0.0, 0.6, -0.8])
+    for activation in ("paper", "predictive"):
+        sys = ApproachAndBoundaryLevel(N, center_O=center, activation=activation, T_s=T_S, **L1)
+        kin = random_kinematics(7, p=np.array([0.6, 0.1, 0.4, 0.0, 0.0, 0.2]))
+        v_tool = kin.J[:3] @ kin.qd
+        omega = np.array([0.05, -0.1, 0.2])
+        v_O = v_tool - np.cross(omega, kin.p_WT - X_WO.translation())   # the door moves with the tool
+        _, diag_still, _ = eval_level1_moving(sys, kin, 0.05, n_W, X_WO, np.zeros(6))
+        _, diag_none, _ = eval_level1(sys, kin, 0.05, n_W, X_WO)
+        np.testing.assert_array_equal(diag_still, diag_none)
+        task, diag, hold = eval_level1_moving(sys, kin, 0.05, n_W, X_WO, np.concatenate([omega, v_O]))
+        assert hold == 0.0
+        np.testing.assert_allclose(diag[8:], v_tool, atol=1e-12)
+        assert diag[0] == pytest.approx(L1["eps_d"] - 0.05, abs=1e-12)    # ḋ = 0
+        assert diag[3] == pytest.approx(diag[2], abs=1e-12)               # σ̇_b = 0
+        if activation == "predictive":
+            kin_still = random_kinematics(7, p=np.array([0.6, 0.1, 0.4, 0.0, 0.0, 0.2]))
+            kin_still.qd = np.zeros(N)
+            kin_still.a_bias_W = kin.a_bias_W
+            t_still, _, _ = eval_level1(sys, kin_still, 0.05, n_W, X_WO)
+            np.testing.assert_allclose(task.one_side.phi_free, t_still.one_side.phi_free, atol=1e-12)
+        _, _, hold = eval_level1_moving(sys, kin, 0.05, n_W, X_WO, np.full(6, np.nan))
+        assert hold == 1.0
+
+
+def test_level1_sees_a_receding_boundary_leave_a_still_tool(N, L1):
+    """A still tool on the boundary (σ_b = 0) while the workpiece recedes at v_O: 000 Eq 14's
+    σ̇_b = ∇σ_b·J_v q̇ reads 0, so φ_b = 0 and nothing acts while the tool falls behind; the
+    relative rate reads σ̇_b = −∇σ_b·v_O > 0, so φ_b = −K_b1 ∇σ_b·v_O > 0 and the row acts."""
+    from hrc_drake.control.superellipsoid import superellipsoid_constraint
+    from hrc_drake.systems.controller.types import Kinematics
+
+    X_WO = RigidTransform([0.5, 0.0, 0.2])
+    p = X_WO.translation() + np.array([L1["W"], 0.0, 0.0])
+    J = np.zeros((6, N))
+    J[:3, :3] = np.eye(3)
+    kin = Kinematics(q=np.zeros(N), qd=np.zeros(N), p=np.concatenate([p, np.zeros(3)]), pd=np.zeros(6),
+                     J=J, J_n=J, R_WT=np.eye(3), p_WT=p)
+    sys = ApproachAndBoundaryLevel(N, center_O=[0.0, 0.0, 0.0], **L1)
+    v_O = np.array([-0.02, 0.0, 0.0])
+    n_W = np.array([0.0, 0.0, -1.0])
+    _, still, _ = eval_level1(sys, kin, 0.3, n_W, X_WO)
+    _, moving, _ = eval_level1_moving(sys, kin, 0.3, n_W, X_WO, np.concatenate([np.zeros(3), v_O]))
+    _, g = superellipsoid_constraint(p, X_WO.translation(), np.eye(3), L1["W"], L1["H"], L1["M"], L1["m"])
+    assert still[2] == pytest.approx(0.0, abs=1e-12) and still[3] == pytest.approx(0.0, abs=1e-12)
+    assert moving[3] == pytest.approx(-L1["K_b1"] * float(g @ v_O), abs=1e-12)
+    assert moving[3] > 0.0 and moving[4] == 1.0

@@ -17,6 +17,8 @@ Controller (000 Fig. 1 / Table 1), every system with state at T_s = 10 ms:
 
 The workpiece pose reaches every consumer through one "X_WO" port; its source is chosen by
 cfg.vision.mode (hrc_drake/cells/sanding/pose_sources.py), smoothed before the controllers.
+With level1.moving_workpiece, its backward-difference velocity (PoseVelocity) gives Level 1 its
+rates relative to the workpiece.
 Human: HandModel (spring-damper hand on the tool's grip frame + placed weights) applies an
 ExternallyAppliedSpatialForce on the sander, which the sensor weld then measures.
 
@@ -56,6 +58,7 @@ from hrc_drake.systems.references.workpiece_stand import RelocationScript
 from hrc_drake.systems.sensors.pad_contact import PadContact
 from hrc_drake.systems.sensors.surface_proximity import MeshProximityQuery
 from hrc_drake.systems.signals.pose_smoother import PoseSmoother
+from hrc_drake.systems.signals.pose_velocity import PoseVelocity
 from hrc_drake.systems.signals.pose_vector import WorkpiecePoseFromPlant
 from hrc_drake.workpieces.door_panel import door_panel
 
@@ -111,6 +114,12 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
     for port, src in (("d", sensing.proximity.GetOutputPort("d")), ("n_W", sensing.proximity.GetOutputPort("n_W")),
                       ("X_WO", X_WO), ("vision_valid", sensing.vision_valid)):
         builder.Connect(src, level1.GetInputPort(port))
+    if cfg.level1.moving_workpiece:     # Level 1's rates relative to the moving workpiece (not in 000)
+        l1 = cfg.level1
+        velocity = builder.AddNamedSystem("workpiece_velocity", PoseVelocity(
+            T_s, l1.workpiece_speed_max, l1.workpiece_turn_rate_max))
+        builder.Connect(X_WO, velocity.GetInputPort("X_WO"))
+        builder.Connect(velocity.GetOutputPort("V_WO"), level1.GetInputPort("V_WO"))
     builder.Connect(sensing.proximity.GetOutputPort("n_W"), level2.GetInputPort("n_W"))
     builder.Connect(sensing.wrench, level3.GetInputPort("F"))
     builder.Connect(level2.GetOutputPort("o_ref"), level3.GetInputPort("o_ref"))

@@ -229,9 +229,13 @@ def _distance_signal(signals: dict[str, np.ndarray]) -> np.ndarray:
 # experiment 1: approach
 
 def approach_phi_from_signals(signals: dict[str, np.ndarray], cfg: Any) -> np.ndarray:
-    """φ_d = ε_d − d + K_d1 nᵀ v (000 Eqs 10-11) from the logged d, n_W and tool twist."""
+    """φ_d = ε_d − d + K_d1 nᵀ v (000 Eqs 10-11) from the logged d, n_W and tool twist; v is
+    relative to the workpiece (less the logged v_workpiece, its velocity at the tool point, when
+    Level 1 took it: level1.moving_workpiece; zero for a still workpiece)."""
     l1 = cfg.level1
     v_W = _tool_v_W(signals)
+    if _has(signals, "v_workpiece"):
+        v_W = v_W - _sig(signals, "v_workpiece")
     n_W = _sig(signals, "n_W")
     return l1.eps_d - _sig(signals, "d") + l1.K_d1 * np.einsum("ni,ni->n", n_W, v_W)
 

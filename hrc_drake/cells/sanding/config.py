@@ -54,6 +54,13 @@ class Level1Config:
     #: of 000 Eq 17 (the paper's law); a chattering-free variant replaces pos(φ) (made one-side,
     #: hrc_drake/levels/approach_and_boundary.py).
     switching: SwitchingConfig = field(default_factory=SwitchingConfig)
+    #: Take ḋ and σ̇_b relative to the moving workpiece (not in 000, whose Eqs 11 and 14 assume it
+    #: still; hrc_drake/systems/signals/pose_velocity.py): the workpiece's velocity is the
+    #: backward difference of the pose the controller reads, clipped to these limits (a person or
+    #: the stand moving a door; a re-acquired estimate jumps faster). false: 000 Eqs 11, 14.
+    moving_workpiece: bool = True
+    workpiece_speed_max: float = 0.15      # m/s, of the workpiece origin
+    workpiece_turn_rate_max: float = 0.5   # rad/s
 
 
 @dataclass
@@ -337,6 +344,10 @@ class SandingCellConfig:
         if not l1.m > 1.0:
             raise ConfigError(f"level1.m: must be > 1 (got {l1.m})")
         require_vector("level1.center", l1.center, 3)
+        if not isinstance(l1.moving_workpiece, bool):
+            raise ConfigError(f"level1.moving_workpiece: must be true or false (got {l1.moving_workpiece!r})")
+        require_positive("level1.workpiece_speed_max", l1.workpiece_speed_max)
+        require_positive("level1.workpiece_turn_rate_max", l1.workpiece_turn_rate_max)
         if l1.activation not in ACTIVATIONS:
             raise ConfigError(f"level1.activation: must be one of {', '.join(ACTIVATIONS)} "
                               f"(got {l1.activation!r})")

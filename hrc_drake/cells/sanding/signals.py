@@ -38,6 +38,8 @@ def log_robot_signals(ctrl: PriorityController, sensing: SandingSensing, cycle: 
     log.add("approach_active", ctrl.port("one_side_active"), [0])
     log.add("boundary_active", ctrl.port("one_side_active"), [1])
     log.add("tool_p_boundary", diag, [5, 6, 7])
+    # The workpiece's velocity at the tool point that Level 1's rates are relative to (world, m/s).
+    log.add("v_workpiece", diag, [8, 9, 10])
     # L_g φ rows of Level 1 (000 Eq 18), as the paper's law uses them (diagnostics).
     log.add("approach_Lg", level1.GetOutputPort("Lg_phi"), list(range(n)))
     log.add("boundary_Lg", level1.GetOutputPort("Lg_phi"), list(range(n, 2 * n)))
