@@ -291,7 +291,8 @@ def tracker_params(cfg: VisionConfig) -> TrackerParams:
                          global_retry_period=r.global_retry_period, predict=r.predict,
                          velocity_window=r.velocity_window,
                          global_params=GlobalParams(ransac_iterations=r.ransac_iterations, trials=r.ransac_trials,
-                                                    refine_stages=refine),
+                                                    refine_stages=refine,
+                                                    prior_rotation_max_deg=r.prior_rotation_max_deg),
                          seed=r.seed, method=r.method)
 
 

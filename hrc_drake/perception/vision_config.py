@@ -157,6 +157,11 @@ class RegistrationConfig:
     predict: constant-velocity warm start; velocity_window: estimates (frames) spanned by the
     velocity used for it and for `extrapolate` (4: a 0.1 s baseline). ransac_trials: at most this many RANSAC runs per
     global registration; it stops at the first two that agree (see global_registration.py).
+    prior_rotation_max_deg: global registration discards candidates turned farther than this
+    (deg) from the workpiece's nominal placement (before the first estimate) or from the last
+    estimate (after a loss), and runs up to 3 x ransac_trials to find others; none left: no
+    estimate (the robot holds). 180: no prior. The door panel has a near-symmetric fit turned by
+    π that RANSAC can agree on (global_registration.py).
     method: the tracking ICP. "fast" (default): the point-to-plane ICP of hrc_drake/vision/icp.py
     on the model's closest-point grid; "open3d": open3d's registration_icp (point-to-plane,
     TukeyLoss, the same stages) against the model cloud, then the same acceptance. Measured on the
@@ -188,6 +193,7 @@ class RegistrationConfig:
     global_retry_period: float = 0.5
     ransac_iterations: int = 60000
     ransac_trials: int = 4
+    prior_rotation_max_deg: float = 45.0
     predict: bool = True
     velocity_window: int = 4
     seed: int = 0
@@ -409,6 +415,8 @@ class VisionConfig:
             if getattr(r, name) < lim:
                 raise ConfigError(f"{prefix}.registration.{name}: must be >= {lim} (got {getattr(r, name)})")
         nonnegative("registration.global_retry_period", r.global_retry_period)
+        if not (math.isfinite(r.prior_rotation_max_deg) and 0.0 < r.prior_rotation_max_deg <= 180.0):
+            raise ConfigError(f"{prefix}.registration.prior_rotation_max_deg: in (0, 180] (got {r.prior_rotation_max_deg})")
         seed("registration.seed", r.seed)
         if not (math.isfinite(self.stale_time) and self.stale_time >= self.period):
             raise ConfigError(f"{prefix}.stale_time: must be finite and >= one camera period "

@@ -8,6 +8,13 @@ descriptors, RANSAC over 3-point feature correspondences with edge-length and di
 then point-to-plane ICP with open3d against the model cloud (wide gate, since the RANSAC pose is
 only voxel-accurate), then the grid ICP of hrc_drake.vision.icp for the final fit.
 
+A rotation prior (`GlobalParams.prior_rotation_max_deg`, chosen; 000 has none): candidates whose
+rotation is farther than that from a prior pose (the workpiece's nominal placement before any
+estimate, the last estimate after a loss) are discarded, and the search goes on with more RANSAC
+runs. The door panel seen from the cell's cameras has a near-symmetric fit turned by π about its
+normal (277 mm off at the door's origin) that two RANSAC runs can agree on; a door standing on its
+stand is not turned by π between two frames or from its set-up.
+
 Scene normals (needed by FPFH) are estimated from the scene cloud and turned towards the
 cameras: a surface point is seen only from the side its outward normal faces, so the sign that
 makes the normal face the camera most squarely is kept.
@@ -38,6 +45,9 @@ class GlobalParams:
         on the surface. Wrong poses differ from run to run and have fewer inliers, so agreement
         of two runs, or else the most inliers, is the acceptance rule.)
     refine_stages: grid ICP stages after the open3d wide-gate ICP.
+    prior_rotation_max_deg: candidates farther than this from the prior's rotation are
+        discarded (module docstring; 180: no prior). max_runs_factor: with discarded candidates
+        the search runs at most max_runs_factor · trials RANSAC runs.
     """
 
     ransac_iterations: int = 60000
@@ -48,6 +58,8 @@ class GlobalParams:
     agree_translation: float = 0.01
     agree_rotation_deg: float = 2.0
     refine_stages: tuple[IcpStage, ...] = (IcpStage(0.03, 0.02, 10), IcpStage(0.015, 0.008, 15))
+    prior_rotation_max_deg: float = 180.0
+    max_runs_factor: int = 3
 
 
 def oriented_scene_cloud(points_W: np.ndarray, voxel: float, cam_positions_W: np.ndarray):
@@ -73,8 +85,11 @@ def oriented_scene_cloud(points_W: np.ndarray, voxel: float, cam_positions_W: np
 
 
 def global_register(model: WorkpieceModel, points_W: np.ndarray, cam_positions_W: np.ndarray,
-                    params: GlobalParams = GlobalParams(), seed: int = 0) -> IcpResult | None:
-    """Best refined registration T_OW found without an initial guess, or None (too few points)."""
+                    params: GlobalParams = GlobalParams(), seed: int = 0,
+                    prior_X_WO: np.ndarray | None = None) -> IcpResult | None:
+    """Best refined registration T_OW found without an initial guess, or None (too few points,
+    or every candidate discarded by the rotation prior about `prior_X_WO` (4×4), module
+    docstring)."""
     import open3d as o3d
 
     reg = o3d.pipelines.registration
@@ -88,21 +103,38 @@ def global_register(model: WorkpieceModel, points_W: np.ndarray, cam_positions_W
     dist = params.distance_factor * voxel
     results: list[IcpResult] = []
     with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
-        for trial in range(params.trials):
-            res = _trial(model, scene, feat, points_W, dist, voxel, params, int(seed) * 1000 + trial)
+        for run in range(params.trials * max(1, params.max_runs_factor)):
+            if len(results) >= params.trials:
+                break
+            res = _trial(model, scene, feat, points_W, dist, voxel, params, int(seed) * 1000 + run)
+            if not within_prior(res.T_OW, prior_X_WO, params.prior_rotation_max_deg):
+                continue
             for other in results:
                 if _agree(res.T_OW, other.T_OW, model.centroid, params):
                     return max((res, other), key=_score)
             results.append(res)
-    return max(results, key=_score)
+    return max(results, key=_score) if results else None
+
+
+def rotation_angle_deg(R: np.ndarray) -> float:
+    """Angle (deg) of a rotation matrix."""
+    return float(np.degrees(np.arccos(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0))))
+
+
+def within_prior(T_OW: np.ndarray, prior_X_WO: np.ndarray | None, max_deg: float) -> bool:
+    """The registration T_OW (world -> O) is turned at most max_deg from the prior X_WO (always
+    true without a prior or with max_deg >= 180)."""
+    if prior_X_WO is None or max_deg >= 180.0:
+        return True
+    R_cand = np.linalg.inv(T_OW)[:3, :3]
+    return rotation_angle_deg(R_cand @ np.asarray(prior_X_WO, float)[:3, :3].T) <= max_deg
 
 
 def _agree(T1: np.ndarray, T2: np.ndarray, g_O: np.ndarray, params: GlobalParams) -> bool:
     """Two registrations (world -> O) agree: rotation difference and the distance between the
     world positions they give the model centroid g_O are below the thresholds."""
     X1, X2 = np.linalg.inv(T1), np.linalg.inv(T2)
-    R = X1[:3, :3] @ X2[:3, :3].T
-    ang = np.degrees(np.arccos(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)))
+    ang = rotation_angle_deg(X1[:3, :3] @ X2[:3, :3].T)
     d = np.linalg.norm((X1[:3, :3] @ g_O + X1[:3, 3]) - (X2[:3, :3] @ g_O + X2[:3, 3]))
     return bool(ang < params.agree_rotation_deg and d < params.agree_translation)
 

@@ -230,8 +230,10 @@ def _step(model: WorkpieceModel, params: TrackerParams, state: TrackerState,
         if not lost and accepted(model, res_local, params):
             return _success(state, res_local, frame, MODE_TRACK, params)
     if lost and t_now - state.t_global_failed >= params.global_retry_period - 1e-9:
+        # Rotation prior (global_registration.py): the held estimate, or before the first one
+        # the workpiece's nominal placement (the state's initial X_WO).
         res_g = global_register(model, pts, frame.camera_positions, params.global_params,
-                                seed=params.seed + state.num_global)
+                                seed=params.seed + state.num_global, prior_X_WO=state.X_WO)
         failed = replace(failed, num_global=state.num_global + 1, t_global_failed=t_now)
         cands = [r for r in (res_g, res_local) if accepted(model, r, params)]
         if cands:
