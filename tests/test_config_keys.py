@@ -52,6 +52,8 @@ VALID_BY_DESIGN: dict[tuple[str, str, str], str] = {
     ("sanding_cell", "level1.K_b1", "0"): "gain 0: φ_b = σ_b without the rate term; the predictive rows "
                                           "use T_s + K_b1 > 0",
     ("sanding_cell", "level1.u1_plus", "0"): "switching gain 0: a violated row is held, not driven back",
+    ("sanding_cell", "level1.follow_acceleration", "0"): "0: a violated row comes back at 000's u1+ alone "
+                                                         "(docs/constraints.md)",
     ("sanding_cell", "level2.K_p2", "0"): "gain 0: Eq 19 without the proportional term (K_p/K_d = 0)",
     ("sanding_cell", "level2.u2_plus", "0"): "switching gain 0: Eq 19 is a plain PD",
     ("sanding_cell", "level3.C3", "0"): "no admittance damping: M3 ẍ = F, no division by C3",

@@ -121,6 +121,7 @@ def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO:
                                switching: Switching | None = None,
                                switching_state: ArrayLike | None = None,
                                v_workpiece_W: ArrayLike | None = None,
+                               follow_acceleration: float = 0.0,
                                ) -> tuple[TaskEquation, np.ndarray, np.ndarray, np.ndarray]:
     """(A_1, b_1) of 000 Eq 17, the 11 diagnostics, L_g φ_1 (2, n) and the next switching memory,
     for valid, finite inputs.
@@ -141,6 +142,9 @@ def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO:
             switching.state_size(2); None: its initial state).
         v_workpiece_W: velocity of the workpiece's point at the tool point (world, m/s;
             `workpiece_point_velocity`); None: a still workpiece (000 Eqs 11, 14).
+        follow_acceleration: predictive rows only (`next_tick_rows`): a violated row is brought
+            back at least as fast as a tool acceleration of this much (m/s²) changes it; 0: at
+            000's W u_1⁺ alone.
 
     Returns:
         (task, diagnostics (11,), L_g φ_1 (2, n), next switching memory (empty without memory)).
@@ -157,7 +161,7 @@ def approach_and_boundary_task(kin: Kinematics, d: float, n_W: np.ndarray, X_WO:
     rows = None
     if activation == "predictive":
         rows = next_tick_rows(kin, d, n, X_WO, eps_d, K_d1, K_b1, u1_plus, W, H, M, m, center_O,
-                              weights, T_s, phi, switch, v_workpiece_W)
+                              weights, T_s, phi, switch, v_workpiece_W, follow_acceleration)
         A, b = predictive_rows(rows)
     else:
         A, b = one_side_smc(phi, Lg, weights, u1_plus, switch)
@@ -174,7 +178,8 @@ def next_tick_rows(kin: Kinematics, d: float, n_W: np.ndarray, X_WO: RigidTransf
                    W: float, H: float, M: float, m: float, center_O: np.ndarray,
                    weights: ArrayLike, T_s: float, phi: np.ndarray,
                    switch: SwitchingFunction = pos,
-                   v_workpiece_W: ArrayLike | None = None) -> OneSideRows:
+                   v_workpiece_W: ArrayLike | None = None,
+                   follow_acceleration: float = 0.0) -> OneSideRows:
     """The one-tick prediction (hrc_drake/control/one_side.py, P1) of the approach and boundary
     rows (module docstring): φ_{k+1} ≈ φ_free + T_s L q̈_c.
 
@@ -183,7 +188,14 @@ def next_tick_rows(kin: Kinematics, d: float, n_W: np.ndarray, X_WO: RigidTransf
     v = J_v q̇ − v_workpiece_W and the relative displacement over the tick T_s (v + T_s a).
 
     The reaching rate of a violated row (φ > 0) is W switch(φ) u_1⁺ (module docstring; with
-    ``pos`` the paper's W u_1⁺, 001 Eq 14); rows with φ ≤ 0 keep W u_1⁺ (unused there, P2)."""
+    ``pos`` the paper's W u_1⁺, 001 Eq 14), or, if larger, follow_acceleration |l| with l the
+    row's gradient in the tool's acceleration (φ_{k+1} = φ_free + T_s l·a): the rate at which a
+    tool acceleration of follow_acceleration (m/s²) reduces φ. Not in 000: a workpiece that
+    speeds up (a door being moved) violates a held row by K |∇σ| a_wp T_s per tick, which the
+    paper's rate u_1⁺ (0.0065 per tick) cannot remove once K |∇σ| a_wp > u_1⁺ (about 2 cm/s² for
+    the boundary): the violation then builds up and the tool falls behind. A jump of the pose is
+    still removed without a violent step: at most follow_acceleration. Rows with φ ≤ 0 keep
+    W u_1⁺ (unused there, P2)."""
     J_v = np.asarray(kin.J, dtype=float)[:3]
     v = tool_velocity_relative(kin, v_workpiece_W)
     a0 = np.asarray(kin.a_bias_W, dtype=float)
@@ -195,9 +207,10 @@ def next_tick_rows(kin: Kinematics, d: float, n_W: np.ndarray, X_WO: RigidTransf
     phi_b_free, l_b = superellipsoid_next_tick(kin.p_WT, v, a0, center_W, R_WO.T, W, H, M, m,
                                                K_b1, T_s)
     p = np.asarray(phi, dtype=float)
+    follow = float(follow_acceleration) * np.array([np.linalg.norm(l_d), np.linalg.norm(l_b)])
     return OneSideRows(phi=p, phi_free=np.array([phi_d_free, phi_b_free]),
                        L=np.vstack([l_d @ J_v, l_b @ J_v]), T_s=float(T_s),
-                       reach_rate=reach_rates(p, weights, u1_plus, switch))
+                       reach_rate=np.maximum(reach_rates(p, weights, u1_plus, switch), follow))
 
 
 class ApproachAndBoundaryLevel(PriorityLevel):
@@ -227,7 +240,9 @@ class ApproachAndBoundaryLevel(PriorityLevel):
     W u_1⁺ > L_f φ_b ≈ σ̇_b + K_b1 vᵀ∇²σ_b v (001 Eq 14), which with 000's u_1⁺ = 0.65,
     K_b1 = 1.6, m = 4 only holds for slow outward motion near the boundary (a few cm/s).
     `switching`: a one-side Switching (make_switching(config, one_side=True)) replacing pos(φ);
-    default pos (000 Eq 17).
+    default pos (000 Eq 17). `follow_acceleration` (m/s², predictive only): a violated row comes
+    back at least at the rate a tool acceleration of this much gives (`next_tick_rows`); 0: 000's
+    W u_1⁺ alone.
     """
 
     def __init__(self, n: int, eps_d: float, K_d1: float, K_b1: float, u1_plus: float,
@@ -235,7 +250,7 @@ class ApproachAndBoundaryLevel(PriorityLevel):
                  hold_gain: float = DEFAULT_HOLD_GAIN,
                  switching_weights: Sequence[float] = (1.0, 1.0),
                  activation: str = "paper", T_s: float = 0.01,
-                 switching: Switching | None = None) -> None:
+                 switching: Switching | None = None, follow_acceleration: float = 0.0) -> None:
         if activation not in ACTIVATIONS:
             raise ValueError(f"activation must be one of {ACTIVATIONS}, got {activation!r}")
         self._sw = switching or make_switching(one_side=True)
@@ -253,11 +268,13 @@ class ApproachAndBoundaryLevel(PriorityLevel):
         w = np.asarray(switching_weights, dtype=float).reshape(2)
         if not np.all(np.isfinite(w) & (w > 0.0)):
             raise ValueError(f"switching_weights must be two values > 0, got {switching_weights!r}")
+        if not (np.isfinite(follow_acceleration) and follow_acceleration >= 0.0):
+            raise ValueError(f"follow_acceleration must be >= 0, got {follow_acceleration!r}")
         self._params = dict(eps_d=float(eps_d), K_d1=float(K_d1), K_b1=float(K_b1),
                             u1_plus=float(u1_plus), W=float(W), H=float(H), M=float(M),
                             m=float(m), center_O=np.asarray(center_O, dtype=float).reshape(3),
                             weights=w, activation=activation, T_s=self.T_s,
-                            switching=self._sw)
+                            switching=self._sw, follow_acceleration=float(follow_acceleration))
         self._d = self.declare_input("d", 1)
         self._n_W = self.declare_input("n_W", 3)
         self._X_WO = self.declare_input("X_WO", RigidTransform())

@@ -281,3 +281,24 @@ def test_level1_sees_a_receding_boundary_leave_a_still_tool(N, L1):
     assert still[2] == pytest.approx(0.0, abs=1e-12) and still[3] == pytest.approx(0.0, abs=1e-12)
     assert moving[3] == pytest.approx(-L1["K_b1"] * float(g @ v_O), abs=1e-12)
     assert moving[3] > 0.0 and moving[4] == 1.0
+
+
+def test_level1_violated_rows_come_back_at_least_at_the_follow_acceleration(N, random_kinematics, T_S, L1):
+    """next_tick_rows: a violated row's reaching rate is max(W u1⁺, follow_acceleration |l|),
+    l the row's gradient in the tool acceleration (the approach row: (T_s + K_d1) n); 0 keeps
+    000's W u1⁺."""
+    n_W = np.array([0.0, 0.0, -1.0])
+    kin = random_kinematics(4, p=np.array([0.6, 0.1, 0.4, 0.0, 0.0, 0.2]))
+    kin.qd = 20.0 * np.linalg.pinv(kin.J[:3]) @ np.array([0.0, 0.0, -0.05])
+    kin.pd = kin.J @ kin.qd
+    rates = {}
+    for a in (0.0, 1.0):
+        sys = ApproachAndBoundaryLevel(N, center_O=[0.45, 0.05, 0.25], activation="predictive", T_s=T_S,
+                                       follow_acceleration=a, **L1)
+        task, diag, _ = eval_level1(sys, kin, 0.01, n_W)
+        assert diag[0] > 0.0
+        rates[a] = task.one_side.reach_rate[0]
+    assert rates[0.0] == pytest.approx(L1["u1_plus"])
+    assert rates[1.0] == pytest.approx(max(L1["u1_plus"], T_S + L1["K_d1"]))
+    with pytest.raises(ValueError, match="follow_acceleration"):
+        ApproachAndBoundaryLevel(N, center_O=[0, 0, 0], follow_acceleration=-1.0, **L1)

@@ -177,7 +177,8 @@ def sanding_levels(cfg: SandingCellConfig, R_WN: RotationMatrix) -> list[tuple[s
         ("level1_approach_boundary", ApproachAndBoundaryLevel(
             NUM_JOINTS, l1.eps_d, l1.K_d1, l1.K_b1, l1.u1_plus, l1.W, l1.H, l1.M, l1.m, l1.center,
             activation=l1.activation, T_s=cfg.T_s,
-            switching=make_switching(l1.switching, one_side=True, prefix="level1.switching"))),
+            switching=make_switching(l1.switching, one_side=True, prefix="level1.switching"),
+            follow_acceleration=l1.follow_acceleration)),
         ("level2_orientation", SurfaceOrientationLevel(
             NUM_JOINTS, cfg.T_s, l2.K_p2, l2.K_d2, l2.u2_plus, R_WN,
             switching=make_switching(l2.switching, prefix="level2.switching"))),

@@ -61,6 +61,11 @@ class Level1Config:
     moving_workpiece: bool = True
     workpiece_speed_max: float = 0.15      # m/s, of the workpiece origin
     workpiece_turn_rate_max: float = 0.5   # rad/s
+    #: predictive only: a violated row (φ > 0) is brought back at least as fast as a tool
+    #: acceleration of this much (m/s²) reduces it, not only at 000's u1⁺ (not in 000: a door that
+    #: speeds up under a held tool violates the row faster than u1⁺ removes it;
+    #: hrc_drake/levels/approach_and_boundary.py next_tick_rows). 0: u1⁺ alone.
+    follow_acceleration: float = 1.0
 
 
 @dataclass
@@ -348,6 +353,7 @@ class SandingCellConfig:
             raise ConfigError(f"level1.moving_workpiece: must be true or false (got {l1.moving_workpiece!r})")
         require_positive("level1.workpiece_speed_max", l1.workpiece_speed_max)
         require_positive("level1.workpiece_turn_rate_max", l1.workpiece_turn_rate_max)
+        require_nonnegative("level1.follow_acceleration", l1.follow_acceleration)
         if l1.activation not in ACTIVATIONS:
             raise ConfigError(f"level1.activation: must be one of {', '.join(ACTIVATIONS)} "
                               f"(got {l1.activation!r})")
