@@ -134,6 +134,7 @@ VALID_BY_DESIGN: dict[tuple[str, str, str], str] = {
     ("sanding_cell", "vision.cameras.workpiece_render_triangles", "0"): "0 = the mesh as is (documented)",
     ("sanding_cell", "vision.operator_hand.forearm_direction_W", "-1"): "a non-zero direction (normalised)",
     ("sanding_cell", "vision.pose_smoothing", "0"): "0 = no smoothing filter (documented)",
+    ("sanding_cell", "vision.pose_lead_baseline", "0"): "0 = the smoother without its lead (documented)",
 
     # -------------------------------------------------------- guided_cell (guided-treatment)
     ("guided_cell", "level1.F_z_ref", "0"): "touch without pressing: σ_1,z = F_t,z (F_z,ref is never "

@@ -96,7 +96,8 @@ def build_sanding_cell(cfg: SandingCellConfig, meshcat: Meshcat | None = None,
         true_pose, meshcat, operator_script, q0=q0, stand_q0=stand_q0, calibration_log=calibration_log))
     X_WO = pose_src.X_WO
     if cfg.vision.pose_smoothing > 0.0:
-        smoother = builder.AddNamedSystem("workpiece_pose_smoother", PoseSmoother(T_s, cfg.vision.pose_smoothing))
+        smoother = builder.AddNamedSystem("workpiece_pose_smoother", PoseSmoother(
+            T_s, cfg.vision.pose_smoothing, cfg.vision.pose_lead_baseline))
         builder.Connect(pose_src.X_WO, smoother.GetInputPort("X_in"))
         X_WO = smoother.GetOutputPort("X_WO")
 

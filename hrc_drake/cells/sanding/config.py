@@ -260,6 +260,10 @@ class VisionConfig:
         source and the controllers (hrc_drake/systems/signals/pose_smoother.py; 0 = none). Not in 000:
         the camera estimate changes in 30 Hz steps whose backward differences would jerk the
         tool; 0.05 s lags a moving door by 0.1 s.
+    pose_lead_baseline: the filters are fed the pose moved ahead by their own ramp lag along its
+        velocity over this baseline (s), so that a moving door is not held 0.1 s behind (5 mm at
+        5 cm/s, a position error of every constraint); 0 = no lead (the lag stays). Not in 000.
+        0.1 s = 3 camera frames (pose_smoother.py).
     """
 
     mode: str = "ground_truth"
@@ -267,6 +271,7 @@ class VisionConfig:
     stale_stop_time: float = 0.2
     operator_hand: OperatorHandConfig = field(default_factory=OperatorHandConfig)
     pose_smoothing: float = 0.05
+    pose_lead_baseline: float = 0.1
 
 
 @dataclass
@@ -426,6 +431,7 @@ class SandingCellConfig:
                               f"(got {self.vision.mode!r})")
         require_positive("vision.stale_stop_time", self.vision.stale_stop_time)
         require_nonnegative("vision.pose_smoothing", self.vision.pose_smoothing)
+        require_nonnegative("vision.pose_lead_baseline", self.vision.pose_lead_baseline)
         # vision.cameras.stale_time is replaced by vision.stale_stop_time in this cell (camera_config)
         require_positive("vision.cameras.stale_time", self.vision.cameras.stale_time)
         self.vision.cameras.validate_rate("vision.cameras")

@@ -41,3 +41,54 @@ def test_pose_smoother_turns_steps_into_a_smooth_pose_and_holds_on_bad_input():
     assert np.all(np.isfinite(out().GetAsMatrix4()))
     with pytest.raises(ValueError):
         PoseSmoother(T_s, 0.0)
+
+
+def _run_smoother(sm, pose_of_t, t_end, camera_period=1 / 30):
+    """The input held between camera frames (as the camera network's estimate is); returns
+    (times, smoothed poses) between updates."""
+    from pydrake.math import RigidTransform
+    from pydrake.systems.analysis import Simulator
+
+    sim = Simulator(sm)
+    ctx = sim.get_mutable_context()
+    out, ts, t = [], [], 0.0
+    while t < t_end:
+        t_frame = np.floor(t / camera_period + 1e-9) * camera_period
+        sm.GetInputPort("X_in").FixValue(ctx, pose_of_t(t_frame))
+        t += 0.01
+        sim.AdvanceTo(t - 0.005)
+        out.append(RigidTransform(sm.GetOutputPort("X_WO").Eval(ctx)))
+        ts.append(sim.get_context().get_time())
+        sim.AdvanceTo(t)
+    return np.array(ts), out
+
+
+def test_pose_smoother_lead_removes_the_lag_of_a_moving_pose():
+    """lead_baseline > 0 (module docstring): a door moving at 5 cm/s and turning at 0.05 rad/s,
+    seen at 30 Hz, comes out of the filters without their 2 τ lag (~4.5 mm without the lead), and
+    a 0.1 mm step still has no backward-difference spike."""
+    from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+
+    from hrc_drake.systems.signals.pose_smoother import PoseSmoother
+
+    v, w = np.array([0.03, -0.04, 0.0]), 0.05
+    X = lambda t: RigidTransform(RollPitchYaw(0.0, 0.0, 0.3 + w * t), [0.7, 0.0, 0.3] + v * t)  # noqa: E731
+    held = lambda t: X(t - 1 / 60)  # noqa: E731   frames held 1/30 s: the input is on average 1/60 s late
+    errs = {}
+    for base in (0.0, 0.1):
+        sm = PoseSmoother(0.01, 0.05, base)
+        ts, out = _run_smoother(sm, X, 1.5)
+        k = ts > 0.8
+        pairs = [(o, held(t)) for o, t in zip(np.array(out)[k], ts[k])]
+        errs[base] = (max(np.linalg.norm(o.translation() - x.translation()) for o, x in pairs),
+                      max(RotationMatrix(o.rotation().matrix() @ x.rotation().matrix().T).ToAngleAxis().angle()
+                          for o, x in pairs))
+    assert errs[0.0][0] > 4e-3 and errs[0.0][1] > 0.08 * w      # 2 τ = 0.09 s behind without the lead
+    assert errs[0.1][0] < 1e-3 and errs[0.1][1] < 0.02 * w, errs  # the frames' own 33 ms steps remain
+    sm = PoseSmoother(0.01, 0.05, 0.1)
+    step = lambda t: RigidTransform([0.7, 0.0, 0.3 + (1e-4 if t >= 0.5 else 0.0)])  # noqa: E731
+    ts, out = _run_smoother(sm, step, 1.5)
+    z = np.array([o.translation()[2] for o in out])
+    acc = np.diff(z, 2) / 0.01**2
+    assert np.max(np.abs(acc)) < 0.1 * 1e-4 / 0.01**2
+    assert z[-1] == pytest.approx(0.3001, abs=2e-6)
