@@ -18,7 +18,11 @@ never from the trial's own signals:
 - fault_stopped: for every fault the controller must hold (force readings, every camera lost),
   the time from its start until the hold flag is on and the tool moves slower than STOP_SPEED:
   at most the detection limit + STOP_TIME. A window shorter than that passes when the hold flag
-  stays on from the detection limit to the window's end (the stop was under way).
+  stays on from the detection limit to the window's end (the stop was under way). Where the
+  workpiece's velocity at the tool is logged (sanding robot/v_workpiece, Level 1's rates relative
+  to a moving door), a tool at rest on the workpiece counts as stopped too: Level 1 ranks above
+  the hold and carries the tool away from a door that comes at it, which is the constraint doing
+  its job, not a failure to stop.
 - fault_resumed: the time from a fault's end until the hold flag is off again (force readings:
   RESUME_FORCE; cameras: RESUME_CAMERAS, the estimator re-acquires the workpiece; one camera:
   its camera_ok = 1 again within 2 camera periods + 2 T_s).
@@ -110,7 +114,17 @@ def _flag(signals: dict[str, np.ndarray], fault: dict) -> tuple[np.ndarray, np.n
 
 
 def _speed(signals: dict[str, np.ndarray], group: str) -> np.ndarray:
-    return np.linalg.norm(np.asarray(signals[f"{group}/tool_twist_T"])[:, :3], axis=1)
+    """The tool's speed (m/s) per tick, or, where the workpiece's velocity at the tool point is
+    logged, the smaller of that and the speed relative to the workpiece (module docstring)."""
+    speed = np.linalg.norm(np.asarray(signals[f"{group}/tool_twist_T"])[:, :3], axis=1)
+    key_p, key_w, key_t = f"{group}/tool_p_W", f"{group}/v_workpiece", f"{group}/time"
+    if key_w in signals and key_p in signals and key_t in signals and len(signals[key_t]) > 1:
+        t = np.asarray(signals[key_t], float)
+        v_W = np.gradient(np.asarray(signals[key_p], float), t, axis=0)
+        rel = np.linalg.norm(v_W - np.asarray(signals[key_w], float), axis=1)
+        n = min(len(speed), len(rel))
+        speed = np.minimum(speed[:n], rel[:n])
+    return speed
 
 
 def fault_detected(signals, cfg, faults) -> InvariantResult:

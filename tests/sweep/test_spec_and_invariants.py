@@ -122,6 +122,23 @@ def test_fault_monitors_fail_late_detection_no_stop_no_resumption():
     assert not fault_detected(never, _Cfg, [FAULT]).passed
 
 
+def test_a_tool_carried_by_a_moving_workpiece_counts_as_stopped_and_one_moving_on_it_does_not():
+    """fault_stopped with robot/v_workpiece logged: at rest in the world or at rest on the
+    workpiece (Level 1 carrying the tool away from a door that comes at it); moving relative to
+    both is not stopped."""
+    def with_door(v_tool, v_door):
+        s = _signals(lambda t: t >= 1.01, lambda t: 0 * t + v_tool)
+        t = s["robot/time"]
+        s["robot/tool_p_W"] = np.outer(t, [v_tool, 0.0, 0.0])
+        s["robot/v_workpiece"] = np.tile([v_door, 0.0, 0.0], (len(t), 1))
+        return s
+
+    assert fault_stopped(with_door(3 * STOP_SPEED, 3 * STOP_SPEED), _Cfg, [FAULT]).passed    # carried
+    assert fault_stopped(with_door(0.0, 3 * STOP_SPEED), _Cfg, [FAULT]).passed               # still
+    assert not fault_stopped(with_door(3 * STOP_SPEED, 0.0), _Cfg, [FAULT]).passed           # moving
+    assert not fault_stopped(with_door(3 * STOP_SPEED, -3 * STOP_SPEED), _Cfg, [FAULT]).passed
+
+
 def test_no_fault_is_not_a_violation_and_a_nan_command_is():
     s = _signals(lambda t: t < 0, lambda t: 0 * t)
     assert fault_detected(s, _Cfg, []).passed and math.isnan(fault_detected(s, _Cfg, []).value)
