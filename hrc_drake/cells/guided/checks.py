@@ -101,6 +101,19 @@ def max_or_nan(x: np.ndarray) -> float:
 
 
 
+def readings_settled(signals: dict[str, np.ndarray], t: np.ndarray) -> np.ndarray:
+    """Ticks at which the treatment reading is valid (finite, not stale) and has been for SETTLE s
+    (all of them in a run without a sensor fault)."""
+    F = signals["robot/F_treat"]
+    bad = ~np.all(np.isfinite(F), axis=1)
+    if "robot/F_treat_stale" in signals:
+        bad |= np.asarray(signals["robot/F_treat_stale"], float).reshape(len(t), -1)[:, 0] > 0.5
+    if not bad.any():
+        return np.ones(len(t), dtype=bool)
+    last_bad = np.maximum.accumulate(np.where(bad, t, -np.inf))
+    return ~bad & (t - last_bad >= SETTLE)
+
+
 def _rms(x: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.square(x)))) if x.size else float("nan")
 
@@ -116,7 +129,11 @@ def contact_checks(signals: dict[str, np.ndarray], cfg: Any) -> list[Check]:
     band = force_band(cfg)
     if not math.isfinite(t_c):
         return [_check("contact_kept", float("nan"), "< 0 N", False, "the tool never pushed on the plate")]
-    after, sliding = t >= t_c, t >= t_c + SETTLE
+    # Eq 24's band is a property of the sliding mode on valid readings: ticks with a lost
+    # treatment reading (NaN, or stale: faults.*) and the SETTLE s after it returns are left out
+    # (the levels hold meanwhile; the true force during a fault is the campaigns' contact_true).
+    usable = readings_settled(signals, t)
+    after, sliding = (t >= t_c) & usable, (t >= t_c + SETTLE) & usable
     err = F[sliding, 2] - cfg.level1.F_z_ref
     ang = axis_angle_deg(signals)[sliding]
     return [
