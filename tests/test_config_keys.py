@@ -140,6 +140,8 @@ VALID_BY_DESIGN: dict[tuple[str, str, str], str] = {
     ("guided_cell", "level1.F_z_ref", "0"): "touch without pressing: σ_1,z = F_t,z (F_z,ref is never "
                                             "divided by with on_sensor_loss = hold)",
     ("guided_cell", "level1.F_z_ref", "-1"): "a push of 1 N",
+    ("guided_cell", "level1.contact_lost_fraction", "0"): "0 = 001's Level 1 without the contact-loss rule "
+                                                          "(documented)",
     ("guided_cell", "level1.W1_bar", "0"): "weights 0: Eq 33 without the switching term (φ̇_1 kept)",
     ("guided_cell", "level1.K_1", "0"): "gain 0: A = K_1 H_1 J_n = 0, the solver drops the rows "
                                         "(Level 1 off)",

@@ -55,6 +55,23 @@ crush it or lose contact uncontrolled, so the brush is lifted off instead. The e
 flagged on "hold" = 1 and the differences and the switching memory restart afterwards, as after
 a hold; invalid or non-finite kinematics still give the joint-space hold. on_sensor_loss="hold"
 (default) is the hold above, unchanged.
+
+Contact loss (project rule, not in 001; `contact_lost_fraction` > 0): 001's Level 1 has no
+condition for a tool that has left the surface. In the air F_t = 0, so the force row keeps
+accelerating along the tool axis and the torque rows see σ = 0 and leave the tool's rotation to
+whatever turns it: a fast hand that rolled the tool off the plate left it spinning at 1.5 rad/s
+and the arm ran 3.5 rad from its home (guided campaign). Once the tool has pushed with at least
+half of |F_z,ref| (the latch, kept in the level's state; a hold or retreat restarts it, as
+the force differences), a reading below contact_lost_fraction
+|F_z,ref| (along the push) counts as lost contact and, until the tool pushes with half of
+|F_z,ref| again, the level's three rows become
+
+    H_1 J_n q̈_c = −K_hold (H_1 J_n q̇ − [sign(F_z,ref) v_a, 0, 0])
+
+(v_a = reapproach_speed, m/s): the tool stops turning about its x and y axes and comes back
+along its axis at v_a; the lateral motion and the yaw stay free for the levels below (the
+operator). The mode is reported on "contact_lost"; the switching memory restarts with it.
+contact_lost_fraction = 0 turns the rule off (001 as written).
 """
 
 from __future__ import annotations
@@ -82,9 +99,10 @@ class TreatmentForceLevel(PriorityLevel):
 
     Inputs:  "kinematics", "F_t" (6: the treatment wrench, module docstring convention).
     Outputs: "task" (A_1 (3, n), b_1 (3); 4 rows with the lateral-force row), "sigma1" (3),
-    "phi1" (3), "sigma1_xy" (1), "phi1_xy" (1), "active1_xy" (1) (NaN / 0 without the row), "hold".
+    "phi1" (3), "sigma1_xy" (1), "phi1_xy" (1), "active1_xy" (1) (NaN / 0 without the row),
+    "contact_lost" (1: the contact-loss rows of the module docstring are output), "hold".
     Discrete state (period T_s, Table line 25): [F_t,prev (6), count, switching memory,
-    lateral-row switching memory].
+    lateral-row switching memory, contact latch (1 once the tool has pushed with |F_z,ref|/2)].
 
     Args: n joints; T_s (s); F_z_ref (N); K_1 (s, scalar or (3,)); W1_bar (scalar or (3,));
     u1_plus; switching: the switching of b_1 (001 §7.4; default sign), applied to φ_1,i /
@@ -92,7 +110,8 @@ class TreatmentForceLevel(PriorityLevel):
     super-twisting gains; sign is unaffected); F_xy_max (N; None or <= 0: no lateral row),
     W1_xy_bar: its weight; on_sensor_loss: "hold" (default, the holding equation while F_t is
     non-finite) or "retreat" (the retreat equation of the module docstring, a project rule);
-    retreat_speed (m/s, > 0): v_r of the retreat.
+    retreat_speed (m/s, > 0): v_r of the retreat; contact_lost_fraction (in [0, 0.5), 0 = off)
+    and reapproach_speed (m/s, > 0): the contact-loss rule of the module docstring.
     """
 
     def __init__(self, n: int, T_s: float, F_z_ref: float, K_1: ArrayLike, W1_bar: ArrayLike,
@@ -100,7 +119,8 @@ class TreatmentForceLevel(PriorityLevel):
                  switching: Switching | None = None, F_xy_max: float | None = None,
                  W1_xy_bar: float = 1.0, switching_xy: Switching | None = None,
                  phi_scale: ArrayLike = 1.0, on_sensor_loss: str = "hold",
-                 retreat_speed: float = 0.02) -> None:
+                 retreat_speed: float = 0.02, contact_lost_fraction: float = 0.0,
+                 reapproach_speed: float = 0.01) -> None:
         if on_sensor_loss not in SENSOR_LOSS_MODES:
             raise ValueError(f"on_sensor_loss must be one of {SENSOR_LOSS_MODES}, got {on_sensor_loss!r}")
         try:
@@ -112,6 +132,12 @@ class TreatmentForceLevel(PriorityLevel):
         if on_sensor_loss == "retreat" and not (np.isfinite(float(F_z_ref)) and float(F_z_ref) != 0.0):
             raise ValueError(f"on_sensor_loss='retreat' needs a finite F_z_ref != 0 (its sign gives the "
                              f"away direction), got {F_z_ref!r}")
+        if not (np.isfinite(contact_lost_fraction) and 0.0 <= contact_lost_fraction < 0.5):
+            raise ValueError(f"contact_lost_fraction must be in [0, 0.5), got {contact_lost_fraction!r}")
+        if not (np.isfinite(reapproach_speed) and reapproach_speed > 0.0):
+            raise ValueError(f"reapproach_speed must be > 0, got {reapproach_speed!r}")
+        self._lost_fraction = float(contact_lost_fraction)
+        self._v_reapproach = float(reapproach_speed)
         self._on_loss = on_sensor_loss
         self._v_target = np.zeros(6)
         if on_sensor_loss == "retreat":
@@ -128,44 +154,70 @@ class TreatmentForceLevel(PriorityLevel):
             raise ValueError("the lateral-force row needs a one-side switching")
         self._sw_xy0 = self._sw_xy.initial_state(1) if self._F_xy is not None else np.zeros(0)
         super().__init__(n, "treatment_force", hold_gain, T_s,
-                         x0=np.concatenate([force_derivative.initial_state(), self._sw0, self._sw_xy0]))
+                         x0=np.concatenate([force_derivative.initial_state(), self._sw0, self._sw_xy0, [0.0]]))
         self._F_ref = float(F_z_ref)
         self._K1 = np.broadcast_to(np.asarray(K_1, float), (3,)).copy()
         self._W1 = np.broadcast_to(np.asarray(W1_bar, float), (3,)).copy()
         self._u1 = float(u1_plus)
         self._F = self.declare_input("F_t", 6)
-        self.declare_outputs(("sigma1", 3), ("phi1", 3), ("sigma1_xy", 1), ("phi1_xy", 1), ("active1_xy", 1))
+        self.declare_outputs(("sigma1", 3), ("phi1", 3), ("sigma1_xy", 1), ("phi1_xy", 1), ("active1_xy", 1),
+                             ("contact_lost", 1))
 
     def calc_result(self, context: Context) -> LevelResult:
         kin: Kinematics = self.kinematics_port.Eval(context)
         F = np.asarray(self._F.Eval(context), dtype=float)
         nan3, nan1 = np.full(3, np.nan), np.full(1, np.nan)
-        restart = np.concatenate([force_derivative.initial_state(), self._sw0, self._sw_xy0])
+        x = self.state(context)
+        latch = x[-1:]
+        restart = np.concatenate([force_derivative.initial_state(), self._sw0, self._sw_xy0, [0.0]])
         if self._on_loss == "retreat" and not all_finite(F) and kinematics_usable(kin):
             return LevelResult(self._retreat_equation(kin), 1.0,
                                dict(sigma1=nan3, phi1=nan3, sigma1_xy=nan1, phi1_xy=nan1,
-                                    active1_xy=np.zeros(1)), restart)
+                                    active1_xy=np.zeros(1), contact_lost=np.zeros(1)), restart)
         if not (all_finite(F) and kinematics_usable(kin)):
             return self.hold_result(kin, restart, sigma1=nan3, phi1=nan3, sigma1_xy=nan1, phi1_xy=nan1,
-                                    active1_xy=np.zeros(1))
-        x = self.state(context)
+                                    active1_xy=np.zeros(1), contact_lost=np.zeros(1))
         k0 = force_derivative.STATE_SIZE
         k1 = k0 + self._sw0.size
         Fd, x_force = force_derivative.force_rate(F, x[:k0], self.T_s)
         rows = list(H1_ROWS)
         sigma = np.array([F[2] - self._F_ref, F[3], F[4]])
+        push = float(np.sign(self._F_ref)) * F[2]          # > 0 while the tool pushes
+        pushing = push >= 0.5 * abs(self._F_ref)
+        # latch: 0 before the first push, 1 in contact, 2 lost (until the tool pushes again)
+        if (self._lost_fraction > 0.0 and latch[0] > 0.5 and not pushing
+                and (push < self._lost_fraction * abs(self._F_ref) or latch[0] > 1.5)):
+            return self._contact_lost_result(kin, sigma, x_force)
+        latch = np.array([1.0 if (latch[0] > 0.5 or pushing) else 0.0])
         phi = modified_constraint(sigma, Fd[rows], self._K1)
         A = self._K1[:, None] * kin.J_n[rows]
         s, sw_next = self._sw.step(phi / self._scale, x[k0:k1], self.T_s)
         b = equality_smc(phi, self._W1, self._u1, held(s))
-        out = {"sigma1": sigma, "phi1": phi, "sigma1_xy": nan1, "phi1_xy": nan1, "active1_xy": np.zeros(1)}
+        out = {"sigma1": sigma, "phi1": phi, "sigma1_xy": nan1, "phi1_xy": nan1, "active1_xy": np.zeros(1),
+               "contact_lost": np.zeros(1)}
         x_next = np.concatenate([x_force, sw_next])
         if self._F_xy is not None:
-            A_xy, b_xy, sig_xy, phi_xy, sw_xy_next = self._lateral_row(kin, F, Fd, x[k1:])
+            A_xy, b_xy, sig_xy, phi_xy, sw_xy_next = self._lateral_row(kin, F, Fd, x[k1:k1 + self._sw_xy0.size])
             A, b = np.vstack([A, A_xy]), np.concatenate([b, b_xy])
             out.update(sigma1_xy=np.array([sig_xy]), phi1_xy=np.array([phi_xy]),
                        active1_xy=np.array([1.0 if np.any(A_xy != 0.0) else 0.0]))
             x_next = np.concatenate([x_next, sw_xy_next])
+        return LevelResult(TaskEquation(A, b, self.task_name), 0.0, out, np.concatenate([x_next, latch]))
+
+    def _contact_lost_result(self, kin: Kinematics, sigma: np.ndarray, x_force: np.ndarray) -> LevelResult:
+        """The contact-loss rows (module docstring); the latch goes to 2 (lost) until the tool
+        pushes with half of |F_z,ref| again; the switching memory restarts."""
+        rows = list(H1_ROWS)
+        A = np.array(kin.J_n, dtype=float)[rows]
+        target = np.array([np.sign(self._F_ref) * self._v_reapproach, 0.0, 0.0])
+        b = -self.hold_gain * (A @ np.asarray(kin.qd, dtype=float) - target)
+        n = kin.J_n.shape[1]
+        if self._F_xy is not None:
+            A, b = np.vstack([A, np.zeros((1, n))]), np.concatenate([b, [0.0]])
+        nan1 = np.full(1, np.nan)
+        out = {"sigma1": sigma, "phi1": np.full(3, np.nan), "sigma1_xy": nan1, "phi1_xy": nan1,
+               "active1_xy": np.zeros(1), "contact_lost": np.ones(1)}
+        x_next = np.concatenate([x_force, self._sw0, self._sw_xy0, [2.0]])
         return LevelResult(TaskEquation(A, b, self.task_name), 0.0, out, x_next)
 
     def _retreat_equation(self, kin: Kinematics) -> TaskEquation:

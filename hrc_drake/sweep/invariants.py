@@ -20,9 +20,12 @@ never from the trial's own signals:
   at most the detection limit + STOP_TIME. A window shorter than that passes when the hold flag
   stays on from the detection limit to the window's end (the stop was under way). Where the
   workpiece's velocity at the tool is logged (sanding robot/v_workpiece, Level 1's rates relative
-  to a moving door), a tool at rest on the workpiece counts as stopped too: Level 1 ranks above
-  the hold and carries the tool away from a door that comes at it, which is the constraint doing
-  its job, not a failure to stop.
+  to a moving door), a tool at rest on the workpiece, or at rest but for its motion along the
+  surface normal while the approach row is active, counts as stopped too: Level 1 ranks above the
+  hold (000's priority order) and moves the tool out of the way of a door that comes at it, which
+  is the constraint doing its job, not a failure to stop. (Changed after campaign seed 28: a
+  guidance NaN while the door rose into the tool at 4 cm/s; the tool moved 3 cm/s along the normal
+  for 1.12 s, against the 1.03 s limit, and was at rest along the surface.)
 - fault_resumed: the time from a fault's end until the hold flag is off again (force readings:
   RESUME_FORCE; cameras: RESUME_CAMERAS, the estimator re-acquires the workpiece; one camera:
   its camera_ok = 1 again within 2 camera periods + 2 T_s).
@@ -114,17 +117,20 @@ def _flag(signals: dict[str, np.ndarray], fault: dict) -> tuple[np.ndarray, np.n
 
 
 def _speed(signals: dict[str, np.ndarray], group: str) -> np.ndarray:
-    """The tool's speed (m/s) per tick, or, where the workpiece's velocity at the tool point is
-    logged, the smaller of that and the speed relative to the workpiece (module docstring)."""
+    """The tool's speed (m/s) per tick; where the sanding cell's Level 1 signals are logged, the
+    smallest of: that speed, the speed relative to the workpiece's point at the tool
+    (v_workpiece), and the speed less its component along n_W while the approach row is active
+    (module docstring: the motion Level 1 imposes on a tool that a door comes at)."""
     speed = np.linalg.norm(np.asarray(signals[f"{group}/tool_twist_T"])[:, :3], axis=1)
-    key_p, key_w, key_t = f"{group}/tool_p_W", f"{group}/v_workpiece", f"{group}/time"
-    if key_w in signals and key_p in signals and key_t in signals and len(signals[key_t]) > 1:
-        t = np.asarray(signals[key_t], float)
-        v_W = np.gradient(np.asarray(signals[key_p], float), t, axis=0)
-        rel = np.linalg.norm(v_W - np.asarray(signals[key_w], float), axis=1)
-        n = min(len(speed), len(rel))
-        speed = np.minimum(speed[:n], rel[:n])
-    return speed
+    keys = [f"{group}/{k}" for k in ("time", "tool_p_W", "v_workpiece", "n_W", "approach_active")]
+    if not all(k in signals for k in keys) or len(signals[keys[0]]) < 2:
+        return speed
+    t, p, v_wp, n_W, active = (np.asarray(signals[k], float) for k in keys)
+    v_W = np.gradient(p, t, axis=0)
+    along = np.einsum("ij,ij->i", v_W, n_W)[:, None] * n_W
+    free = np.where(active.reshape(len(t), -1)[:, :1] > 0.5, v_W - along, v_W)
+    m = min(len(speed), len(t))
+    return np.minimum.reduce([speed[:m], np.linalg.norm(v_W - v_wp, axis=1)[:m], np.linalg.norm(free, axis=1)[:m]])
 
 
 def fault_detected(signals, cfg, faults) -> InvariantResult:

@@ -131,12 +131,24 @@ def test_a_tool_carried_by_a_moving_workpiece_counts_as_stopped_and_one_moving_o
         t = s["robot/time"]
         s["robot/tool_p_W"] = np.outer(t, [v_tool, 0.0, 0.0])
         s["robot/v_workpiece"] = np.tile([v_door, 0.0, 0.0], (len(t), 1))
+        s["robot/n_W"] = np.tile([0.0, 0.0, -1.0], (len(t), 1))
+        s["robot/approach_active"] = np.zeros(len(t))
         return s
 
     assert fault_stopped(with_door(3 * STOP_SPEED, 3 * STOP_SPEED), _Cfg, [FAULT]).passed    # carried
     assert fault_stopped(with_door(0.0, 3 * STOP_SPEED), _Cfg, [FAULT]).passed               # still
     assert not fault_stopped(with_door(3 * STOP_SPEED, 0.0), _Cfg, [FAULT]).passed           # moving
     assert not fault_stopped(with_door(3 * STOP_SPEED, -3 * STOP_SPEED), _Cfg, [FAULT]).passed
+    # along the normal while the approach row acts (a door rising into the tool): stopped
+    s = _signals(lambda t: t >= 1.01, lambda t: 0 * t + 3 * STOP_SPEED)
+    t = s["robot/time"]
+    s["robot/tool_p_W"] = np.outer(t, [0.0, 0.0, 3 * STOP_SPEED])
+    s["robot/v_workpiece"] = np.tile([3 * STOP_SPEED, 0.0, 3 * STOP_SPEED], (len(t), 1))
+    s["robot/n_W"] = np.tile([0.0, 0.0, -1.0], (len(t), 1))
+    s["robot/approach_active"] = np.ones(len(t))
+    assert fault_stopped(s, _Cfg, [FAULT]).passed
+    s["robot/approach_active"] = np.zeros(len(t))
+    assert not fault_stopped(s, _Cfg, [FAULT]).passed
 
 
 def test_no_fault_is_not_a_violation_and_a_nan_command_is():

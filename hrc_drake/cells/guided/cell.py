@@ -158,7 +158,8 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
     level1 = TreatmentForceLevel(n, T_s, l1.F_z_ref, l1.K_1, l1.W1_bar, l1.u1_plus,
                                  switching=make_switching(l1.switching), F_xy_max=l1.F_xy_max,
                                  W1_xy_bar=l1.W1_xy_bar, switching_xy=make_switching(l1.switching, one_side=True),
-                                 phi_scale=l1.phi_scale)
+                                 phi_scale=l1.phi_scale, contact_lost_fraction=l1.contact_lost_fraction,
+                                 reapproach_speed=l1.reapproach_speed)
     level2 = path_level = None
     home = ("level4_home_configuration", HomeConfigurationLevel(n, cfg.q0(), l4.K_4p, l4.K_4v))
     if cfg.path.enabled:        # 001 §7.4: Levels 2 and 3 replaced by reference tracking
@@ -218,7 +219,7 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
     log.add("F_treat_true", treat.GetOutputPort("wrench_true"))
     log.add("F_treat_stale", treat_stale)
     log.add("F_guide_stale", guide_stale)
-    for name in ("sigma1", "phi1") + (("sigma1_xy", "phi1_xy", "active1_xy") if l1.F_xy_max > 0 else ()):
+    for name in ("sigma1", "phi1", "contact_lost") + (("sigma1_xy", "phi1_xy", "active1_xy") if l1.F_xy_max > 0 else ()):
         log.add(name, level1.GetOutputPort(name))
     if level2 is not None:
         for name in ("sigma2", "phi2", "active2"):

@@ -39,6 +39,12 @@ class Level1Config:
     #: 001 §7.4's extra one-side row sqrt(F_t,x² + F_t,y²) − F_xy_max <= 0 (N; <= 0: no row)
     F_xy_max: float = 0.0
     W1_xy_bar: float = 0.1       # not in 001 (§7.4: "details omitted for brevity")
+    #: contact loss (not in 001; hrc_drake/levels/treatment_force.py): once the tool has pushed
+    #: with |F_z,ref|/2, a push below this fraction of |F_z,ref| stops the tool's turning about its
+    #: x, y axes and brings it back along its axis at reapproach_speed (m/s) until it pushes with
+    #: |F_z,ref|/2 again. 0: 001's Level 1 as written (no rule).
+    contact_lost_fraction: float = 0.2
+    reapproach_speed: float = 0.01
 
 
 @dataclass
@@ -296,6 +302,9 @@ class GuidedCellConfig:
         if not math.isfinite(l1.F_xy_max):
             raise ConfigError(f"level1.F_xy_max: must be finite (got {l1.F_xy_max})")
         require_nonnegative("level1.W1_xy_bar", l1.W1_xy_bar)
+        if not (math.isfinite(l1.contact_lost_fraction) and 0.0 <= l1.contact_lost_fraction < 0.5):
+            raise ConfigError(f"level1.contact_lost_fraction: in [0, 0.5) (got {l1.contact_lost_fraction})")
+        require_positive("level1.reapproach_speed", l1.reapproach_speed)
         if np.any(require_vector("level1.phi_scale", l1.phi_scale, 3) <= 0):
             raise ConfigError(f"level1.phi_scale: must be > 0 (got {l1.phi_scale})")
         require_positive("sv_threshold", self.sv_threshold)
