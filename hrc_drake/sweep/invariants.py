@@ -33,7 +33,12 @@ never from the trial's own signals:
   on the true contact force (the plant's, not the sensor's: during a sensor fault the reading is
   NaN or frozen while the tool still touches): guided cell robot/F_treat_true z > 0 N after it
   first exceeds half of |level1.F_z_ref|; bimanual cell the brush's true normal force
-  -str/F_true z > 0 N after it first exceeds half of str.level2.F_z_ref.
+  -str/F_true z > 0 N after it first exceeds half of str.level2.F_z_ref. In the bimanual cell the
+  STR's reaction to a lost treatment reading is to lift the brush (on_sensor_loss = retreat,
+  hrc_drake/levels/treatment_force.py: a board that keeps moving must not be pressed blind), so
+  from a treatment fault's start until RESUME_CONTACT s after its end the brush may leave the
+  board; from then on it must press again. (Changed after campaign seed 168: a 0.58 s frozen
+  reading, the brush lifted 12 mm at 2 cm/s, beyond the bristles' 10 mm of compression.)
 - check:<name>: one of the experiment's own checks (its value, its limit, which the check
   computes from the configuration).
 
@@ -58,6 +63,10 @@ STOP_TIME = 1.0
 RESUME_FORCE = 0.1
 #: s from the cameras' return until the estimate is usable again and the controller resumes.
 RESUME_CAMERAS = 1.0
+#: s from the end of a treatment fault of the bimanual STR (which retreats at 2 cm/s, at most
+#: 0.6 s in the campaign: 12 mm) until the brush presses again: the retreat's distance back at the
+#: same speed, and as long again for the force to build up.
+RESUME_CONTACT = 2.0
 
 
 @dataclass
@@ -214,9 +223,14 @@ def contact_true(signals, cfg, faults) -> InvariantResult:
     hit = np.flatnonzero(F > 0.5 * ref)
     if not hit.size:
         return InvariantResult("contact_true", float("nan"), "> 0 N", False, "the tool never pressed the workpiece")
-    worst = float(np.min(F[hit[0]:]))
-    return InvariantResult("contact_true", worst, "> 0 N", bool(worst > 0.0),
-                           f"smallest true contact force after the first contact (t = {t[hit[0]]:.2f} s), N")
+    judged = t >= t[hit[0]]
+    excused = [f for f in faults if f["group"] == "str" and f["sensor"] == "force"]
+    for f in excused:            # the designed retreat (module docstring)
+        judged &= ~((t >= f["t_start"]) & (t < f["t_end"] + RESUME_CONTACT))
+    worst = float(np.min(F[judged])) if judged.any() else float("nan")
+    note = f"; not judged from each treatment fault's start to {RESUME_CONTACT:g} s after its end (retreat)" if excused else ""
+    return InvariantResult("contact_true", worst, "> 0 N", bool(not judged.any() or worst > 0.0),
+                           f"smallest true contact force after the first contact (t = {t[hit[0]]:.2f} s), N{note}")
 
 
 Monitor = Callable[[dict, Any, list], InvariantResult]

@@ -183,3 +183,30 @@ def test_a_parameter_the_campaign_sets_is_recorded_as_it_ran():
     drawn = {"vision.cameras.calibration_error.rotation_std_deg": 0.23, "scenario.push_force": 12.0}
     got = effective_values(drawn, ["vision.cameras.calibration_error.rotation_std_deg=0.3", "level1.activation=paper"])
     assert got == {"vision.cameras.calibration_error.rotation_std_deg": 0.3, "scenario.push_force": 12.0}
+
+
+def test_contact_true_excuses_the_bimanual_retreat_only_until_contact_is_due_again():
+    """contact_true: the true force after the first contact; the bimanual STR lifts the brush on a
+    lost treatment reading (retreat), so from the fault's start to RESUME_CONTACT s after its end a
+    lift is no violation, and no longer after that; the guided cell (which holds) is judged throughout."""
+    from types import SimpleNamespace
+
+    from hrc_drake.sweep.invariants import RESUME_CONTACT, contact_true
+
+    t = np.arange(0.0, 6.0, 1 / 75)
+    press = np.where(t > 0.5, 20.0, 0.0)
+    lifted = press.copy()
+    lifted[(t >= 2.0) & (t < 2.0 + 0.6 + 1.0)] = 0.0           # off the board during the fault, back 1 s later
+    cfg = SimpleNamespace(str=SimpleNamespace(level2=SimpleNamespace(F_z_ref=20.0)))
+    fault = {"kind": "treatment_frozen", "t_start": 2.0, "t_end": 2.6, "sensor": "force", "group": "str"}
+    F = lambda fz: np.column_stack([np.zeros((len(t), 2)), -fz, np.zeros((len(t), 3))])  # noqa: E731
+    sig = {"str/time": t, "str/F_true": F(lifted)}
+    assert contact_true(sig, cfg, [fault]).passed
+    assert not contact_true(sig, cfg, []).passed                 # the same lift without a fault
+    late = press.copy()
+    late[(t >= 2.0) & (t < 2.6 + RESUME_CONTACT + 0.2)] = 0.0     # not back in time
+    assert not contact_true({"str/time": t, "str/F_true": F(late)}, cfg, [fault]).passed
+    guided_cfg = SimpleNamespace(level1=SimpleNamespace(F_z_ref=-10.0))
+    g_fault = dict(fault, group="robot")
+    gsig = {"robot/time": t, "robot/F_treat_true": F(-lifted / 2)}
+    assert not contact_true(gsig, guided_cfg, [g_fault]).passed
