@@ -48,6 +48,7 @@ from pydrake.geometry import Box, Convex, Mesh, Role, SceneGraph
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex, RigidBody
 
+from hrc_drake.bounded_cache import BoundedCache
 from hrc_drake.config import ConfigError
 from hrc_drake.perception.camera_network import CameraSpec, intrinsics, model_params, tracker_params
 from hrc_drake.perception.perception_proxies import proxy_mesh
@@ -224,7 +225,8 @@ def reference_meshes(plant: MultibodyPlant, scene_graph: SceneGraph, instances: 
 
 
 # ------------------------------------------------------------------------------ the procedure
-_CACHE: dict[str, CalibrationReport] = {}
+#: the reports of the last few calibrations in this process (hrc_drake/bounded_cache.py)
+_CACHE: BoundedCache[CalibrationReport] = BoundedCache(16)
 
 
 def calibrate_cameras(plant: MultibodyPlant, scene_graph: SceneGraph, cfg: VisionConfig, specs: list[CameraSpec],
@@ -236,8 +238,15 @@ def calibrate_cameras(plant: MultibodyPlant, scene_graph: SceneGraph, cfg: Visio
     `specs`. The same inputs give the same report (cached in this process). log: optional
     callable taking progress lines."""
     key = _cache_key(plant, scene_graph, cfg, specs, reference, X_WO_nominal)
-    if key in _CACHE:
-        return _CACHE[key]
+    return _CACHE.get_or_build(key, lambda: _calibrate(plant, scene_graph, cfg, specs, reference, workpiece_body,
+                                                       vertices, triangles, view_points_O, X_WO_nominal, log))
+
+
+def _calibrate(plant: MultibodyPlant, scene_graph: SceneGraph, cfg: VisionConfig, specs: list[CameraSpec],
+               reference: CalibrationReference, workpiece_body: RigidBody, vertices: np.ndarray,
+               triangles: np.ndarray, view_points_O: np.ndarray, X_WO_nominal: np.ndarray,
+               log=None) -> CalibrationReport:
+    """calibrate_cameras without its memo."""
     t0 = time.perf_counter()
     cal = cfg.calibration
     say = log or (lambda s: None)
@@ -398,7 +407,6 @@ def calibrate_cameras(plant: MultibodyPlant, scene_graph: SceneGraph, cfg: Visio
                                       c.sigma_position, c.sigma_rotation, dp0, dr0, dp, dr, vec))
     report = CalibrationReport(cams, [list(map(float, cands[i])) for i in order], len(cands), bool(found), wp_err,
                                time.perf_counter() - t0)
-    _CACHE[key] = report
     return report
 
 

@@ -20,7 +20,7 @@ model is built from the workpiece mesh alone:
   `global_voxel` its FPFH features for global registration (FPFH + RANSAC).
 
 All quantities are in the workpiece frame O. Building takes ~1 s for the door panel; results are
-cached per (mesh, view points, parameters) in this process (the model is immutable).
+cached per (mesh, view points, parameters) in this process, the last few (the model is immutable).
 """
 
 from __future__ import annotations
@@ -29,6 +29,8 @@ import hashlib
 from dataclasses import dataclass
 
 import numpy as np
+
+from hrc_drake.bounded_cache import BoundedCache
 
 
 @dataclass(frozen=True)
@@ -238,12 +240,15 @@ class WorkpieceModel:
         return np.asarray(self.cloud.normals)
 
 
-_CACHE: dict[str, WorkpieceModel] = {}
+#: a few models per process (hrc_drake/bounded_cache.py: a campaign's trials each have their own
+#: camera view points)
+_CACHE: BoundedCache[WorkpieceModel] = BoundedCache(4)
 
 
 def cached_model(vertices: np.ndarray, triangles: np.ndarray, view_points_O: np.ndarray | None,
                  params: ModelParams = ModelParams()) -> WorkpieceModel:
-    """`WorkpieceModel(...)`, built once per (mesh, view points rounded to 1 mm, params)."""
+    """`WorkpieceModel(...)`, built once per (mesh, view points rounded to 1 mm, params), the last
+    few kept."""
     h = hashlib.sha1()
     h.update(np.ascontiguousarray(vertices, np.float64).tobytes())
     h.update(np.ascontiguousarray(triangles, np.int64).tobytes())
@@ -251,6 +256,4 @@ def cached_model(vertices: np.ndarray, triangles: np.ndarray, view_points_O: np.
         h.update(np.round(np.asarray(view_points_O, float), 3).tobytes())
     h.update(repr(params).encode())
     key = h.hexdigest()
-    if key not in _CACHE:
-        _CACHE[key] = WorkpieceModel(vertices, triangles, view_points_O, params)
-    return _CACHE[key]
+    return _CACHE.get_or_build(key, lambda: WorkpieceModel(vertices, triangles, view_points_O, params))
