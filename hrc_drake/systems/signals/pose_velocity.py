@@ -32,6 +32,8 @@ from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem
 
+from hrc_drake.vision.tracker import velocity
+
 _P, _R, _N = slice(0, 3), slice(3, 12), 12
 
 
@@ -43,11 +45,9 @@ def clip_norm(x: np.ndarray, limit: float) -> np.ndarray:
 
 def pose_velocity(X_prev: RigidTransform, X: RigidTransform, T_s: float, speed_max: float,
                   turn_rate_max: float) -> np.ndarray:
-    """[ω_W, v_W] (6) taking X_prev to X over T_s (module docstring), clipped."""
-    R = X.rotation().matrix() @ X_prev.rotation().matrix().T
-    aa = RotationMatrix(R).ToAngleAxis()
-    omega = aa.axis() * aa.angle() / T_s
-    v = (X.translation() - X_prev.translation()) / T_s
+    """[ω_W, v_W] (6) taking X_prev to X over T_s (module docstring; the tracker's finite
+    difference, hrc_drake/vision/tracker.py), clipped."""
+    omega, v = velocity(X_prev.GetAsMatrix4(), 0.0, X.GetAsMatrix4(), T_s)
     return np.concatenate([clip_norm(omega, turn_rate_max), clip_norm(v, speed_max)])
 
 
