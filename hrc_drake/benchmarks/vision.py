@@ -59,7 +59,7 @@ from hrc_drake.vision.depth_noise import frame_rng
 from hrc_drake.perception.vision_config import CameraFaultConfig, VisionConfig
 from hrc_drake.perception.workpiece_pose_estimator import DIAGNOSTIC_INDEX as _D
 from hrc_drake.vision.cloud import CameraProjector, voxel_downsample
-from hrc_drake.vision.global_registration import global_register
+from hrc_drake.vision.global_registration import global_register, rotation_angle_deg
 from hrc_drake.vision.icp import conditioning, icp, so3_exp
 from hrc_drake.vision.mesh_obj import write_obj_with_normals
 from hrc_drake.vision.tracker import TrackerState, tracker_step
@@ -501,7 +501,7 @@ def _R(rpy) -> np.ndarray:
 
 
 def _angle_deg(Ra: np.ndarray, Rb: np.ndarray) -> float:
-    return float(np.degrees(np.arccos(np.clip((np.trace(Ra @ Rb.T) - 1) / 2, -1, 1))))
+    return rotation_angle_deg(Ra @ Rb.T)
 
 
 def _run(cfg: VisionConfig, duration: float, velocity: tuple[np.ndarray, float] | None = None,

@@ -39,6 +39,9 @@ class FaultKind:
     value: how the window is written there: "interval" (a [t_start, t_end] appended to a list),
         "camera_one" / "camera_all" (a CameraFaultConfig appended to a list), or "nan" / "frozen"
         (the sensor's single SensorFaultConfig).
+    lifts: the cell's designed reaction to this fault takes the tool off the workpiece (the
+        bimanual STR's retreat, hrc_drake/levels/treatment_force.py on_sensor_loss = "retreat"),
+        so contact_true does not judge its window (hrc_drake/sweep/invariants.py).
     """
 
     name: str
@@ -46,6 +49,7 @@ class FaultKind:
     sensor: str
     target: str
     value: str
+    lifts: bool = False
 
 
 _SANDING = (
@@ -61,8 +65,8 @@ _GUIDED = (
     FaultKind("guide_frozen", "robot", "force", "faults.guide_sensor", "frozen"),
 )
 _BIMANUAL = (
-    FaultKind("treatment_nan", "str", "force", "faults.treatment_sensor", "nan"),
-    FaultKind("treatment_frozen", "str", "force", "faults.treatment_sensor", "frozen"),
+    FaultKind("treatment_nan", "str", "force", "faults.treatment_sensor", "nan", lifts=True),
+    FaultKind("treatment_frozen", "str", "force", "faults.treatment_sensor", "frozen", lifts=True),
 )
 KINDS: dict[str, tuple[FaultKind, ...]] = {"sanding_cell": _SANDING, "guided_cell": _GUIDED,
                                            "bimanual_cell": _BIMANUAL, "dc_motor": ()}
@@ -95,7 +99,7 @@ def admit(cell: str, faults: list[dict[str, Any]]) -> list[dict[str, Any]]:
         if single:
             single_used.add(k.target)
         g = dict(f)
-        g.update(group=k.group, sensor=k.sensor)
+        g.update(group=k.group, sensor=k.sensor, lifts=k.lifts)
         if k.value == "camera_one":
             g["camera"] = SANDING_CAMERAS[min(int(f["choice"] * len(SANDING_CAMERAS)), len(SANDING_CAMERAS) - 1)]
         kept.append(g)

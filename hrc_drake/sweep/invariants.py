@@ -33,8 +33,9 @@ never from the trial's own signals:
   on the true contact force (the plant's, not the sensor's: during a sensor fault the reading is
   NaN or frozen while the tool still touches): guided cell robot/F_treat_true z > 0 N after it
   first exceeds half of |level1.F_z_ref|; bimanual cell the brush's true normal force
-  -str/F_true z > 0 N after it first exceeds half of str.level2.F_z_ref. In the bimanual cell the
-  STR's reaction to a lost treatment reading is to lift the brush (on_sensor_loss = retreat,
+  -str/F_true z > 0 N after it first exceeds half of str.level2.F_z_ref. For a fault whose
+  FaultKind "lifts" (hrc_drake/sweep/faults.py): in the bimanual cell the STR's reaction to a
+  lost treatment reading is to lift the brush (on_sensor_loss = retreat,
   hrc_drake/levels/treatment_force.py: a board that keeps moving must not be pressed blind), so
   from a treatment fault's start until RESUME_CONTACT s after its end the brush may leave the
   board; from then on it must press again. (Changed after campaign seed 168: a 0.58 s frozen
@@ -224,7 +225,7 @@ def contact_true(signals, cfg, faults) -> InvariantResult:
     if not hit.size:
         return InvariantResult("contact_true", float("nan"), "> 0 N", False, "the tool never pressed the workpiece")
     judged = t >= t[hit[0]]
-    excused = [f for f in faults if f["group"] == "str" and f["sensor"] == "force"]
+    excused = [f for f in faults if f.get("lifts")]
     for f in excused:            # the designed retreat (module docstring)
         judged &= ~((t >= f["t_start"]) & (t < f["t_end"] + RESUME_CONTACT))
     worst = float(np.min(F[judged])) if judged.any() else float("nan")

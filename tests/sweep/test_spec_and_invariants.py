@@ -198,7 +198,10 @@ def test_contact_true_excuses_the_bimanual_retreat_only_until_contact_is_due_aga
     lifted = press.copy()
     lifted[(t >= 2.0) & (t < 2.0 + 0.6 + 1.0)] = 0.0           # off the board during the fault, back 1 s later
     cfg = SimpleNamespace(str=SimpleNamespace(level2=SimpleNamespace(F_z_ref=20.0)))
-    fault = {"kind": "treatment_frozen", "t_start": 2.0, "t_end": 2.6, "sensor": "force", "group": "str"}
+    from hrc_drake.sweep.faults import admit
+
+    fault = admit("bimanual_cell", [{"kind": "treatment_frozen", "t_start": 2.0, "t_end": 2.6}])[0]
+    assert fault["lifts"]
     F = lambda fz: np.column_stack([np.zeros((len(t), 2)), -fz, np.zeros((len(t), 3))])  # noqa: E731
     sig = {"str/time": t, "str/F_true": F(lifted)}
     assert contact_true(sig, cfg, [fault]).passed
@@ -207,6 +210,7 @@ def test_contact_true_excuses_the_bimanual_retreat_only_until_contact_is_due_aga
     late[(t >= 2.0) & (t < 2.6 + RESUME_CONTACT + 0.2)] = 0.0     # not back in time
     assert not contact_true({"str/time": t, "str/F_true": F(late)}, cfg, [fault]).passed
     guided_cfg = SimpleNamespace(level1=SimpleNamespace(F_z_ref=-10.0))
-    g_fault = dict(fault, group="robot")
+    g_fault = admit("guided_cell", [{"kind": "treatment_frozen", "t_start": 2.0, "t_end": 2.6}])[0]
+    assert not g_fault["lifts"]
     gsig = {"robot/time": t, "robot/F_treat_true": F(-lifted / 2)}
     assert not contact_true(gsig, guided_cfg, [g_fault]).passed
