@@ -61,8 +61,8 @@ condition for a tool that has left the surface. In the air F_t = 0, so the force
 accelerating along the tool axis and the torque rows see σ = 0 and leave the tool's rotation to
 whatever turns it: a fast hand that rolled the tool off the plate left it spinning at 1.5 rad/s
 and the arm ran 3.5 rad from its home (guided campaign). Once the tool has pushed with at least
-half of |F_z,ref| (the latch, kept in the level's state; a hold or retreat restarts it, as
-the force differences), a reading below contact_lost_fraction
+half of |F_z,ref| (the latch, kept in the level's state and through a hold or retreat, which
+restart only the force differences and the switching memory), a reading below contact_lost_fraction
 |F_z,ref| (along the push) counts as lost contact and, until the tool pushes with half of
 |F_z,ref| again, the level's three rows become
 
@@ -71,6 +71,10 @@ the force differences), a reading below contact_lost_fraction
 (v_a = reapproach_speed, m/s): the tool stops turning about its x and y axes and comes back
 along its axis at v_a; the lateral motion and the yaw stay free for the levels below (the
 operator). The mode is reported on "contact_lost"; the switching memory restarts with it.
+A hold used to restart the latch as well, and the rule was then off after every sensor gap: a
+treatment reading frozen for 0.42 s while a fast hand (2.5x the scripted speed) had lifted the
+tool 2 cm off the plate left the force row accelerating along the tool axis in the air once the
+readings returned, and the arm ran 3.8 rad from its home in 1 s (guided campaign, seed 144).
 contact_lost_fraction = 0 turns the rule off (001 as written).
 """
 
@@ -169,7 +173,9 @@ class TreatmentForceLevel(PriorityLevel):
         nan3, nan1 = np.full(3, np.nan), np.full(1, np.nan)
         x = self.state(context)
         latch = x[-1:]
-        restart = np.concatenate([force_derivative.initial_state(), self._sw0, self._sw_xy0, [0.0]])
+        # the contact latch is kept through a hold or retreat: a tool that had pushed and finds no
+        # force when the readings return has lost contact (guided campaign seed 144, below)
+        restart = np.concatenate([force_derivative.initial_state(), self._sw0, self._sw_xy0, latch])
         if self._on_loss == "retreat" and not all_finite(F) and kinematics_usable(kin):
             return LevelResult(self._retreat_equation(kin), 1.0,
                                dict(sigma1=nan3, phi1=nan3, sigma1_xy=nan1, phi1_xy=nan1,

@@ -70,3 +70,25 @@ def test_contact_loss_parameters_are_checked():
         TreatmentForceLevel(N, T_S, **L1_001, contact_lost_fraction=0.6)
     with pytest.raises(ValueError, match="reapproach_speed"):
         TreatmentForceLevel(N, T_S, **L1_001, contact_lost_fraction=0.2, reapproach_speed=0.0)
+
+
+def test_the_contact_latch_survives_a_sensor_gap():
+    """A NaN reading holds the arm and restarts the force differences, not the latch: a tool that
+    had pushed and reads no force when the sensor returns has lost contact and comes back at v_a,
+    instead of 001's force row accelerating it along its axis in the air (guided campaign, seed
+    144: the arm ran 3.8 rad from home after a 0.42 s frozen reading)."""
+    kin = kinematics(5)
+    level = TreatmentForceLevel(N, T_S, **L1_001, contact_lost_fraction=0.2, reapproach_speed=0.01)
+    gap = np.full(6, np.nan)
+    _, res = drive(level, [PRESS, PRESS, gap, gap, AIR, AIR, PRESS], kin)
+    assert [r.hold for r in res] == [0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0]
+    assert [float(r.outputs["contact_lost"][0]) for r in res] == [0, 0, 0, 0, 1, 1, 0]
+    A, b = _lost_rows(kin, 0.01)
+    for k in (4, 5):
+        np.testing.assert_allclose(res[k].task.A, A, atol=1e-12)
+        np.testing.assert_allclose(res[k].task.b, b, atol=1e-12)
+    # the differences restart after the gap: the first reading after it gives Ḟ = 0
+    assert res[2].x_next[6] == 0.0 and res[3].x_next[-1] == 1.0
+    # never pushed before the gap: 001's approach afterwards, as at the start
+    _, res = drive(level, [AIR, gap, AIR], kin)
+    assert [float(r.outputs["contact_lost"][0]) for r in res] == [0, 0, 0]
