@@ -14,6 +14,7 @@ controller:           # Eqs. 44-47
   K_in_m: 0.1         # s
   e_max: 0.02         # rad/s
   u_plus: 30.0        # V
+  one_side_form: two_constraints   # e <= e_max and -e <= e_max, each its own phi; paper = Eq. 45's |e| row (not in 001)
 reference:            # omega_ref(t) = 0.05 + 0.1 sin(1.33 pi t) rad/s
   offset: 0.05
   amplitude: 0.1

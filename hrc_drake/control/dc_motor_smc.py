@@ -60,6 +60,35 @@ def one_side_voltage(e: float, phi: float, u_plus: float) -> float:
     return float(sign(e)) * float(pos(phi)) * u_plus
 
 
+#: Values of the one-side controller's "one_side_form" (controller.one_side_form).
+ONE_SIDE_FORMS: tuple[str, ...] = ("two_constraints", "paper")
+
+
+def one_side_two_constraints_phi(e: float, e_dot: float, K_in: float, e_max: float) -> tuple[float, float]:
+    """(φ₊, φ₋) of the two constraints behind |e| ≤ e_max, each with its own modified function
+    (001 Eqs. 13, 23 applied per row; this project's default, not 001 Eq. 45):
+
+        σ₊ = e − e_max ≤ 0,   φ₊ = e − e_max + K_in ė
+        σ₋ = −e − e_max ≤ 0,  φ₋ = −e − e_max − K_in ė
+
+    001 Eq. 45 writes both as one row |e| − e_max with d|e|/dt = sign(e) ė, i.e. evaluates only
+    the row of the side the error is on. That φ jumps by 2 K_in |ė| when e crosses 0: a motor
+    that coasts through e = 0 at |ė| > e_max/K_in (V = 0 inside the band, its current still high,
+    L_m/R_m = 0.5 s) finds the far row's φ already positive, too late for u⁺ to stop the error
+    within e_max (dc-motor campaign: 42 of 200 trials, |e| up to 0.038 rad/s against 0.0205).
+    Evaluated on both sides, φ₊ and φ₋ are continuous and the far row acts as soon as the error
+    heads for the far bound fast enough, before it crosses 0. Where e > 0 (< 0), φ₊ (φ₋) equals
+    Eq. 45's φ; φ₊ + φ₋ = −2 e_max < 0, so at most one row is active.
+    """
+    return e - e_max + K_in * e_dot, -e - e_max - K_in * e_dot
+
+
+def one_side_two_constraints_voltage(phi_plus: float, phi_minus: float, u_plus: float) -> float:
+    """V = (pos(φ₊) − pos(φ₋)) u⁺: each active row pushes the error back from its bound (the sign
+    of Eq. 47 per row: e > e_max means the motor is too slow, a positive voltage speeds it up)."""
+    return (float(pos(phi_plus)) - float(pos(phi_minus))) * u_plus
+
+
 def lg_phi_magnitude(p: DcMotorParameters, K: float) -> float:
     """|L_g φ| = K K_m,t / (L_m J_m), the sensitivity of φ̇ to the voltage (see module docstring)."""
     return K * p.K_m_t / (p.L_m * p.J_m)

@@ -43,3 +43,20 @@ def test_one_side_law_is_zero_inside_and_pushes_back_outside():
     # Inside but moving out fast: the modified constraint (001 Eq. 23) acts before the boundary.
     assert one_side_voltage(0.015, one_side_phi(0.015, 0.1, 0.1, 0.02), 30.0) == 30.0
     assert conventional_voltage(-1e-9, 30.0) == -30.0
+
+
+def test_two_constraints_are_eq45_on_the_errors_side_and_see_the_far_bound_early():
+    from hrc_drake.control.dc_motor_smc import one_side_two_constraints_phi, one_side_two_constraints_voltage
+
+    K, e_max, u = 0.1, 0.02, 30.0
+    for e, ed in [(0.015, 0.03), (0.025, -0.01), (-0.012, -0.04), (-0.03, 0.02)]:
+        pp, pm = one_side_two_constraints_phi(e, ed, K, e_max)
+        assert (pp if e > 0 else pm) == pytest.approx(one_side_phi(e, ed, K, e_max))
+        assert pp + pm == pytest.approx(-2 * e_max)            # never both active
+        assert one_side_two_constraints_voltage(pp, pm, u) == one_side_voltage(e, one_side_phi(e, ed, K, e_max), u)
+    # e = +0.005 heading down at 0.45 rad/s²: Eq. 45 sees only the near row (inactive), the far
+    # row φ₋ = −0.005 − 0.02 + 0.045 > 0 already pushes the motor back (negative error side:
+    # the motor is too fast, a negative voltage).
+    assert one_side_voltage(0.005, one_side_phi(0.005, -0.45, K, e_max), u) == 0.0
+    pp, pm = one_side_two_constraints_phi(0.005, -0.45, K, e_max)
+    assert pm > 0 and one_side_two_constraints_voltage(pp, pm, u) == -u

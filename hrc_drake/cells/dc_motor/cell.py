@@ -30,7 +30,7 @@ def build_dc_motor_cell(cfg: DcMotorConfig) -> Cell:
             f"{kind}_smc",
             DcMotorSmcController(kind, cfg.T_s, K, cfg.controller.u_plus, cfg.controller.e_max,
                                  cfg.reference.offset, cfg.reference.amplitude,
-                                 cfg.reference.frequency_factor))
+                                 cfg.reference.frequency_factor, cfg.controller.one_side_form))
         builder.Connect(motor.GetOutputPort("omega"), ctrl.GetInputPort("omega"))
         builder.Connect(ctrl.GetOutputPort("V_m"), motor.GetInputPort("V_m"))
         rec = SignalRecorder(builder, kind, cfg.T_s)

@@ -4,6 +4,7 @@
 from dataclasses import dataclass, field
 
 from hrc_drake.config import ConfigError, require_finite, require_nonnegative, require_positive
+from hrc_drake.control.dc_motor_smc import ONE_SIDE_FORMS
 
 
 @dataclass
@@ -22,12 +23,18 @@ class MotorConfig:
 
 @dataclass
 class ControllerConfig:
-    """001 §5: K_eq,m = K_in,m = 0.1 s, e_max = 0.02 rad/s, u⁺ = 30."""
+    """001 §5: K_eq,m = K_in,m = 0.1 s, e_max = 0.02 rad/s, u⁺ = 30.
+
+    one_side_form: "two_constraints" (default, not in 001: e ≤ e_max and −e ≤ e_max as two rows,
+    each with its own φ) or "paper" (001 Eq. 45: one row |e| − e_max on the error's side);
+    hrc_drake/control/dc_motor_smc.py, one_side_two_constraints_phi.
+    """
 
     K_eq_m: float = 0.1
     K_in_m: float = 0.1
     e_max: float = 0.02
     u_plus: float = 30.0
+    one_side_form: str = ONE_SIDE_FORMS[0]
 
 
 @dataclass
@@ -61,6 +68,9 @@ class DcMotorConfig:
         require_nonnegative("controller.K_in_m", self.controller.K_in_m)
         require_positive("controller.e_max", self.controller.e_max)
         require_positive("controller.u_plus", self.controller.u_plus)
+        if self.controller.one_side_form not in ONE_SIDE_FORMS:
+            raise ConfigError(f"controller.one_side_form: must be one of {', '.join(ONE_SIDE_FORMS)} "
+                              f"(got {self.controller.one_side_form!r})")
         for name in ("offset", "amplitude", "frequency_factor"):
             require_finite(f"reference.{name}", getattr(self.reference, name))
         if self.T_s > 0.1:

@@ -8,9 +8,12 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, Context, DiscreteValues, LeafSystem
 
 from hrc_drake.control.dc_motor_smc import (
+    ONE_SIDE_FORMS,
     conventional_phi,
     conventional_voltage,
     one_side_phi,
+    one_side_two_constraints_phi,
+    one_side_two_constraints_voltage,
     one_side_voltage,
     sinusoidal_reference,
 )
@@ -22,6 +25,11 @@ ONE_SIDE = "one_side"
 class DcMotorSmcController(LeafSystem):
     """Conventional (001 Eqs. 44, 46) or one-side (Eqs. 45, 47) SMC of the motor speed.
 
+    one_side_form (one-side only): "two_constraints" (default) evaluates e ≤ e_max and
+    −e ≤ e_max as two rows with their own φ (hrc_drake/control/dc_motor_smc.py,
+    one_side_two_constraints_phi; the logged φ is the larger of the two); "paper" is 001 Eq. 45
+    as written, one row |e| − e_max on the side the error is on.
+
     Discrete at T_s: at each tick it reads ω, computes e = ω_ref − ω, ė by a backward difference
     over T_s (as 001 Table/§4.8 does for its derivatives), φ, and holds the voltage for the period.
 
@@ -31,10 +39,14 @@ class DcMotorSmcController(LeafSystem):
     """
 
     def __init__(self, kind: str, T_s: float, K: float, u_plus: float, e_max: float,
-                 ref_offset: float, ref_amplitude: float, ref_frequency_factor: float) -> None:
+                 ref_offset: float, ref_amplitude: float, ref_frequency_factor: float,
+                 one_side_form: str = ONE_SIDE_FORMS[0]) -> None:
         super().__init__()
         if kind not in (CONVENTIONAL, ONE_SIDE):
             raise ValueError(f"kind must be {CONVENTIONAL!r} or {ONE_SIDE!r}, got {kind!r}")
+        if one_side_form not in ONE_SIDE_FORMS:
+            raise ValueError(f"one_side_form must be one of {ONE_SIDE_FORMS}, got {one_side_form!r}")
+        self._two_rows = one_side_form == "two_constraints"
         self._kind = kind
         self._T_s = T_s
         self._K = K
@@ -68,6 +80,10 @@ class DcMotorSmcController(LeafSystem):
         if self._kind == CONVENTIONAL:
             phi = conventional_phi(e, e_dot, self._K)
             V = conventional_voltage(phi, self._u_plus)
+        elif self._two_rows:
+            phi_p, phi_m = one_side_two_constraints_phi(e, e_dot, self._K, self._e_max)
+            phi = max(phi_p, phi_m)
+            V = one_side_two_constraints_voltage(phi_p, phi_m, self._u_plus)
         else:
             phi = one_side_phi(e, e_dot, self._K, self._e_max)
             V = one_side_voltage(e, phi, self._u_plus)

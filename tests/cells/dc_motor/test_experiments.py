@@ -25,3 +25,22 @@ def test_checks_fail_when_the_switching_gain_is_too_small(tmp_path):
     checks, _ = _run(cfg, duration=3.0, tmp_path=tmp_path)
     assert not checks["conventional_error_in_band"].passed
     assert not checks["one_side_error_bounded"].passed
+
+
+def test_two_constraints_keep_the_error_bound_where_eq45_breaks_it(tmp_path):
+    """A motor 10-15 % off nominal (the dc-motor campaign's seed 9) coasts through e = 0 at
+    |ė| > e_max/K_in inside the band: 001 Eq. 45's single |e| row sees the far bound only once e
+    has crossed, and |e| reaches ~0.038 rad/s; the two rows e ≤ e_max, −e ≤ e_max (default) brake
+    before the crossing and keep e_max + Δφ (a limit from the parameters)."""
+    cfg = DcMotorSmc().default_config()
+    m = cfg.motor
+    m.J_m, m.b_m, m.R_m, m.L_m, m.omega0 = 0.1148, 0.0915, 1.0413, 0.5555, 0.0216
+    cfg.reference.offset, cfg.reference.amplitude = 0.0915, 0.1102
+    assert cfg.controller.one_side_form == "two_constraints"
+    checks, _ = _run(cfg, duration=2.0, tmp_path=tmp_path / "two")
+    assert checks["one_side_error_bounded"].passed, checks["one_side_error_bounded"].value
+    assert checks["one_side_zero_voltage_share"].passed
+    cfg.controller.one_side_form = "paper"
+    checks, _ = _run(cfg, duration=2.0, tmp_path=tmp_path / "paper")
+    assert not checks["one_side_error_bounded"].passed
+    assert checks["one_side_error_bounded"].value > 0.03
