@@ -30,9 +30,20 @@ def reaching_index_conventional(phi: np.ndarray) -> int | None:
     return int(idx[0] + 1) if idx.size else None
 
 
-def reaching_index_one_side(error: np.ndarray, e_max: float) -> int | None:
-    """First tick at which |e| <= e_max (the state has entered the allowed region)."""
-    idx = np.nonzero(np.abs(error) <= e_max)[0]
+def reaching_index_one_side(error: np.ndarray, phi: np.ndarray, e_max: float) -> int | None:
+    """First tick at which the one-side SMC has reached its region: |e| <= e_max and the law's
+    own modified constraint φ <= 0 (001 Eq. 14: φ decreases at a finite rate until it is <= 0;
+    the logged φ: Eq. 45's row, or the larger of the two rows of the "two_constraints" form),
+    never the first tick (its ė, hence φ, has no previous sample).
+
+    Entering |e| <= e_max alone is not reaching: a motor that starts at rest inside the band while
+    the reference already accelerates (0.2-0.5 rad/s² in the dc-motor campaign) leaves it within
+    0.1 s, before 30 V can build the current it needs (u⁺/L_m = 60 A/s; 4-5 A), whatever the law;
+    28 trials of the campaign had been counted as breaking the bound "after reaching" at t = 0."""
+    e, f = np.asarray(error, dtype=float), np.asarray(phi, dtype=float)
+    ok = (np.abs(e) <= e_max) & (f <= 0.0)
+    ok[:1] = False
+    idx = np.nonzero(ok)[0]
     return int(idx[0]) if idx.size else None
 
 
@@ -74,10 +85,11 @@ def dc_motor_checks(signals: dict[str, np.ndarray], cfg: DcMotorConfig) -> list[
     e = signals["one_side/error"]
     u = signals["one_side/u"]
     band_in = chattering_band(p, c.K_in_m, c.u_plus, cfg.T_s)
-    k = reaching_index_one_side(e, c.e_max)
+    k = reaching_index_one_side(e, signals["one_side/phi"], c.e_max)
     t_reach = float(t[k]) if k is not None else float("inf")
     out.append(Check("one_side_reaching_time", t_reach, f"<= {MAX_REACHING_TIME} s",
-                     t_reach <= MAX_REACHING_TIME, "one-side SMC brings |e| into the allowed region in finite time"))
+                     t_reach <= MAX_REACHING_TIME,
+                     "one-side SMC reaches its region in finite time: |e| <= e_max with its phi <= 0"))
     k = k if k is not None else len(t) - 1
     e_abs = float(np.max(np.abs(e[k:])))
     out.append(Check("one_side_error_bounded", e_abs, f"<= e_max + Δφ = {c.e_max + band_in:.4g} rad/s",

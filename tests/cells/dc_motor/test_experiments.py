@@ -44,3 +44,28 @@ def test_two_constraints_keep_the_error_bound_where_eq45_breaks_it(tmp_path):
     checks, _ = _run(cfg, duration=2.0, tmp_path=tmp_path / "paper")
     assert not checks["one_side_error_bounded"].passed
     assert checks["one_side_error_bounded"].value > 0.03
+
+
+def test_reaching_needs_the_laws_phi_not_only_the_band():
+    """One-side reaching (001 Eq. 14) is φ <= 0 inside the band, φ from a measured ė: an error
+    that starts inside the band but leaves it fast is still reaching."""
+    import numpy as np
+
+    from hrc_drake.cells.dc_motor.experiments import reaching_index_one_side
+
+    T, K, e_max = 1e-3, 0.1, 0.02
+    t = np.arange(400) * T
+
+    def phi(e):   # Eq. 45's φ with the backward difference (0 at the first tick, as logged)
+        ed = np.r_[0.0, np.diff(e) / T]
+        return np.abs(e) - e_max + K * np.sign(e) * ed
+
+    leaving = 0.01 + 0.4 * t            # inside at t = 0, ė = 0.4: φ = e − 0.02 + 0.04 > 0
+    assert phi(leaving)[0] < 0          # the first tick alone would look reached
+    assert reaching_index_one_side(leaving, phi(leaving), e_max) is None
+    settling = np.r_[leaving[:60], leaving[59] - 0.2 * (t[60:] - t[59])]   # then heads back in
+    k = reaching_index_one_side(settling, phi(settling), e_max)
+    assert k is not None and k >= 60
+    entering = 0.03 - 0.2 * t           # from outside with an inward rate: the first tick inside
+    k = reaching_index_one_side(entering, phi(entering), e_max)
+    assert k == int(np.nonzero(np.abs(entering) <= e_max)[0][0])
