@@ -52,6 +52,7 @@ str:
     u_s2_plus: 1.0
     switching: {name: sign}   # 001 §7.4: sign | sat | tanh | quasi_continuous | super_twisting | twisting
     phi_scale: [1.0, 1.0, 1.0]   # the switching reads phi_s2 / phi_scale (N, N m, N m); sign unaffected
+    derivative_ticks: 1   # F_dot over 1 tick (Table 2 line 8); 2 = (F - F_prev2)/(2 T_s) (hrc_drake/levels/force_derivative.py; not in 003)
   level3:                 # board-frame teleoperation, §4.6.3 Eqs 58-61
     K_s3v: 1.8            # 1/s
     K_s3p: 1.3            # 1/s^2

@@ -12,6 +12,7 @@ level1:                   # treatment force and orthogonality, §4.4 Eqs 29-34, 
   phi_scale: [1.0, 1.0, 1.0]   # the switching reads phi1 / phi_scale (N, N m, N m); sign unaffected
   F_xy_max: 0.0           # N, §7.4's one-side row sqrt(F_x^2 + F_y^2) - F_xy_max <= 0 (0: off)
   W1_xy_bar: 0.1          # its weight; not in 001
+  derivative_ticks: 2     # F_dot over 2 ticks, (F - F_prev2)/(2 T_s); 1 = Table line 4 (hrc_drake/levels/force_derivative.py; not in 001)
 level2:                   # guidance, §4.5 Eqs 35-39, §7.2 iv
   F_l0: 3.0               # N
   u2_plus: 0.2
@@ -19,6 +20,7 @@ level2:                   # guidance, §4.5 Eqs 35-39, §7.2 iv
   W2_bar: 1.0             # not in 001
   switching: {name: sign}      # sign = pos on this one-side row
   force: guide            # guide (001) | guide_minus_treatment (not in 001: the handle's own wrench)
+  derivative_ticks: 2     # as level1's; 1 = Table line 5
 level3:                   # speed reduction, §4.6 Eq 40, §7.2 v
   K_3v: 0.01              # 1/s
   u3_plus: 1.1

@@ -43,14 +43,18 @@ class GuidanceLevel(PriorityLevel):
 
     Inputs:  "kinematics", "F_g" (6: the guide wrench, module docstring convention).
     Outputs: "task" (A_2 (1, n), b_2 (1)), "sigma2" (1), "phi2" (1), "active2" (1), "hold" (1).
-    Discrete state (period T_s, Table line 25): [F_g,prev (6), count, switching memory].
+    Discrete state (period T_s, Table line 25): [F_g,prev (6), count, F_g,prev2 (6), switching
+    memory].
 
     Args: n joints; T_s (s); F_l0 (N, ≥ 0); K_2 (s); W2_bar; u2_plus; switching: a one-side
-    Switching (default pos).
+    Switching (default pos); derivative_ticks: Ḟ_g over 1 tick (Table line 5) or 2
+    (hrc_drake/levels/force_derivative.py).
     """
 
     def __init__(self, n: int, T_s: float, F_l0: float, K_2: float, W2_bar: float, u2_plus: float,
-                 hold_gain: float = DEFAULT_HOLD_GAIN, switching: Switching | None = None) -> None:
+                 hold_gain: float = DEFAULT_HOLD_GAIN, switching: Switching | None = None,
+                 derivative_ticks: int = 1) -> None:
+        self._ticks = force_derivative.check_window(derivative_ticks)
         self._sw = switching or make_switching(one_side=True)
         if not self._sw.one_side:
             raise ValueError("GuidanceLevel needs a one-side switching (make_switching(..., one_side=True))")
@@ -71,7 +75,7 @@ class GuidanceLevel(PriorityLevel):
             return self.hold_result(kin, np.concatenate([force_derivative.initial_state(), self._sw0]),
                                     sigma2=nan, phi2=nan, active2=np.zeros(1))
         x = self.state(context)
-        Fd, x_force = force_derivative.force_rate(F, x[:force_derivative.STATE_SIZE], self.T_s)
+        Fd, x_force = force_derivative.force_rate(F, x[:force_derivative.STATE_SIZE], self.T_s, self._ticks)
         sigma, phi, Lg = lateral_force_constraint(F[:2], Fd[:2], kin.J_n[0], kin.J_n[1], self._F_l0, self._K2)
         s, sw_next = self._sw.step(np.array([phi]), x[force_derivative.STATE_SIZE:], self.T_s)
         A, b = one_side_smc(np.array([phi]), Lg, self._W2, self._u2, held(s))

@@ -105,8 +105,9 @@ class TreatmentForceLevel(PriorityLevel):
     Outputs: "task" (A_1 (3, n), b_1 (3); 4 rows with the lateral-force row), "sigma1" (3),
     "phi1" (3), "sigma1_xy" (1), "phi1_xy" (1), "active1_xy" (1) (NaN / 0 without the row),
     "contact_lost" (1: the contact-loss rows of the module docstring are output), "hold".
-    Discrete state (period T_s, Table line 25): [F_t,prev (6), count, switching memory,
-    lateral-row switching memory, contact latch (1 once the tool has pushed with |F_z,ref|/2)].
+    Discrete state (period T_s, Table line 25): [F_t,prev (6), count, F_t,prev2 (6), switching
+    memory, lateral-row switching memory, contact latch (1 once the tool has pushed with
+    |F_z,ref|/2, 2 while the contact is lost)].
 
     Args: n joints; T_s (s); F_z_ref (N); K_1 (s, scalar or (3,)); W1_bar (scalar or (3,));
     u1_plus; switching: the switching of b_1 (001 §7.4; default sign), applied to φ_1,i /
@@ -115,7 +116,8 @@ class TreatmentForceLevel(PriorityLevel):
     W1_xy_bar: its weight; on_sensor_loss: "hold" (default, the holding equation while F_t is
     non-finite) or "retreat" (the retreat equation of the module docstring, a project rule);
     retreat_speed (m/s, > 0): v_r of the retreat; contact_lost_fraction (in [0, 0.5), 0 = off)
-    and reapproach_speed (m/s, > 0): the contact-loss rule of the module docstring.
+    and reapproach_speed (m/s, > 0): the contact-loss rule of the module docstring;
+    derivative_ticks: Ḟ_t over 1 tick (Table line 4) or 2 (hrc_drake/levels/force_derivative.py).
     """
 
     def __init__(self, n: int, T_s: float, F_z_ref: float, K_1: ArrayLike, W1_bar: ArrayLike,
@@ -124,7 +126,8 @@ class TreatmentForceLevel(PriorityLevel):
                  W1_xy_bar: float = 1.0, switching_xy: Switching | None = None,
                  phi_scale: ArrayLike = 1.0, on_sensor_loss: str = "hold",
                  retreat_speed: float = 0.02, contact_lost_fraction: float = 0.0,
-                 reapproach_speed: float = 0.01) -> None:
+                 reapproach_speed: float = 0.01, derivative_ticks: int = 1) -> None:
+        self._ticks = force_derivative.check_window(derivative_ticks)
         if on_sensor_loss not in SENSOR_LOSS_MODES:
             raise ValueError(f"on_sensor_loss must be one of {SENSOR_LOSS_MODES}, got {on_sensor_loss!r}")
         try:
@@ -185,7 +188,7 @@ class TreatmentForceLevel(PriorityLevel):
                                     active1_xy=np.zeros(1), contact_lost=np.zeros(1))
         k0 = force_derivative.STATE_SIZE
         k1 = k0 + self._sw0.size
-        Fd, x_force = force_derivative.force_rate(F, x[:k0], self.T_s)
+        Fd, x_force = force_derivative.force_rate(F, x[:k0], self.T_s, self._ticks)
         rows = list(H1_ROWS)
         sigma = np.array([F[2] - self._F_ref, F[3], F[4]])
         push = float(np.sign(self._F_ref)) * F[2]          # > 0 while the tool pushes
@@ -193,7 +196,7 @@ class TreatmentForceLevel(PriorityLevel):
         # latch: 0 before the first push, 1 in contact, 2 lost (until the tool pushes again)
         if (self._lost_fraction > 0.0 and latch[0] > 0.5 and not pushing
                 and (push < self._lost_fraction * abs(self._F_ref) or latch[0] > 1.5)):
-            return self._contact_lost_result(kin, sigma, x_force)
+            return self._contact_lost_result(kin, sigma, modified_constraint(sigma, Fd[rows], self._K1), x_force)
         latch = np.array([1.0 if (latch[0] > 0.5 or pushing) else 0.0])
         phi = modified_constraint(sigma, Fd[rows], self._K1)
         A = self._K1[:, None] * kin.J_n[rows]
@@ -210,9 +213,11 @@ class TreatmentForceLevel(PriorityLevel):
             x_next = np.concatenate([x_next, sw_xy_next])
         return LevelResult(TaskEquation(A, b, self.task_name), 0.0, out, np.concatenate([x_next, latch]))
 
-    def _contact_lost_result(self, kin: Kinematics, sigma: np.ndarray, x_force: np.ndarray) -> LevelResult:
+    def _contact_lost_result(self, kin: Kinematics, sigma: np.ndarray, phi: np.ndarray,
+                             x_force: np.ndarray) -> LevelResult:
         """The contact-loss rows (module docstring); the latch goes to 2 (lost) until the tool
-        pushes with half of |F_z,ref| again; the switching memory restarts."""
+        pushes with half of |F_z,ref| again; the switching memory restarts. σ_1 and φ_1 are
+        reported as computed (the readings are valid), though no row uses them."""
         rows = list(H1_ROWS)
         A = np.array(kin.J_n, dtype=float)[rows]
         target = np.array([np.sign(self._F_ref) * self._v_reapproach, 0.0, 0.0])
@@ -221,7 +226,7 @@ class TreatmentForceLevel(PriorityLevel):
         if self._F_xy is not None:
             A, b = np.vstack([A, np.zeros((1, n))]), np.concatenate([b, [0.0]])
         nan1 = np.full(1, np.nan)
-        out = {"sigma1": sigma, "phi1": np.full(3, np.nan), "sigma1_xy": nan1, "phi1_xy": nan1,
+        out = {"sigma1": sigma, "phi1": phi, "sigma1_xy": nan1, "phi1_xy": nan1,
                "active1_xy": np.zeros(1), "contact_lost": np.ones(1)}
         x_next = np.concatenate([x_force, self._sw0, self._sw_xy0, [2.0]])
         return LevelResult(TaskEquation(A, b, self.task_name), 0.0, out, x_next)

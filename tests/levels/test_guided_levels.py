@@ -71,7 +71,7 @@ def test_level1_and_level2_hold_on_bad_input_and_restart_the_differences(bad):
         assert r.hold == 1.0, cls.__name__
         assert np.all(np.isfinite(r.task.A)) and np.all(np.isfinite(r.task.b))
         x0 = lvl.CreateDefaultContext().get_discrete_state_vector().CopyToVector()   # the initial state
-        assert x0.size == (8 if cls is TreatmentForceLevel else 7) and not x0.any()  # (+ Level 1's contact latch)
+        assert x0.size == (14 if cls is TreatmentForceLevel else 13) and not x0.any()  # (+ Level 1's contact latch)
         np.testing.assert_array_equal(r.x_next, x0)
 
 

@@ -67,8 +67,11 @@ def test_hold_option_is_todays_hold_equation_exactly(kwargs, lost):
     np.testing.assert_array_equal(r.task.b, ref.b)
     assert r.task.name == ref.name and r.task.diagnostics == ref.diagnostics
     assert r.hold == 1.0 and lvl.GetOutputPort("hold").Eval(ctx)[0] == 1.0
-    np.testing.assert_array_equal(r.x_next, lvl.CreateDefaultContext().get_discrete_state_vector()
-                                  .CopyToVector())
+    # the differences and the switching memory restart; the contact latch (the tool pushed with
+    # more than |F_z,ref|/2 before the loss) is kept
+    x0 = lvl.CreateDefaultContext().get_discrete_state_vector().CopyToVector()
+    np.testing.assert_array_equal(r.x_next[:-1], x0[:-1])
+    assert r.x_next[-1] == 1.0
 
 
 @pytest.mark.parametrize("lost", sorted(LOST))
@@ -110,7 +113,8 @@ def test_retreat_restarts_the_history_like_a_hold():
     for m, lvl in lvls.items():
         ctx, res = drive(lvl, FINITE + [LOST["nan"]], kin)
         assert np.any(res[-2].x_next != x0), m                     # history built up ...
-        np.testing.assert_array_equal(res[-1].x_next, x0)          # ... and dropped on the loss
+        np.testing.assert_array_equal(res[-1].x_next[:-1], x0[:-1])   # ... and dropped on the loss,
+        assert res[-1].x_next[-1] == 1.0                             # but for the contact latch
         ctx.SetDiscreteState(0, res[-1].x_next)
         _, r = evaluate(lvl, kin, FINITE[2], ctx)                  # back: first sample, Ḟ = 0
         assert r.hold == 0.0

@@ -468,7 +468,7 @@ def str_level_states(inp: STRTickInputs) -> list[list[tuple]]:
 
     return [[(sb._SIGMA_PREV, inp.sigma1_prev), (sb._COUNT, 2.0), (sb._P_WB_PREV, inp.X_WB.translation()),
              (sb._R_WB_PREV, inp.X_WB.rotation().matrix().reshape(-1))],
-            [(slice(0, force_derivative.STATE_SIZE), np.append(inp.F_prev, 1.0))],
+            [(slice(0, force_derivative.STATE_SIZE), force_derivative.with_previous(inp.F_prev))],
             [(st._P_SB_PREV, inp.p_sb_prev), (st._SB_COUNT, 1.0), (st._REF_PREV, inp.p_ref_prev),
              (st._REF_D_PREV, inp.pd_ref_prev), (st._REF_COUNT, 2.0), (st._HAS_REF, 1.0)]]
 

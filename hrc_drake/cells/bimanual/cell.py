@@ -116,7 +116,8 @@ def str_levels(cfg: BimanualCellConfig) -> list[tuple[str, object]]:
                                                          sl1.u_s1_plus, activation=sl1.activation)),
         ("level2_treatment_force", TreatmentForceLevel(
             STR_N, s.T_s, sl2.F_z_ref, sl2.K_s2, sl2.W_s2_bar, sl2.u_s2_plus,
-            switching=make_switching(sl2.switching), phi_scale=sl2.phi_scale, on_sensor_loss="retreat")),
+            switching=make_switching(sl2.switching), phi_scale=sl2.phi_scale, on_sensor_loss="retreat",
+            derivative_ticks=sl2.derivative_ticks)),
         ("level3_teleoperation", SurfaceTeleoperationLevel(STR_N, s.T_s, sl3.K_s3v, sl3.K_s3p, sl3.u_s3_plus,
                                                            max_ref_speed=sl3.max_ref_speed)),
     ]

@@ -15,6 +15,7 @@ from hrc_drake.cells.common.arm_config import ArmConfig
 from hrc_drake.config import ConfigError, require_nonnegative, require_positive, require_vector
 from hrc_drake.control.one_side import ACTIVATIONS
 from hrc_drake.control.switching import SwitchingConfig
+from hrc_drake.levels.force_derivative import WINDOWS
 from hrc_drake.systems.operator.teleop_reference import TeleopScriptConfig
 from hrc_drake.systems.sensors.force_torque_sensor import ForceTorqueSensorConfig
 from hrc_drake.systems.sensors.sensor_fault import SensorFaultConfig
@@ -99,6 +100,9 @@ class STRLevel2Config:
     #: the switching reads φ_s2,i / phi_scale_i (N, N m, N m; not in 003): one width or one set of
     #: super-twisting gains for rows of different units; no effect on sign
     phi_scale: list[float] = field(default_factory=lambda: [1.0, 1.0, 1.0])
+    #: Ḟ over this many ticks (hrc_drake/levels/force_derivative.py): 1 = 003 Table 2 line 8,
+    #: (F − F_prev)/T_s; 2 (not in 003) = (F − F_prev2)/(2 T_s)
+    derivative_ticks: int = 1
 
 
 @dataclass
@@ -250,6 +254,9 @@ class BimanualCellConfig:
         require_positive("str.level2.u_s2_plus", sl2.u_s2_plus)
         if np.any(require_vector("str.level2.phi_scale", sl2.phi_scale, 3) <= 0):
             raise ConfigError(f"str.level2.phi_scale: must be > 0 (got {sl2.phi_scale})")
+        if sl2.derivative_ticks not in WINDOWS:
+            raise ConfigError(f"str.level2.derivative_ticks: must be one of {', '.join(map(str, WINDOWS))} "
+                              f"(got {sl2.derivative_ticks!r})")
         try:
             sl2.switching.validate("str.level2.switching")
         except ValueError as e:

@@ -185,7 +185,7 @@ class GuidedControllerTick:
         for level, prev in ((self.level1, inp.F_t_prev), (self.level2, inp.F_g_prev)):
             ctx = self._sub(level)
             x = level.state(ctx)
-            x[:force_derivative.STATE_SIZE] = np.append(prev, 1.0)
+            x[:force_derivative.STATE_SIZE] = force_derivative.with_previous(prev)
             ctx.SetDiscreteState(x)
         self.integrator.set_commanded_state(self._sub(self.integrator), inp.q_c_prev, inp.qd_c_prev)
         self._q = inp.q.copy()

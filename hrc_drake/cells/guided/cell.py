@@ -159,7 +159,7 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
                                  switching=make_switching(l1.switching), F_xy_max=l1.F_xy_max,
                                  W1_xy_bar=l1.W1_xy_bar, switching_xy=make_switching(l1.switching, one_side=True),
                                  phi_scale=l1.phi_scale, contact_lost_fraction=l1.contact_lost_fraction,
-                                 reapproach_speed=l1.reapproach_speed)
+                                 reapproach_speed=l1.reapproach_speed, derivative_ticks=l1.derivative_ticks)
     level2 = path_level = None
     home = ("level4_home_configuration", HomeConfigurationLevel(n, cfg.q0(), l4.K_4p, l4.K_4v))
     if cfg.path.enabled:        # 001 §7.4: Levels 2 and 3 replaced by reference tracking
@@ -169,7 +169,8 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
         levels = [("level1_treatment_force", level1), ("level2_path_tracking", path_level), home]
     else:
         level2 = GuidanceLevel(n, T_s, l2.F_l0, l2.K_2, l2.W2_bar, l2.u2_plus,
-                               switching=make_switching(l2.switching, one_side=True))
+                               switching=make_switching(l2.switching, one_side=True),
+                               derivative_ticks=l2.derivative_ticks)
         levels = [("level1_treatment_force", level1), ("level2_guidance", level2),
                   ("level3_speed_reduction", SpeedReductionLevel(n, T_s, l3.K_3v, l3.u3_plus,
                                                                  switching=make_switching(l3.switching))),

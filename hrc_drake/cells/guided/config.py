@@ -13,6 +13,7 @@ import numpy as np
 from hrc_drake.cells.common.arm_config import ArmConfig
 from hrc_drake.config import ConfigError, require_nonnegative, require_positive, require_vector
 from hrc_drake.control.switching import SwitchingConfig
+from hrc_drake.levels.force_derivative import WINDOWS
 from hrc_drake.systems.operator.hand_model import HandParameters
 from hrc_drake.systems.sensors.force_torque_sensor import ForceTorqueSensorConfig
 from hrc_drake.systems.sensors.sensor_fault import SensorFaultConfig
@@ -45,6 +46,10 @@ class Level1Config:
     #: |F_z,ref|/2 again. 0: 001's Level 1 as written (no rule).
     contact_lost_fraction: float = 0.2
     reapproach_speed: float = 0.01
+    #: Ḟ_t over this many ticks (hrc_drake/levels/force_derivative.py): 1 = Table line 4,
+    #: (F − F_prev)/T_s; 2 (default, not in 001) = (F − F_prev2)/(2 T_s), which the sign law's
+    #: two-tick chattering cannot blind to the mean of σ_1
+    derivative_ticks: int = 2
 
 
 @dataclass
@@ -91,6 +96,8 @@ class Level2Config:
     #: contact, friction included) or "guide_minus_treatment" (not in 001: the guide wrench minus
     #: the treatment wrench, i.e. what acts on the handle: the operator's hand and the handle's weight)
     force: str = "guide"
+    #: Ḟ_g over this many ticks: 1 = Table line 5; 2 (default, not in 001) as Level 1's
+    derivative_ticks: int = 2
 
 
 @dataclass
@@ -305,6 +312,10 @@ class GuidedCellConfig:
         if not (math.isfinite(l1.contact_lost_fraction) and 0.0 <= l1.contact_lost_fraction < 0.5):
             raise ConfigError(f"level1.contact_lost_fraction: in [0, 0.5) (got {l1.contact_lost_fraction})")
         require_positive("level1.reapproach_speed", l1.reapproach_speed)
+        for key, lv in (("level1", l1), ("level2", self.level2)):
+            if lv.derivative_ticks not in WINDOWS:
+                raise ConfigError(f"{key}.derivative_ticks: must be one of {', '.join(map(str, WINDOWS))} "
+                                  f"(got {lv.derivative_ticks!r})")
         if np.any(require_vector("level1.phi_scale", l1.phi_scale, 3) <= 0):
             raise ConfigError(f"level1.phi_scale: must be > 0 (got {l1.phi_scale})")
         require_positive("sv_threshold", self.sv_threshold)

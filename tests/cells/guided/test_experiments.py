@@ -2,10 +2,11 @@
 runner (summary.json, figures), asserting their checks.
 
 guided-treatment: the claims that hold are asserted to pass; the ones the simulation does not
-reproduce with 001's sign switching (README, "Guided cell: where it differs from 001": the Eq 24
-force band at the unlock, the 2° orthogonality, the stop below 1 mm/s, the direction of motion)
-are asserted to be evaluated (a finite value against their fixed limit), so that they stay in
-summary.json and a fix shows up.
+reproduce with 001's sign switching (README, "Guided cell: where it differs from 001": the stop
+below 1 mm/s, the direction of motion, the home drift) are asserted to be evaluated (a finite
+value against their fixed limit), so that they stay in summary.json and a fix shows up. With the
+one-tick force difference of Table lines 4-5 (level1/level2.derivative_ticks=1) the sign law's
+two-tick cycle also costs the 2° orthogonality and the smaller chattering of the held plate.
 """
 
 import json
@@ -22,9 +23,12 @@ SHORT_TREATMENT = ["operator.t_attach=1.0", "operator.speed_scale=2.0", "operato
                    "operator.table_strokes=[[0.04, 0.0], [0.04, 0.015], [0.0, 0.0]]",
                    "operator.held_strokes=[[0.03, 0.0], [0.0, 0.0]]", "plate.lift_duration=2.0",
                    "plate.lift_time=7.0"]
-TREATMENT_PASSING = ("contact_kept", "force_rms", "level2_active_only_if_phi2_positive",
-                     "level2_inactive_without_operator", "coverage_table", "coverage_held",
+TREATMENT_PASSING = ("contact_kept", "force_within_band", "force_rms", "torque_alpha_rms", "torque_beta_rms",
+                     "tool_normal_to_plate", "held_chattering_smaller", "level2_active_only_if_phi2_positive",
+                     "level2_inactive_without_operator", "coverage_table", "coverage_held", "home_bounded",
                      "level4_smallest", "signals_finite")
+#: with 001's one-tick force difference (hrc_drake/levels/force_derivative.py)
+ONE_TICK = ["level1.derivative_ticks=1", "level2.derivative_ticks=1"]
 
 
 def test_default_duration_is_the_timeline_of_the_defaults():
@@ -45,10 +49,25 @@ def test_guided_treatment_shortened(tmp_path):
     assert out.summary["metrics"]["first_contact_s"] < 0.5
 
 
+def test_guided_treatment_shortened_with_the_one_tick_force_difference(tmp_path):
+    """Table lines 4-5 as written: the sign law's two-tick cycle hides the mean of the torques
+    from φ_1 (hrc_drake/levels/force_derivative.py), and the tool leans off the plate's normal."""
+    out = run_experiment("guided-treatment", tmp_path / "gt1", overrides=SHORT_TREATMENT + ONE_TICK,
+                         replay=False, figures=False)
+    checks = {c.name: c for c in out.checks}
+    assert not checks["tool_normal_to_plate"].passed and checks["tool_normal_to_plate"].value > 4.0
+    assert not checks["held_chattering_smaller"].passed
+    assert checks["contact_kept"].passed
+
+
 #: 001 §7.4's super-twisting in Levels 1 and 3 (Level 1 in Eq 24 band units; README)
+#: The one-tick force difference of Table lines 4-5: the two-tick default answers the sign law's
+#: two-tick cycle (hrc_drake/levels/force_derivative.py), which a continuous switching does not
+#: have; with two ticks this shortened run also misses the force band and the first stop.
 SUPER_TWISTING_L1_L3 = ["level1.phi_scale=[2.667,0.0483,0.0483]", "level1.switching.name=super_twisting",
                         "level1.switching.k1=0.671", "level1.switching.k2=11",
-                        "level3.switching.name=super_twisting", "level3.switching.k1=1", "level3.switching.k2=1"]
+                        "level3.switching.name=super_twisting", "level3.switching.k1=1", "level3.switching.k2=1",
+                        "level1.derivative_ticks=1", "level2.derivative_ticks=1"]
 #: the claims that do not hold with it either (README: the strokes' decelerations, a reversal
 #: after each release). The reversal after the second release is rounding-sensitive: the numpy
 #: and the compiled task-priority solver, equal within 4e-14 on every stack of this run, give
