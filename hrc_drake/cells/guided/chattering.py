@@ -100,6 +100,10 @@ class GuidedChattering(Experiment):
         cfg.path.bump_height = 0.003
         cfg.level1.F_xy_max = 15.0                 # 001 §7.4
         cfg.level1.phi_scale = list(eq24_bands(cfg))
+        # 001 Table line 4's one-tick force difference, as in §7.4's comparison: the cell's two-tick
+        # default (docs/two_tick_cycle.md) lags the 3 mm bump by half a tick more, and the sign and
+        # twisting variants then leave Eq 24's band on it (3.0 and 5.6 N against 2.67 N)
+        cfg.level1.derivative_ticks = 1
         return cfg
 
     def run(self, ctx: RunContext) -> RunResult:
