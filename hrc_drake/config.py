@@ -121,6 +121,13 @@ def require_finite(key: str, values: Iterable[float] | float) -> None:
             raise ConfigError(f"{key}: must be finite (got {values})")
 
 
+def require_choice(key: str, value: Any, choices: Iterable[Any]) -> None:
+    """ConfigError("key: must be one of a, b (got …)") unless `value` is one of `choices`."""
+    choices = tuple(choices)
+    if value not in choices:
+        raise ConfigError(f"{key}: must be one of {', '.join(map(str, choices))} (got {value!r})")
+
+
 def require_vector(key: str, v: Any, n: int) -> np.ndarray:
     """`v` as n finite floats, or ConfigError("key: must be n numbers / finite (got …)")."""
     try:

@@ -49,14 +49,13 @@ def check_window(ticks: int) -> int:
 
 
 def force_rate(F: np.ndarray, x: np.ndarray, T_s: float, ticks: int = 1) -> tuple[np.ndarray, np.ndarray]:
-    """(Ḟ (6), next state) from the reading F (6) and the state x held since the last tick.
-
-    x: the 13-vector above, or [F_prev (6), count] (one previous sample at most)."""
+    """(Ḟ (6), next state) from the reading F (6) and the state x (STATE_SIZE) held since the
+    last tick."""
     F = np.asarray(F, dtype=float)
     c = float(x[6])
     if c < 0.5:
         Fd = np.zeros(6)
-    elif ticks == 1 or c < 1.5 or x.size < STATE_SIZE:
+    elif ticks == 1 or c < 1.5:
         Fd = (F - x[:6]) / T_s
     else:
         Fd = (F - x[7:13]) / (2.0 * T_s)

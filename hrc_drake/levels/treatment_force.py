@@ -193,12 +193,12 @@ class TreatmentForceLevel(PriorityLevel):
         sigma = np.array([F[2] - self._F_ref, F[3], F[4]])
         push = float(np.sign(self._F_ref)) * F[2]          # > 0 while the tool pushes
         pushing = push >= 0.5 * abs(self._F_ref)
+        phi = modified_constraint(sigma, Fd[rows], self._K1)
         # latch: 0 before the first push, 1 in contact, 2 lost (until the tool pushes again)
         if (self._lost_fraction > 0.0 and latch[0] > 0.5 and not pushing
                 and (push < self._lost_fraction * abs(self._F_ref) or latch[0] > 1.5)):
-            return self._contact_lost_result(kin, sigma, modified_constraint(sigma, Fd[rows], self._K1), x_force)
+            return self._contact_lost_result(kin, sigma, phi, x_force)
         latch = np.array([1.0 if (latch[0] > 0.5 or pushing) else 0.0])
-        phi = modified_constraint(sigma, Fd[rows], self._K1)
         A = self._K1[:, None] * kin.J_n[rows]
         s, sw_next = self._sw.step(phi / self._scale, x[k0:k1], self.T_s)
         b = equality_smc(phi, self._W1, self._u1, held(s))

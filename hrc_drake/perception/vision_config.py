@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hrc_drake.config import ConfigError
+from hrc_drake.config import ConfigError, require_choice
 from hrc_drake.vision.depth_noise import DepthNoiseConfig
 from hrc_drake.vision.extrinsic_refinement import ExtrinsicRefinementConfig
 
@@ -317,8 +317,7 @@ class VisionConfig:
                 raise ConfigError(f"{prefix}.{name}: a random seed, an integer >= 0 (got {v!r})")
 
         self.validate_rate(prefix)
-        if self.renderer not in RENDERERS:
-            raise ConfigError(f"{prefix}.renderer: must be one of {', '.join(RENDERERS)} (got {self.renderer!r})")
+        require_choice(f"{prefix}.renderer", self.renderer, RENDERERS)
         if not self.cameras:
             finite_vec("ring.center", self.ring.center, 3)
             positive("ring.radius", self.ring.radius)

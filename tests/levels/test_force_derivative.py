@@ -35,13 +35,13 @@ def test_two_ticks_cancel_a_two_tick_zigzag_and_keep_a_ramp():
     np.testing.assert_allclose(_rates(ramp, 1)[1:], 0.1 / T)
 
 
-def test_with_previous_and_the_short_state_give_the_one_tick_difference():
+def test_one_previous_sample_gives_the_one_tick_difference():
     prev, F = np.arange(6.0), np.arange(6.0) + 0.2
-    for x in (fd.with_previous(prev), np.append(prev, 1.0)):
-        Fd, x_next = fd.force_rate(F, x, T, 2)
-        np.testing.assert_allclose(Fd, 0.2 / T)
-        np.testing.assert_array_equal(x_next[:6], F)
-        assert x_next[6] == 2.0 and x_next.size == fd.STATE_SIZE
+    Fd, x_next = fd.force_rate(F, fd.with_previous(prev), T, 2)
+    np.testing.assert_allclose(Fd, 0.2 / T)
+    np.testing.assert_array_equal(x_next[:6], F)
+    np.testing.assert_array_equal(x_next[7:], prev)
+    assert x_next[6] == 2.0 and x_next.size == fd.STATE_SIZE
 
 
 @pytest.mark.parametrize("bad", [0, 3, -1, 1.5, float("nan"), "2"])

@@ -5,6 +5,7 @@ the sign convention of the force levels (F_z,ref = −10 N is a push)."""
 import numpy as np
 import pytest
 
+from hrc_drake.levels import force_derivative
 from hrc_drake.levels.guidance import GuidanceLevel
 from hrc_drake.levels.home_configuration import HomeConfigurationLevel
 from hrc_drake.levels.speed_reduction import SpeedReductionLevel
@@ -71,7 +72,8 @@ def test_level1_and_level2_hold_on_bad_input_and_restart_the_differences(bad):
         assert r.hold == 1.0, cls.__name__
         assert np.all(np.isfinite(r.task.A)) and np.all(np.isfinite(r.task.b))
         x0 = lvl.CreateDefaultContext().get_discrete_state_vector().CopyToVector()   # the initial state
-        assert x0.size == (14 if cls is TreatmentForceLevel else 13) and not x0.any()  # (+ Level 1's contact latch)
+        n_state = force_derivative.STATE_SIZE + (1 if cls is TreatmentForceLevel else 0)   # + Level 1's contact latch
+        assert x0.size == n_state and not x0.any()
         np.testing.assert_array_equal(r.x_next, x0)
 
 

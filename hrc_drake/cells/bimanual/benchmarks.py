@@ -279,7 +279,7 @@ def str_control_math_tick(setup: BimanualSetup, kin, inp: STRTickInputs
                                                 modified_superellipse_constraint)
     from hrc_drake.control.task_priority import solve_task_priority
     from hrc_drake.levels.base import backward_differences
-    from hrc_drake.levels.force_derivative import force_rate
+    from hrc_drake.levels.force_derivative import force_rate, with_previous
 
     s = setup.cfg.str
     l1, l2, l3 = s.level1, s.level2, s.level3
@@ -292,7 +292,7 @@ def str_control_math_tick(setup: BimanualSetup, kin, inp: STRTickInputs
     # line 7: p̄_sb (Eq 46)
     p_sb = boundary_plane_position(kin.p_WT, p_WB, R_BW)
     # lines 8-11: Ḟ, ṗ_sb, ṗ_sb,ref, p̈_sb,ref by backward differences
-    Fd, _ = force_rate(F, np.append(inp.F_prev, 1.0), T)
+    Fd, _ = force_rate(F, with_previous(inp.F_prev), T)
     pd_sb = (p_sb - inp.p_sb_prev) / T
     pd_ref, pdd_ref = backward_differences(inp.p_ref, inp.p_ref_prev, inp.pd_ref_prev, 2, T)
     # lines 12-13: σ_s1 (Eq 45) and its gradient (Eq 49, corrected), φ_s1 by its backward difference

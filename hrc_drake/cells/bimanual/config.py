@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hrc_drake.cells.common.arm_config import ArmConfig
-from hrc_drake.config import ConfigError, require_nonnegative, require_positive, require_vector
+from hrc_drake.config import ConfigError, require_choice, require_nonnegative, require_positive, require_vector
 from hrc_drake.control.one_side import ACTIVATIONS
 from hrc_drake.control.switching import SwitchingConfig
 from hrc_drake.levels.force_derivative import WINDOWS
@@ -220,9 +220,7 @@ class BimanualCellConfig:
         if not (math.isfinite(l1.m) and l1.m > 1):
             raise ConfigError(f"wr.level1.m: must be > 1 (got {l1.m})")
         for prefix, lv in (("wr.level1", w.level1), ("wr.level2", w.level2), ("str.level1", s.level1)):
-            if lv.activation not in ACTIVATIONS:
-                raise ConfigError(f"{prefix}.activation: must be one of {', '.join(ACTIVATIONS)} "
-                                  f"(got {lv.activation!r})")
+            require_choice(f"{prefix}.activation", lv.activation, ACTIVATIONS)
         l2 = w.level2
         for k in ("K_w2", "W_w2"):
             if np.any(require_vector(f"wr.level2.{k}", getattr(l2, k), 3) < 0):
@@ -254,9 +252,7 @@ class BimanualCellConfig:
         require_positive("str.level2.u_s2_plus", sl2.u_s2_plus)
         if np.any(require_vector("str.level2.phi_scale", sl2.phi_scale, 3) <= 0):
             raise ConfigError(f"str.level2.phi_scale: must be > 0 (got {sl2.phi_scale})")
-        if sl2.derivative_ticks not in WINDOWS:
-            raise ConfigError(f"str.level2.derivative_ticks: must be one of {', '.join(map(str, WINDOWS))} "
-                              f"(got {sl2.derivative_ticks!r})")
+        require_choice("str.level2.derivative_ticks", sl2.derivative_ticks, WINDOWS)
         try:
             sl2.switching.validate("str.level2.switching")
         except ValueError as e:

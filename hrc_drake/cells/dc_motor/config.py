@@ -3,7 +3,7 @@
 
 from dataclasses import dataclass, field
 
-from hrc_drake.config import ConfigError, require_finite, require_nonnegative, require_positive
+from hrc_drake.config import ConfigError, require_choice, require_finite, require_nonnegative, require_positive
 from hrc_drake.control.dc_motor_smc import ONE_SIDE_FORMS
 
 
@@ -68,9 +68,7 @@ class DcMotorConfig:
         require_nonnegative("controller.K_in_m", self.controller.K_in_m)
         require_positive("controller.e_max", self.controller.e_max)
         require_positive("controller.u_plus", self.controller.u_plus)
-        if self.controller.one_side_form not in ONE_SIDE_FORMS:
-            raise ConfigError(f"controller.one_side_form: must be one of {', '.join(ONE_SIDE_FORMS)} "
-                              f"(got {self.controller.one_side_form!r})")
+        require_choice("controller.one_side_form", self.controller.one_side_form, ONE_SIDE_FORMS)
         for name in ("offset", "amplitude", "frequency_factor"):
             require_finite(f"reference.{name}", getattr(self.reference, name))
         if self.T_s > 0.1:

@@ -82,15 +82,15 @@ def control_math_tick(cfg, kin, inp: GuidedTickInputs) -> tuple[np.ndarray, np.n
     from hrc_drake.control.smc import (equality_smc, home_configuration_rhs, modified_constraint,
                                        one_side_smc, speed_reduction_rhs)
     from hrc_drake.control.task_priority import solve_task_priority
-    from hrc_drake.levels.force_derivative import force_rate
+    from hrc_drake.levels.force_derivative import force_rate, with_previous
 
     l1, l2, l3, l4 = cfg.level1, cfg.level2, cfg.level3, cfg.level4
     T_s = cfg.T_s
     n = kin.J.shape[1]
     F_t, F_g = inp.F_t, inp.F_g
     # lines 4-5: Ḟ_t, Ḟ_g by backward differences (a previous sample is held: count = 1)
-    Fd_t, _ = force_rate(F_t, np.append(inp.F_t_prev, 1.0), T_s)
-    Fd_g, _ = force_rate(F_g, np.append(inp.F_g_prev, 1.0), T_s)
+    Fd_t, _ = force_rate(F_t, with_previous(inp.F_t_prev), T_s)
+    Fd_g, _ = force_rate(F_g, with_previous(inp.F_g_prev), T_s)
     # lines 6, 8-9: Level 1, treatment force and orthogonality (Eqs 29-33)
     K1 = np.asarray(l1.K_1, float)
     rows = [2, 3, 4]                                   # H_1: v_z, ω_x, ω_y

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hrc_drake.cells.common.arm_config import ArmConfig
-from hrc_drake.config import ConfigError, require_nonnegative, require_positive, require_vector
+from hrc_drake.config import ConfigError, require_choice, require_nonnegative, require_positive, require_vector
 from hrc_drake.control.switching import SwitchingConfig
 from hrc_drake.levels.force_derivative import WINDOWS
 from hrc_drake.systems.operator.hand_model import HandParameters
@@ -313,9 +313,7 @@ class GuidedCellConfig:
             raise ConfigError(f"level1.contact_lost_fraction: in [0, 0.5) (got {l1.contact_lost_fraction})")
         require_positive("level1.reapproach_speed", l1.reapproach_speed)
         for key, lv in (("level1", l1), ("level2", self.level2)):
-            if lv.derivative_ticks not in WINDOWS:
-                raise ConfigError(f"{key}.derivative_ticks: must be one of {', '.join(map(str, WINDOWS))} "
-                                  f"(got {lv.derivative_ticks!r})")
+            require_choice(f"{key}.derivative_ticks", lv.derivative_ticks, WINDOWS)
         if np.any(require_vector("level1.phi_scale", l1.phi_scale, 3) <= 0):
             raise ConfigError(f"level1.phi_scale: must be > 0 (got {l1.phi_scale})")
         require_positive("sv_threshold", self.sv_threshold)

@@ -15,7 +15,7 @@ import numpy as np
 
 from hrc_drake.control.one_side import ACTIVATIONS
 from hrc_drake.cells.common.arm_config import ArmConfig
-from hrc_drake.config import (ConfigError, require_finite, require_nonnegative, require_positive,
+from hrc_drake.config import (ConfigError, require_choice, require_finite, require_nonnegative, require_positive,
                               require_vector)
 from hrc_drake.control.superellipsoid import superellipsoid_sigma
 from hrc_drake.control.switching import SwitchingConfig
@@ -359,9 +359,7 @@ class SandingCellConfig:
         require_positive("level1.workpiece_speed_max", l1.workpiece_speed_max)
         require_positive("level1.workpiece_turn_rate_max", l1.workpiece_turn_rate_max)
         require_nonnegative("level1.follow_acceleration", l1.follow_acceleration)
-        if l1.activation not in ACTIVATIONS:
-            raise ConfigError(f"level1.activation: must be one of {', '.join(ACTIVATIONS)} "
-                              f"(got {l1.activation!r})")
+        require_choice("level1.activation", l1.activation, ACTIVATIONS)
 
         l2 = self.level2
         for k in ("K_p2", "K_d2", "u2_plus"):
@@ -426,9 +424,7 @@ class SandingCellConfig:
         self.hand.validate("hand")
         self.operator.validate("operator")
 
-        if self.vision.mode not in VISION_MODES:
-            raise ConfigError(f"vision.mode: must be one of {', '.join(VISION_MODES)} "
-                              f"(got {self.vision.mode!r})")
+        require_choice("vision.mode", self.vision.mode, VISION_MODES)
         require_positive("vision.stale_stop_time", self.vision.stale_stop_time)
         require_nonnegative("vision.pose_smoothing", self.vision.pose_smoothing)
         require_nonnegative("vision.pose_lead_baseline", self.vision.pose_lead_baseline)

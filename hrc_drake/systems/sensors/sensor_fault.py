@@ -41,7 +41,7 @@ from pydrake.systems.framework import (
     OutputPort,
 )
 
-from hrc_drake.config import ConfigError, require_nonnegative
+from hrc_drake.config import ConfigError, require_choice, require_nonnegative
 
 #: The fault kinds of SensorFaultConfig.kind.
 SENSOR_FAULT_KINDS = ("none", "nan", "frozen")
@@ -65,9 +65,7 @@ class SensorFaultConfig:
 
     def validate(self, prefix: str) -> None:
         """Raises ConfigError("<prefix>.<key>: …") for the first invalid value."""
-        if self.kind not in SENSOR_FAULT_KINDS:
-            raise ConfigError(
-                f"{prefix}.kind: must be one of {', '.join(SENSOR_FAULT_KINDS)} (got {self.kind!r})")
+        require_choice(f"{prefix}.kind", self.kind, SENSOR_FAULT_KINDS)
         require_nonnegative(f"{prefix}.t_start", self.t_start)
         t_end = self.t_end
         if not (isinstance(t_end, (int, float)) and math.isfinite(t_end)):
