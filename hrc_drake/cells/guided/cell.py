@@ -21,7 +21,9 @@ wrench the robot side exerts (−1 ×), in the control frame "tcp_out" = tcp rot
 Level 2 reads the guide sensor (level2.force = "guide", 001 §4.5) or, not in 001, the guide wrench
 minus the treatment wrench ("guide_minus_treatment": what acts on the handle), because the guide
 sensor above the handle also carries the treatment contact: its friction, up to μ |F_z| ≈ 3 N
-with the paper's −10 N, is as large as F_l,0 and activates Level 2 with nobody guiding.
+with the paper's −10 N, is as large as F_l,0 and activates Level 2 with nobody guiding. The
+difference is taken from readings of the same instant only (SameInstantDifference: a tick on which
+one reading repeats bit for bit holds the last difference).
 
 Signals: group "robot" (the controller's, plus F_treat, F_guide, F_level2, sigma1, phi1, sigma2,
 phi2, active2), group "operator" (the hand).
@@ -38,7 +40,7 @@ from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant, MultibodyPlantConfig
 from pydrake.multibody.tree import FixedOffsetFrame
 from pydrake.systems.framework import Context, DiagramBuilder
-from pydrake.systems.primitives import Adder, ConstantVectorSource, Gain
+from pydrake.systems.primitives import ConstantVectorSource
 
 from hrc_drake.cells.common.runtime import Cell
 from hrc_drake.cells.common.visualization import add_scene_visualizer
@@ -62,6 +64,7 @@ from hrc_drake.systems.operator.hand_model import OperatorScript, add_hand
 from hrc_drake.systems.operator.meshcat_hand import add_meshcat_hand
 from hrc_drake.systems.references.workpiece_stand import (RelocationMove, RelocationScript,
                                                           WorkpieceStandTrajectory)
+from hrc_drake.systems.sensors.same_instant_difference import SameInstantDifference
 from hrc_drake.systems.signals.pose_vector import WorkpiecePoseFromPlant
 
 NUM_JOINTS = 7
@@ -183,12 +186,11 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
     builder.Connect(F_t, level1.GetInputPort("F_t"))
     F_l2 = F_g
     if l2.force == "guide_minus_treatment":    # the handle's own wrench: hand (+ handle weight)
-        diff = builder.AddNamedSystem("guide_minus_treatment", Adder(2, 6))
-        minus_t = builder.AddNamedSystem("treatment_sensor_negated", Gain(-1.0, 6))
-        builder.Connect(F_t, minus_t.get_input_port())
-        builder.Connect(F_g, diff.get_input_port(0))
-        builder.Connect(minus_t.get_output_port(), diff.get_input_port(1))
-        F_l2 = diff.get_output_port()
+        # from readings of the same instant only (a stalled reading's first repeats are held out)
+        diff = builder.AddNamedSystem("guide_minus_treatment", SameInstantDifference(6, T_s))
+        builder.Connect(F_g, diff.GetInputPort("a"))
+        builder.Connect(F_t, diff.GetInputPort("b"))
+        F_l2 = diff.GetOutputPort("a_minus_b")
     if level2 is not None:
         builder.Connect(F_l2, level2.GetInputPort("F_g"))
 
