@@ -61,6 +61,10 @@ MIN_PUSH_SAMPLES = 10
 #: prediction error (sub-millimetre: docs/constraints.md); 1 mm is the bound asked of the cell for
 #: pushes up to 30 N at up to 0.3 m/s.
 OUTSIDE_MAX = 1.0e-3
+#: s from the return of every camera until the estimator has re-acquired the door and Level 1
+#: acts on it again (the campaigns' fault_resumed limit for lost cameras,
+#: hrc_drake/sweep/invariants.py RESUME_CAMERAS).
+BLIND_REACQUIRE = 1.0
 #: Time after the relocation start before the new boundary is compared (s): the stand is PD-driven.
 RELOCATION_SETTLE = 2.0
 #: Max error between the logged tool position in the boundary frame and the one from the true
@@ -365,23 +369,86 @@ def _outside_signal(signals: dict[str, np.ndarray], cfg: Any) -> np.ndarray:
     return outside_region(signals, cfg)
 
 
+def blind_windows(cfg: Any) -> list[tuple[float, float]]:
+    """[(t_start, t_end)] of the configured faults that blind every camera (faults.cameras with
+    camera = all, kind = block): the estimate goes stale and the robot holds (000 has no such
+    case; vision.stale_stop_time)."""
+    faults = getattr(getattr(cfg, "faults", None), "cameras", None) or []
+    return [(float(f.t_start), float(f.t_end)) for f in faults
+            if getattr(f, "camera", "") == "all" and getattr(f, "kind", "") == "block" and f.t_end > f.t_start]
+
+
+def blind_allowance(signals: dict[str, np.ndarray], cfg: Any) -> np.ndarray:
+    """m per tick that the tool may be outside the region beyond OUTSIDE_MAX because the robot
+    was blind (0 in a run without such a fault).
+
+    A robot that sees no camera holds the tool where it is (the campaigns' fault_stopped); if the
+    door moves meanwhile, the region moves away from the held tool, which no controller that
+    cannot see can prevent. From a blind window's start t0 until t_r = t_end + BLIND_REACQUIRE
+    the allowance is the running maximum of how far outside the moving region (on the true door
+    pose: the stand's scripted, position-controlled motion) a tool held perfectly still where it
+    was at t0 would be; from t_r on it decays as Level 1's boundary row brings the tool back,
+    exp(−(t − t_r)/K_b1) (000 Eq 13 with φ_b = σ_b + K_b1 σ̇_b held at 0). A tool that drifts
+    outward while blind, or comes back slower than Level 1 does, still fails the checks."""
+    t = _sig(signals, "time")
+    allow = np.zeros(len(t))
+    windows = blind_windows(cfg)
+    if not windows or not _has(signals, "workpiece/X_true"):
+        return allow
+    l1 = cfg.level1
+    c = np.asarray(l1.center, dtype=float)
+    p_WO, R_WO = workpiece_pose_at(signals, t)
+    p_tool = _sig(signals, "tool_p_W")
+    for t0, t1 in windows:
+        k0 = int(np.searchsorted(t, t0 - 1e-9))
+        if k0 >= len(t):
+            continue
+        held = np.repeat(p_tool[k0][None, :], len(t) - k0, axis=0)          # the tool, held at t0
+        out = superellipsoid_distance_outside(tool_in_workpiece(held, p_WO[k0:], R_WO[k0:]),
+                                              c, l1.W, l1.H, l1.M, l1.m)
+        a = np.zeros(len(t))
+        a[k0:] = np.maximum.accumulate(out)
+        k_r = int(np.searchsorted(t, t1 + BLIND_REACQUIRE - 1e-9))
+        if k_r < len(t):
+            a[k_r:] = a[k_r] * np.exp(-(t[k_r:] - t[k_r]) / float(l1.K_b1))
+        allow = np.maximum(allow, a)
+    return allow
+
+
+def _sigma_allowance(allow: np.ndarray, cfg: Any) -> np.ndarray:
+    """σ_b of a point `allow` m outside the region at most: (1 + δ/a_min)^m − 1 (Minkowski's
+    inequality on 000 Eq 13: each |p_i|/a_i grows by at most δ/a_min)."""
+    l1 = cfg.level1
+    a_min = min(float(l1.W), float(l1.H), float(l1.M))
+    return (1.0 + allow / a_min) ** float(l1.m) - 1.0
+
+
 def _sigma_check(name: str, signals: dict[str, np.ndarray], cfg: Any, description: str
                  ) -> Check:
     """σ_b, as logged and recomputed on the true pose, against the fixed band T_s u1⁺ (001 Eq 24
-    with 000's W = 1; a limit from the parameters only, never from the run's signals)."""
-    vals = [float(np.max(_sig(signals, "boundary_sigma")))]
+    with 000's W = 1; a limit from the parameters only, never from the run's signals), plus, in a
+    run with every camera lost, the σ of the blind allowance (blind_allowance). The value is the
+    largest excess of σ_b over that allowance (σ_b itself in a run without such a fault)."""
+    extra = _sigma_allowance(blind_allowance(signals, cfg), cfg)
+    vals = [float(np.max(_sig(signals, "boundary_sigma") - extra))]
     if _has(signals, "workpiece/X_true"):
-        vals.append(float(np.max(sigma_true(signals, cfg)[0])))
+        vals.append(float(np.max(sigma_true(signals, cfg)[0] - extra)))
     v = max(vals)
     band = _band(cfg)
-    return Check(name, v, f"<= T_s u1+ = {band:.4g}", bool(v <= band), description)
+    limit = f"<= T_s u1+ = {band:.4g}" + (" (+ blind allowance)" if blind_windows(cfg) else "")
+    return Check(name, v, limit, bool(v <= band), description)
 
 
 def _outside_check(name: str, signals: dict[str, np.ndarray], cfg: Any) -> Check:
-    v = float(np.max(_outside_signal(signals, cfg))) if _has(signals, "workpiece/X_true") else float("nan")
-    return Check(name, v, f"<= {OUTSIDE_MAX:g} m", bool(v <= OUTSIDE_MAX),
+    blind = bool(blind_windows(cfg))
+    v = (float(np.max(_outside_signal(signals, cfg) - blind_allowance(signals, cfg)))
+         if _has(signals, "workpiece/X_true") else float("nan"))
+    return Check(name, v, f"<= {OUTSIDE_MAX:g} m" + (" (+ blind allowance)" if blind else ""),
+                 bool(v <= OUTSIDE_MAX),
                  "the tool's distance outside the boundary region (Euclidean, on the true "
-                 f"workpiece pose) stays below {OUTSIDE_MAX * 1e3:g} mm during the whole run")
+                 f"workpiece pose) stays below {OUTSIDE_MAX * 1e3:g} mm during the whole run"
+                 + ("; while every camera is lost, and as Level 1 brings the tool back after they "
+                    "return, beyond the door's own motion (blind_allowance)" if blind else ""))
 
 
 def boundary_checks(signals: dict[str, np.ndarray], cfg: Any, relocation_time: float
