@@ -378,46 +378,92 @@ def blind_windows(cfg: Any) -> list[tuple[float, float]]:
             if getattr(f, "camera", "") == "all" and getattr(f, "kind", "") == "block" and f.t_end > f.t_start]
 
 
-def blind_allowance(signals: dict[str, np.ndarray], cfg: Any) -> np.ndarray:
-    """m per tick that the tool may be outside the region beyond OUTSIDE_MAX because the robot
-    was blind (0 in a run without such a fault).
+def _blind_reference(signals: dict[str, np.ndarray], cfg: Any
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per tick: (p_WO, R_WO, allowance m, blind mask) for judging the tool against the region.
 
-    A robot that sees no camera holds the tool where it is (the campaigns' fault_stopped); if the
-    door moves meanwhile, the region moves away from the held tool, which no controller that
-    cannot see can prevent. From a blind window's start t0 until t_r = t_end + BLIND_REACQUIRE
-    the allowance is the running maximum of how far outside the moving region (on the true door
-    pose: the stand's scripted, position-controlled motion) a tool held perfectly still where it
-    was at t0 would be; from t_r on it decays as Level 1's boundary row brings the tool back,
-    exp(−(t − t_r)/K_b1) (000 Eq 13 with φ_b = σ_b + K_b1 σ̇_b held at 0). A tool that drifts
-    outward while blind, or comes back slower than Level 1 does, still fails the checks."""
+    Outside a blind window the region sits on the true door pose and the allowance is 0. A robot
+    that sees no camera holds the tool (the campaigns' fault_stopped) on the region it last saw;
+    if the door moves meanwhile the region moves away from the held tool unseen, which no
+    controller that cannot see can prevent. So, for a window [t0, t1) (blind_windows):
+    - while blind (t0 <= t < t1) the tool is judged against the region on the door's true pose at
+      t0, the one it last saw (mask True);
+    - from t1 on, against the true region, less an allowance: the most a tool held still where it
+      was at t1 would be outside the true region until t_r = t1 + BLIND_REACQUIRE (the estimator
+      re-acquires the door meanwhile), decaying from t_r as Level 1's boundary row brings the tool
+      back, exp(−(t − t_r)/K_b1) (000 Eq 13 with φ_b = σ_b + K_b1 σ̇_b held at 0).
+    The allowance is the door's motion (the stand's scripted, position-controlled motion), seen
+    from a tool the first rule has kept inside what the robot saw: a tool that drifts outward while
+    blind, or comes back slower than Level 1 does, fails."""
     t = _sig(signals, "time")
-    allow = np.zeros(len(t))
+    p_WO, R_WO = workpiece_pose_at(signals, t)
+    allow, blind = np.zeros(len(t)), np.zeros(len(t), dtype=bool)
     windows = blind_windows(cfg)
-    if not windows or not _has(signals, "workpiece/X_true"):
-        return allow
+    if not windows:
+        return p_WO, R_WO, allow, blind
+    p_WO, R_WO = p_WO.copy(), R_WO.copy()
+    p_true, R_true = p_WO.copy(), R_WO.copy()
     l1 = cfg.level1
     c = np.asarray(l1.center, dtype=float)
-    p_WO, R_WO = workpiece_pose_at(signals, t)
     p_tool = _sig(signals, "tool_p_W")
     for t0, t1 in windows:
-        k0 = int(np.searchsorted(t, t0 - 1e-9))
+        k0, k1 = (int(np.searchsorted(t, x - 1e-9)) for x in (t0, t1))
         if k0 >= len(t):
             continue
-        held = np.repeat(p_tool[k0][None, :], len(t) - k0, axis=0)          # the tool, held at t0
-        out = superellipsoid_distance_outside(tool_in_workpiece(held, p_WO[k0:], R_WO[k0:]),
+        blind[k0:k1] = True
+        p_WO[k0:k1], R_WO[k0:k1] = p_true[k0], R_true[k0]
+        if k1 >= len(t):
+            continue
+        k_r = int(np.searchsorted(t, t1 + BLIND_REACQUIRE - 1e-9))
+        held = np.repeat(p_tool[k1][None, :], len(t) - k1, axis=0)          # the tool, held from t1
+        out = superellipsoid_distance_outside(tool_in_workpiece(held, p_true[k1:], R_true[k1:]),
                                               c, l1.W, l1.H, l1.M, l1.m)
         a = np.zeros(len(t))
-        a[k0:] = np.maximum.accumulate(out)
-        k_r = int(np.searchsorted(t, t1 + BLIND_REACQUIRE - 1e-9))
+        a[k1:] = np.maximum.accumulate(out)
         if k_r < len(t):
             a[k_r:] = a[k_r] * np.exp(-(t[k_r:] - t[k_r]) / float(l1.K_b1))
         allow = np.maximum(allow, a)
-    return allow
+    return p_WO, R_WO, allow, blind
 
 
-def _sigma_allowance(allow: np.ndarray, cfg: Any) -> np.ndarray:
-    """σ_b of a point `allow` m outside the region at most: (1 + δ/a_min)^m − 1 (Minkowski's
-    inequality on 000 Eq 13: each |p_i|/a_i grows by at most δ/a_min)."""
+def blind_windows(cfg: Any) -> list[tuple[float, float]]:
+    """[(t_start, t_end)] of the configured faults that blind every camera (faults.cameras with
+    camera = all, kind = block): the estimate goes stale and the robot holds (000 has no such
+    case; vision.stale_stop_time)."""
+    faults = getattr(getattr(cfg, "faults", None), "cameras", None) or []
+    return [(float(f.t_start), float(f.t_end)) for f in faults
+            if getattr(f, "camera", "") == "all" and getattr(f, "kind", "") == "block" and f.t_end > f.t_start]
+
+
+def judged_outside(signals: dict[str, np.ndarray], cfg: Any) -> np.ndarray:
+    """m per tick: the tool's distance outside the region as the checks judge it, the logged
+    outside_region (true door pose) less _blind_reference's allowance, and against the region the
+    robot last saw while every camera is lost; = outside_region in a run without that fault."""
+    if not blind_windows(cfg):
+        return _outside_signal(signals, cfg)
+    p_WO, R_WO, allow, _ = _blind_reference(signals, cfg)
+    l1 = cfg.level1
+    p_O = tool_in_workpiece(_sig(signals, "tool_p_W"), p_WO, R_WO)
+    out = superellipsoid_distance_outside(p_O, np.asarray(l1.center, float), l1.W, l1.H, l1.M, l1.m)
+    return np.maximum(out - allow, 0.0)
+
+
+def judged_sigma_true(signals: dict[str, np.ndarray], cfg: Any) -> np.ndarray:
+    """σ_b per tick on the true pose as the checks judge it (judged_outside's rules): less the σ
+    of the allowance, (1 + δ/a_min)^m − 1 (Minkowski's inequality on 000 Eq 13: a point δ outside
+    the region has each |p_i|/a_i at most δ/a_min beyond a point of its surface)."""
+    if not blind_windows(cfg):
+        return sigma_true(signals, cfg)[0]
+    p_WO, R_WO, allow, _ = _blind_reference(signals, cfg)
+    l1 = cfg.level1
+    c = np.asarray(l1.center, dtype=float)
+    p_O = tool_in_workpiece(_sig(signals, "tool_p_W"), p_WO, R_WO)
+    sig = np.array([superellipsoid_sigma(p, c, l1.W, l1.H, l1.M, l1.m) for p in p_O])
+    return sig - _sigma_of_allowance(allow, cfg)
+
+
+def _sigma_of_allowance(allow: np.ndarray, cfg: Any) -> np.ndarray:
+    """The largest σ_b of a point `allow` m outside the region, (1 + δ/a_min)^m − 1."""
     l1 = cfg.level1
     a_min = min(float(l1.W), float(l1.H), float(l1.M))
     return (1.0 + allow / a_min) ** float(l1.m) - 1.0
@@ -426,29 +472,31 @@ def _sigma_allowance(allow: np.ndarray, cfg: Any) -> np.ndarray:
 def _sigma_check(name: str, signals: dict[str, np.ndarray], cfg: Any, description: str
                  ) -> Check:
     """σ_b, as logged and recomputed on the true pose, against the fixed band T_s u1⁺ (001 Eq 24
-    with 000's W = 1; a limit from the parameters only, never from the run's signals), plus, in a
-    run with every camera lost, the σ of the blind allowance (blind_allowance). The value is the
-    largest excess of σ_b over that allowance (σ_b itself in a run without such a fault)."""
-    extra = _sigma_allowance(blind_allowance(signals, cfg), cfg)
-    vals = [float(np.max(_sig(signals, "boundary_sigma") - extra))]
+    with 000's W = 1; a limit from the parameters only, never from the run's signals); in a run
+    with every camera lost, σ_b on the true pose as judged_sigma_true judges it, and the logged
+    σ_b (on the estimate, which jumps to the moved door when it is re-acquired) less the same σ of
+    the allowance."""
+    logged = _sig(signals, "boundary_sigma")
+    if blind_windows(cfg) and _has(signals, "workpiece/X_true"):
+        logged = logged - _sigma_of_allowance(_blind_reference(signals, cfg)[2], cfg)
+    vals = [float(np.max(logged))]
     if _has(signals, "workpiece/X_true"):
-        vals.append(float(np.max(sigma_true(signals, cfg)[0] - extra)))
+        vals.append(float(np.max(judged_sigma_true(signals, cfg))))
     v = max(vals)
     band = _band(cfg)
-    limit = f"<= T_s u1+ = {band:.4g}" + (" (+ blind allowance)" if blind_windows(cfg) else "")
+    limit = f"<= T_s u1+ = {band:.4g}" + (" (blind: judged_sigma_true)" if blind_windows(cfg) else "")
     return Check(name, v, limit, bool(v <= band), description)
 
 
 def _outside_check(name: str, signals: dict[str, np.ndarray], cfg: Any) -> Check:
     blind = bool(blind_windows(cfg))
-    v = (float(np.max(_outside_signal(signals, cfg) - blind_allowance(signals, cfg)))
-         if _has(signals, "workpiece/X_true") else float("nan"))
-    return Check(name, v, f"<= {OUTSIDE_MAX:g} m" + (" (+ blind allowance)" if blind else ""),
+    v = float(np.max(judged_outside(signals, cfg))) if _has(signals, "workpiece/X_true") else float("nan")
+    return Check(name, v, f"<= {OUTSIDE_MAX:g} m" + (" (blind: judged_outside)" if blind else ""),
                  bool(v <= OUTSIDE_MAX),
                  "the tool's distance outside the boundary region (Euclidean, on the true "
                  f"workpiece pose) stays below {OUTSIDE_MAX * 1e3:g} mm during the whole run"
-                 + ("; while every camera is lost, and as Level 1 brings the tool back after they "
-                    "return, beyond the door's own motion (blind_allowance)" if blind else ""))
+                 + ("; while every camera is lost, outside the region the robot last saw, and after "
+                    "they return beyond what the door's unseen motion explains (judged_outside)" if blind else ""))
 
 
 def boundary_checks(signals: dict[str, np.ndarray], cfg: Any, relocation_time: float

@@ -1,5 +1,5 @@
 """The sanding boundary checks with every camera lost (hrc_drake/cells/sanding/checks.py
-blind_allowance): a tool held still while the door moves away from it unseen passes; one that
+judged_outside): a tool held still while the door moves away from it unseen passes; one that
 drifts outward while blind, or stays outside after the cameras return instead of coming back at
 Level 1's rate, fails; a run without the fault keeps the plain 1 mm limit. Synthetic signals on
 the random-push experiment's configuration (campaign seeds 40 and 65 of sweeps/sanding-random-push.yaml:
@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hrc_drake.cells.sanding.checks import OUTSIDE_MAX, blind_allowance, free_guidance_checks
+from hrc_drake.cells.sanding.checks import OUTSIDE_MAX, free_guidance_checks, judged_outside, outside_region
 from hrc_drake.config import apply_overrides
 from hrc_drake.experiments.registry import experiments
 
@@ -66,12 +66,13 @@ def test_a_held_blind_tool_passes_only_with_the_allowance():
     assert not plain["free_outside_region"].passed and plain["free_outside_region"].value > 0.01
     cfg = _cfg(True)
     sig = _signals(cfg, x)
-    a = blind_allowance(sig, cfg)
     t = sig["robot/time"]
-    assert np.all(a[t < BLIND[0] - 1e-9] == 0.0)
-    # the held tool's own distance outside: the door's travel since the cameras went, less the 2 mm
-    k = np.searchsorted(t, BLIND[1])
-    assert a[k] == pytest.approx(DOOR_SPEED * (BLIND[1] - BLIND[0]) - 0.002, abs=2e-4)
+    true = outside_region(sig, cfg)
+    judged = judged_outside(sig, cfg)
+    blind = (t >= BLIND[0]) & (t < BLIND[1])
+    assert true[blind].max() > 0.01          # the door went 2 cm away from the held tool unseen ...
+    assert np.all(judged[blind] == 0.0)      # ... which stayed inside the region it last saw
+    assert np.array_equal(judged[t < BLIND[0]], true[t < BLIND[0]])
     checks = _checks(cfg, sig)
     assert checks["free_outside_region"].passed, checks["free_outside_region"]
     assert checks["free_sigma_max"].passed, checks["free_sigma_max"]
