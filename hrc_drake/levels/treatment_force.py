@@ -56,6 +56,20 @@ flagged on "hold" = 1 and the differences and the switching memory restart after
 a hold; invalid or non-finite kinematics still give the joint-space hold. on_sensor_loss="hold"
 (default) is the hold above, unchanged.
 
+Bias compensation (not in 001; `compensate_bias`): Eq 33 sets the tool-frame twist rate
+H_1 J_n q̈_c, but the tool point accelerates by J_v q̈ + J̇_v q̇ (000 Eq 3), and 001 leaves the
+J̇ q̇ term to the switching (§4.6: "the time derivative of the robot Jacobian is not required").
+Along the tool axis that term grows with the square of the tool speed: a hand guiding at
+0.2-0.3 m/s gives +0.06 to +0.12 m/s² along z_T (away from the plate) on the Sawyer, a third of
+the force row's whole authority W̄_1,z u_1⁺ / K_1,z = 0.3 m/s², and the treatment force fell
+3.4 N short of F_z,ref (beyond Eq 24's band; guided campaign seed 10). With compensate_bias the
+force row reads
+
+    K_1,z (H_1 J_n q̈_c)_z = −W̄_1,z sign(φ_1,z) u_1⁺ − K_1,z z_Tᵀ J̇_v q̇
+
+(z_T the tool axis in world, J̇_v q̇ = Kinematics.a_bias_W, which Drake computes), so the
+switching is left with the model errors only; the torque rows are unchanged.
+
 Contact loss (project rule, not in 001; `contact_lost_fraction` > 0): 001's Level 1 has no
 condition for a tool that has left the surface. In the air F_t = 0, so the force row keeps
 accelerating along the tool axis and the torque rows see σ = 0 and leave the tool's rotation to
@@ -117,7 +131,8 @@ class TreatmentForceLevel(PriorityLevel):
     non-finite) or "retreat" (the retreat equation of the module docstring, a project rule);
     retreat_speed (m/s, > 0): v_r of the retreat; contact_lost_fraction (in [0, 0.5), 0 = off)
     and reapproach_speed (m/s, > 0): the contact-loss rule of the module docstring;
-    derivative_ticks: Ḟ_t over 1 tick (Table line 4) or 2 (hrc_drake/levels/force_derivative.py).
+    derivative_ticks: Ḟ_t over 1 tick (Table line 4) or 2 (hrc_drake/levels/force_derivative.py);
+    compensate_bias: the force row's J̇ q̇ term of the module docstring (False = Eq 33 as written).
     """
 
     def __init__(self, n: int, T_s: float, F_z_ref: float, K_1: ArrayLike, W1_bar: ArrayLike,
@@ -126,8 +141,12 @@ class TreatmentForceLevel(PriorityLevel):
                  W1_xy_bar: float = 1.0, switching_xy: Switching | None = None,
                  phi_scale: ArrayLike = 1.0, on_sensor_loss: str = "hold",
                  retreat_speed: float = 0.02, contact_lost_fraction: float = 0.0,
-                 reapproach_speed: float = 0.01, derivative_ticks: int = 1) -> None:
+                 reapproach_speed: float = 0.01, derivative_ticks: int = 1,
+                 compensate_bias: bool = False) -> None:
         self._ticks = force_derivative.check_window(derivative_ticks)
+        if not isinstance(compensate_bias, (bool, np.bool_)):
+            raise ValueError(f"compensate_bias must be true or false, got {compensate_bias!r}")
+        self._bias = bool(compensate_bias)
         if on_sensor_loss not in SENSOR_LOSS_MODES:
             raise ValueError(f"on_sensor_loss must be one of {SENSOR_LOSS_MODES}, got {on_sensor_loss!r}")
         try:
@@ -202,6 +221,8 @@ class TreatmentForceLevel(PriorityLevel):
         A = self._K1[:, None] * kin.J_n[rows]
         s, sw_next = self._sw.step(phi / self._scale, x[k0:k1], self.T_s)
         b = equality_smc(phi, self._W1, self._u1, held(s))
+        if self._bias:      # the force row on the tool point's acceleration (Eq 3 with its J̇ q̇)
+            b[0] -= self._K1[0] * float(kin.R_WT[:, 2] @ kin.a_bias_W)
         out = {"sigma1": sigma, "phi1": phi, "sigma1_xy": nan1, "phi1_xy": nan1, "active1_xy": np.zeros(1),
                "contact_lost": np.zeros(1)}
         x_next = np.concatenate([x_force, sw_next])

@@ -61,6 +61,20 @@ def test_level1_is_eq_33_with_the_force_derivative_of_table_line_4():
     assert r.hold == 0.0
 
 
+def test_level1_bias_compensation_takes_the_tool_axis_jdot_qdot_off_the_force_row_only():
+    """compensate_bias: K_1,z (H_1 J_n q̈)_z = −W̄ sign(φ) u⁺ − K_1,z z_Tᵀ J̇_v q̇ (module docstring)."""
+    kin = kinematics(3)
+    R = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])   # tool z = −world z
+    kin.R_WT, kin.a_bias_W = R, np.array([0.4, -0.3, -0.12])           # 0.12 m/s² along +z_T
+    F0 = np.array([0.3, -0.2, -8.0, 0.01, -0.02, 0.0])
+    _, plain = evaluate(TreatmentForceLevel(N, T_S, **L1), kin, F_t=F0)
+    _, comp = evaluate(TreatmentForceLevel(N, T_S, **L1, compensate_bias=True), kin, F_t=F0)
+    np.testing.assert_array_equal(comp.task.A, plain.task.A)
+    np.testing.assert_allclose(comp.task.b - plain.task.b, [-0.15 * 0.12, 0.0, 0.0], atol=1e-15)
+    with pytest.raises(ValueError, match="compensate_bias"):
+        TreatmentForceLevel(N, T_S, **L1, compensate_bias="yes")
+
+
 @pytest.mark.parametrize("bad", ["nan_force", "invalid_kinematics"])
 def test_level1_and_level2_hold_on_bad_input_and_restart_the_differences(bad):
     for cls, port, kw in ((TreatmentForceLevel, "F_t", L1), (GuidanceLevel, "F_g", L2)):

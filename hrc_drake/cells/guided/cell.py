@@ -162,7 +162,8 @@ def build_guided_cell(cfg: GuidedCellConfig, meshcat: Meshcat | None = None,
                                  switching=make_switching(l1.switching), F_xy_max=l1.F_xy_max,
                                  W1_xy_bar=l1.W1_xy_bar, switching_xy=make_switching(l1.switching, one_side=True),
                                  phi_scale=l1.phi_scale, contact_lost_fraction=l1.contact_lost_fraction,
-                                 reapproach_speed=l1.reapproach_speed, derivative_ticks=l1.derivative_ticks)
+                                 reapproach_speed=l1.reapproach_speed, derivative_ticks=l1.derivative_ticks,
+                                 compensate_bias=l1.compensate_bias)
     level2 = path_level = None
     home = ("level4_home_configuration", HomeConfigurationLevel(n, cfg.q0(), l4.K_4p, l4.K_4v))
     if cfg.path.enabled:        # 001 §7.4: Levels 2 and 3 replaced by reference tracking

@@ -50,6 +50,9 @@ class Level1Config:
     #: (F − F_prev)/T_s; 2 (default, not in 001) = (F − F_prev2)/(2 T_s), which the sign law's
     #: two-tick chattering cannot blind to the mean of σ_1
     derivative_ticks: int = 2
+    #: the force row on the tool point's acceleration with its J̇ q̇ term (000 Eq 3; not in 001,
+    #: which leaves that term to the switching: hrc_drake/levels/treatment_force.py); false = Eq 33
+    compensate_bias: bool = False
 
 
 @dataclass
@@ -312,6 +315,8 @@ class GuidedCellConfig:
         if not (math.isfinite(l1.contact_lost_fraction) and 0.0 <= l1.contact_lost_fraction < 0.5):
             raise ConfigError(f"level1.contact_lost_fraction: in [0, 0.5) (got {l1.contact_lost_fraction})")
         require_positive("level1.reapproach_speed", l1.reapproach_speed)
+        if not isinstance(l1.compensate_bias, bool):
+            raise ConfigError(f"level1.compensate_bias: must be true or false (got {l1.compensate_bias!r})")
         for key, lv in (("level1", l1), ("level2", self.level2)):
             require_choice(f"{key}.derivative_ticks", lv.derivative_ticks, WINDOWS)
         if np.any(require_vector("level1.phi_scale", l1.phi_scale, 3) <= 0):
