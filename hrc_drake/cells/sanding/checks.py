@@ -379,15 +379,15 @@ def blind_windows(cfg: Any) -> list[tuple[float, float]]:
 
 
 def _blind_reference(signals: dict[str, np.ndarray], cfg: Any
-                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Per tick: (p_WO, R_WO, allowance m, blind mask) for judging the tool against the region.
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per tick: (p_WO, R_WO, allowance m) for judging the tool against the region.
 
     Outside a blind window the region sits on the true door pose and the allowance is 0. A robot
     that sees no camera holds the tool (the campaigns' fault_stopped) on the region it last saw;
     if the door moves meanwhile the region moves away from the held tool unseen, which no
     controller that cannot see can prevent. So, for a window [t0, t1) (blind_windows):
     - while blind (t0 <= t < t1) the tool is judged against the region on the door's true pose at
-      t0, the one it last saw (mask True);
+      t0, the one it last saw;
     - from t1 on, against the true region, less an allowance: the most a tool held still where it
       was at t1 would be outside the true region until t_r = t1 + BLIND_REACQUIRE (the estimator
       re-acquires the door meanwhile), decaying from t_r as Level 1's boundary row brings the tool
@@ -397,10 +397,10 @@ def _blind_reference(signals: dict[str, np.ndarray], cfg: Any
     blind, or comes back slower than Level 1 does, fails."""
     t = _sig(signals, "time")
     p_WO, R_WO = workpiece_pose_at(signals, t)
-    allow, blind = np.zeros(len(t)), np.zeros(len(t), dtype=bool)
+    allow = np.zeros(len(t))
     windows = blind_windows(cfg)
     if not windows:
-        return p_WO, R_WO, allow, blind
+        return p_WO, R_WO, allow
     p_WO, R_WO = p_WO.copy(), R_WO.copy()
     p_true, R_true = p_WO.copy(), R_WO.copy()
     l1 = cfg.level1
@@ -410,7 +410,6 @@ def _blind_reference(signals: dict[str, np.ndarray], cfg: Any
         k0, k1 = (int(np.searchsorted(t, x - 1e-9)) for x in (t0, t1))
         if k0 >= len(t):
             continue
-        blind[k0:k1] = True
         p_WO[k0:k1], R_WO[k0:k1] = p_true[k0], R_true[k0]
         if k1 >= len(t):
             continue
@@ -423,16 +422,7 @@ def _blind_reference(signals: dict[str, np.ndarray], cfg: Any
         if k_r < len(t):
             a[k_r:] = a[k_r] * np.exp(-(t[k_r:] - t[k_r]) / float(l1.K_b1))
         allow = np.maximum(allow, a)
-    return p_WO, R_WO, allow, blind
-
-
-def blind_windows(cfg: Any) -> list[tuple[float, float]]:
-    """[(t_start, t_end)] of the configured faults that blind every camera (faults.cameras with
-    camera = all, kind = block): the estimate goes stale and the robot holds (000 has no such
-    case; vision.stale_stop_time)."""
-    faults = getattr(getattr(cfg, "faults", None), "cameras", None) or []
-    return [(float(f.t_start), float(f.t_end)) for f in faults
-            if getattr(f, "camera", "") == "all" and getattr(f, "kind", "") == "block" and f.t_end > f.t_start]
+    return p_WO, R_WO, allow
 
 
 def judged_outside(signals: dict[str, np.ndarray], cfg: Any) -> np.ndarray:
@@ -441,7 +431,7 @@ def judged_outside(signals: dict[str, np.ndarray], cfg: Any) -> np.ndarray:
     robot last saw while every camera is lost; = outside_region in a run without that fault."""
     if not blind_windows(cfg):
         return _outside_signal(signals, cfg)
-    p_WO, R_WO, allow, _ = _blind_reference(signals, cfg)
+    p_WO, R_WO, allow = _blind_reference(signals, cfg)
     l1 = cfg.level1
     p_O = tool_in_workpiece(_sig(signals, "tool_p_W"), p_WO, R_WO)
     out = superellipsoid_distance_outside(p_O, np.asarray(l1.center, float), l1.W, l1.H, l1.M, l1.m)
@@ -454,7 +444,7 @@ def judged_sigma_true(signals: dict[str, np.ndarray], cfg: Any) -> np.ndarray:
     the region has each |p_i|/a_i at most δ/a_min beyond a point of its surface)."""
     if not blind_windows(cfg):
         return sigma_true(signals, cfg)[0]
-    p_WO, R_WO, allow, _ = _blind_reference(signals, cfg)
+    p_WO, R_WO, allow = _blind_reference(signals, cfg)
     l1 = cfg.level1
     c = np.asarray(l1.center, dtype=float)
     p_O = tool_in_workpiece(_sig(signals, "tool_p_W"), p_WO, R_WO)
