@@ -13,7 +13,7 @@ level1:                   # treatment force and orthogonality, §4.4 Eqs 29-34, 
   F_xy_max: 0.0           # N, §7.4's one-side row sqrt(F_x^2 + F_y^2) - F_xy_max <= 0 (0: off)
   W1_xy_bar: 0.1          # its weight; not in 001
   derivative_ticks: 2     # F_dot over 2 ticks, (F - F_prev2)/(2 T_s); 1 = Table line 4 (hrc_drake/levels/force_derivative.py; not in 001)
-  compensate_bias: false  # true: the force row with the tool point's J_dot q_dot (000 Eq 3; not in 001); false = Eq 33
+  compensate_bias: true   # the force row with the tool point's J_dot q_dot (000 Eq 3; not in 001); false = Eq 33
 level2:                   # guidance, §4.5 Eqs 35-39, §7.2 iv
   F_l0: 3.0               # N
   u2_plus: 0.2

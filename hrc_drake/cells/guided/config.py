@@ -52,7 +52,7 @@ class Level1Config:
     derivative_ticks: int = 2
     #: the force row on the tool point's acceleration with its J̇ q̇ term (000 Eq 3; not in 001,
     #: which leaves that term to the switching: hrc_drake/levels/treatment_force.py); false = Eq 33
-    compensate_bias: bool = False
+    compensate_bias: bool = True
 
 
 @dataclass
