@@ -168,10 +168,14 @@ def sigma_true(signals: dict[str, np.ndarray], cfg: Any) -> tuple[np.ndarray, np
     t = _sig(signals, "time")
     p_WO, R_WO = workpiece_pose_at(signals, t)
     p_O = tool_in_workpiece(_sig(signals, "tool_p_W"), p_WO, R_WO)
+    return _sigma_of_points(p_O, cfg), p_O
+
+
+def _sigma_of_points(p_O: np.ndarray, cfg: Any) -> np.ndarray:
+    """σ_b (000 Eq 13) of points (N, 3) in the workpiece frame."""
     l1 = cfg.level1
     c = np.asarray(l1.center, dtype=float)
-    sig = np.array([superellipsoid_sigma(p, c, l1.W, l1.H, l1.M, l1.m) for p in p_O])
-    return sig, p_O
+    return np.array([superellipsoid_sigma(p, c, l1.W, l1.H, l1.M, l1.m) for p in p_O])
 
 
 def active_intervals(t: np.ndarray, active: np.ndarray, merge_gap: float = ACTIVE_MERGE_GAP
@@ -445,11 +449,8 @@ def judged_sigma_true(signals: dict[str, np.ndarray], cfg: Any) -> np.ndarray:
     if not blind_windows(cfg):
         return sigma_true(signals, cfg)[0]
     p_WO, R_WO, allow = _blind_reference(signals, cfg)
-    l1 = cfg.level1
-    c = np.asarray(l1.center, dtype=float)
     p_O = tool_in_workpiece(_sig(signals, "tool_p_W"), p_WO, R_WO)
-    sig = np.array([superellipsoid_sigma(p, c, l1.W, l1.H, l1.M, l1.m) for p in p_O])
-    return sig - _sigma_of_allowance(allow, cfg)
+    return _sigma_of_points(p_O, cfg) - _sigma_of_allowance(allow, cfg)
 
 
 def _sigma_of_allowance(allow: np.ndarray, cfg: Any) -> np.ndarray:
