@@ -1,12 +1,20 @@
 """The three sanding experiments of 000 §5.3 (hrc_drake/cells/sanding/experiments.py).
 
 Run and checked (slow, checks of tests/cells/sanding/test_checks.py):
-- sanding-approach: the full 25 s run.
+- sanding-approach: the full 25 s run, with the camera network and ICP (vision.mode = cameras, the
+  default): the pose-estimate and calibration checks with the constraints.
 - sanding-boundary: the full 90 s run, the operator pushing the faces with 5-20 N at up to
   0.2 m/s; with the default level1.activation (predictive, docs/constraints.md) σ_b stays below
   the fixed band T_s u1+ and the tool never leaves the region.
 - sanding-manual-auto: the documented shortened run (SandingManualAuto(short=True), 105 s); the
   full 210 s run is `hrc-drake run sanding-manual-auto`.
+
+The boundary and manual-auto runs here use the plant's pose of the door (vision.mode =
+ground_truth), the same checks and limits: with the cameras a run costs 2.5 times the CPU (the
+vision worker renders and registers on the second core), and the cameras' part of those scenarios
+(the door relocated and tracked without a reset, the estimate within 1 mm under the arm's and the
+hand's occlusion) is tested in tests/cells/sanding/test_camera_pose_source.py. Both experiments
+with the cameras, at full length, are `hrc-drake run NAME` and `make reproduce`.
 
 And, quick: the pose-estimate metrics and note; the scripted operator as configuration
 (`operator` of diagrams/sanding_cell.yaml, hrc_drake/systems/operator/hand_model.py
@@ -25,8 +33,12 @@ from hrc_drake.config import apply_overrides
 from hrc_drake.experiments.base import RunContext
 
 
-def _run(exp, tmp_path: Path):
-    cfg = exp.default_config()
+#: the pose source of the boundary and manual-auto tests (module docstring)
+GROUND_TRUTH = ["vision.mode=ground_truth"]
+
+
+def _run(exp, tmp_path: Path, overrides: list[str] = ()):
+    cfg = apply_overrides(exp.default_config(), list(overrides))
     cfg.validate()
     res = exp.run(RunContext(config=cfg, duration=exp.default_duration, seed=0, out_dir=tmp_path,
                              replay=False))
@@ -57,7 +69,7 @@ def test_sanding_approach(tmp_path):
 @pytest.mark.slow
 def test_sanding_boundary(tmp_path):
     exp = SandingBoundary()
-    cfg, res, checks = _run(exp, tmp_path)
+    cfg, res, checks = _run(exp, tmp_path, GROUND_TRUTH)
     assert cfg.level1.activation == "predictive"
     failed = [f"{c.name}={c.value:.4g} ({c.limit})" for c in checks.values() if not c.passed]
     assert not failed, failed
@@ -73,7 +85,7 @@ def test_sanding_boundary(tmp_path):
 
 @pytest.mark.slow
 def test_sanding_manual_auto_short(tmp_path):
-    cfg, res, checks = _run(SandingManualAuto(short=True), tmp_path)
+    cfg, res, checks = _run(SandingManualAuto(short=True), tmp_path, GROUND_TRUTH)
     failed = [f"{c.name}={c.value:.4g} ({c.limit})" for c in checks.values() if not c.passed]
     assert not failed, failed
     s = res.signals
