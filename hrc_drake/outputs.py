@@ -70,8 +70,10 @@ class SignalRecorder:
         any_held = any(h for _, _, h in self._sinks.values())
         for name, (sink, idx, held) in self._sinks.items():
             log = sink.FindLog(root_context)
-            data = np.asarray(log.data(), dtype=float)  # (k, N)
-            times = np.asarray(log.sample_times(), dtype=float)
+            # copies: log.data() is a view into the simulator's context, which may be freed
+            # after the run (hrc_drake/systems/release_diagram.py)
+            data = np.array(log.data(), dtype=float)  # (k, N)
+            times = np.array(log.sample_times(), dtype=float)
             if idx is not None:
                 data = data[idx]
             if held:

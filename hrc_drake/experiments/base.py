@@ -16,6 +16,7 @@ from typing import Any, Callable
 import numpy as np
 
 from hrc_drake.cells.common.runtime import Cell, simulate_cell
+from hrc_drake.systems.release_diagram import release_diagram
 
 
 @dataclass
@@ -154,6 +155,7 @@ class Experiment:
             return self.run_interactive(cell, ctx)
         sim = simulate_cell(cell, ctx.duration, ctx.progress, replay=ctx.replay,
                             realtime_rate=ctx.realtime_rate)
+        release_diagram(cell.diagram)       # finished: frees it (pydrake would keep it forever)
         return self.result_of(sim, ctx)
 
     def result_of(self, sim, ctx: RunContext) -> RunResult:

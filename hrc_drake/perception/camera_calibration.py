@@ -352,6 +352,7 @@ def _calibrate(plant: MultibodyPlant, scene_graph: SceneGraph, cfg: VisionConfig
         data.append(pts)
         arms.append(arm)
         infos.append([_information(transform_points(X_bel[k], pts[k]), arm, X_bel[k][:3, 3]) for k in range(K)])
+    pipe.close()                            # every image rendered: frees its render diagram
 
     chosen: list[int] = []
     H = [np.zeros((6, 6)) for _ in range(K)]

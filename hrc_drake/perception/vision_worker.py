@@ -66,6 +66,7 @@ from hrc_drake.perception.camera_network import (CameraSpec, add_camera_network,
                                                  model_params, refine_params, tracker_params, true_camera_poses)
 from hrc_drake.perception.vision_config import VisionConfig
 from hrc_drake.perception.workpiece_pose_estimator import EstimateOutputs
+from hrc_drake.systems.release_diagram import release_diagram
 from hrc_drake.vision.cloud import PointCloudFrame
 from hrc_drake.vision.extrinsic_refinement import (ExtrinsicsState, ReferenceMesh, initial_extrinsics,
                                                    register_and_refine)
@@ -184,6 +185,11 @@ class FramePipeline:
         self.refine = refine_params(cfg)
         self._sensor_poses = [c.X_WC for c in spec.cameras]
 
+    def close(self) -> None:
+        """Frees the pipeline's render diagram (hrc_drake/systems/release_diagram.py); the
+        pipeline cannot render afterwards."""
+        release_diagram(self._diagram)
+
     def _place_sensors(self, t: float) -> None:
         """Moves the RgbdSensors to the cameras' true poses at t (bump faults)."""
         poses = true_camera_poses(self.spec.cameras, self.spec.cfg.faults, t)
@@ -250,7 +256,7 @@ def worker_main() -> int:
             try:
                 pipelines[sid] = FramePipeline(spec)
                 while len(pipelines) > 4:
-                    pipelines.pop(next(iter(pipelines)))
+                    pipelines.pop(next(iter(pipelines))).close()
             except Exception:  # reported with the first request of this scene
                 errors[sid] = traceback.format_exc()
             continue
