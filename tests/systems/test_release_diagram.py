@@ -4,6 +4,7 @@ systems is freed, which pydrake 1.51.1 never does by itself (the control case of
 from __future__ import annotations
 
 import gc
+import io
 import weakref
 
 import numpy as np
@@ -103,3 +104,17 @@ def test_logged_signals_do_not_point_into_the_simulator():
         assert root.base is None, (key, type(root.base))      # numpy owns it, not a VectorLog
         assert np.all(np.isfinite(value))
     assert np.allclose(signals["g/x"], [1.0, 2.0])
+
+
+@pytest.mark.parametrize("name", ["dc-motor-smc", "guided-chattering"])
+def test_a_finished_experiment_leaves_no_diagram_behind(tmp_path, name):
+    """Experiment.run (and the chattering variants' own loop) release their cells: a campaign
+    worker running trial after trial does not keep them (hrc_drake/sweep)."""
+    from hrc_drake.experiments.runner import run_experiment
+
+    before = _diagrams_alive()
+    for i in range(2):
+        out = run_experiment(name, tmp_path / str(i), duration=0.1, figures=False, replay=False,
+                             stream=io.StringIO())
+        assert out.signals and all(np.all(np.isfinite(v)) for v in out.signals.values())
+    assert _diagrams_alive() <= before        # none of the runs' diagrams (2 x 1, or 2 x 5 variants)
