@@ -16,7 +16,6 @@ from typing import Any, Callable
 import numpy as np
 
 from hrc_drake.cells.common.runtime import Cell, simulate_cell
-from hrc_drake.systems.release_diagram import release_diagram
 
 
 @dataclass
@@ -154,8 +153,7 @@ class Experiment:
         if ctx.interactive:
             return self.run_interactive(cell, ctx)
         sim = simulate_cell(cell, ctx.duration, ctx.progress, replay=ctx.replay,
-                            realtime_rate=ctx.realtime_rate)
-        release_diagram(cell.diagram)       # finished: frees it (pydrake would keep it forever)
+                            realtime_rate=ctx.realtime_rate, release=True)
         return self.result_of(sim, ctx)
 
     def result_of(self, sim, ctx: RunContext) -> RunResult:
@@ -188,7 +186,7 @@ class Experiment:
         session = LiveSession(cell.meshcat, self.live_actions(cell, ctx),
                               realtime_rate=ctx.realtime_rate if ctx.realtime_rate > 0 else 1.0,
                               help_lines=self.live_help(cell, ctx))
-        sim = simulate_cell(cell, ctx.duration, ctx.progress, replay=ctx.replay, session=session)
+        sim = simulate_cell(cell, ctx.duration, ctx.progress, replay=ctx.replay, session=session, release=True)
         signals = sim.signals
         self.derive_signals(signals, ctx.config)
         metrics = dict(sim.metrics)

@@ -23,6 +23,7 @@ from pydrake.systems.framework import Context, Diagram
 
 from hrc_drake.outputs import SignalRecorder
 from hrc_drake.simulation import advance_with_progress
+from hrc_drake.systems.release_diagram import release_diagram
 
 if TYPE_CHECKING:
     from hrc_drake.cells.common.live_session import LiveSession
@@ -124,13 +125,15 @@ class SimulationOutcome:
 
 def simulate_cell(cell: Cell, duration: float, progress: Callable[[float], None] | None = None,
                   replay: bool = False, realtime_rate: float = 0.0,
-                  session: "LiveSession | None" = None) -> SimulationOutcome:
+                  session: "LiveSession | None" = None, release: bool = False) -> SimulationOutcome:
     """Simulates `cell` for `duration` s from its initial state, reporting progress; records the
     Meshcat replay when `replay` and the cell has a Meshcat. With a `session` (an interactive
     run, hrc_drake/cells/common/live_session.py) the page paces, pauses and may stop the run
     early: the outcome's duration is then the time reached. Ctrl-C (KeyboardInterrupt) or an
     error during the simulation ends it there too, with the signals logged so far and the
-    reason in `stopped` (nothing simulated is lost)."""
+    reason in `stopped` (nothing simulated is lost). `release`: the cell is not used afterwards;
+    its diagram is freed once the signals and the replay are taken from it
+    (hrc_drake/systems/release_diagram.py: pydrake 1.51.1 would keep it forever)."""
     simulator = Simulator(cell.diagram, cell.create_context())
     if realtime_rate > 0:
         simulator.set_target_realtime_rate(realtime_rate)
@@ -178,5 +181,8 @@ def simulate_cell(cell: Cell, duration: float, progress: Callable[[float], None]
     wall = time.perf_counter() - wall0
     reached = simulator.get_context().get_time()
     html = cell.finish_recording() if record else None
-    return SimulationOutcome(cell.collect(simulator.get_context()), html, float(reached), wall,
-                             stopped=stopped, interrupted=interrupted)
+    signals = cell.collect(simulator.get_context())     # copies, not views into the context
+    if release:
+        del simulator
+        release_diagram(cell.diagram)
+    return SimulationOutcome(signals, html, float(reached), wall, stopped=stopped, interrupted=interrupted)

@@ -38,7 +38,6 @@ from hrc_drake.cells.guided.chattering_checks import (chattering_checks, chatter
 from hrc_drake.cells.guided.config import GuidedCellConfig
 from hrc_drake.control.super_twisting import super_twisting_gains, twisting_gains
 from hrc_drake.experiments.base import Experiment, RunContext, RunResult
-from hrc_drake.systems.release_diagram import release_diagram
 
 #: the compared switchings of Level 1, in this order (the first is the paper's standard law)
 VARIANTS = ("sign", "super_twisting", "tanh", "quasi_continuous", "twisting")
@@ -115,8 +114,8 @@ class GuidedChattering(Experiment):
             replay = ctx.replay and name == REPLAY_VARIANT
             cell = build_guided_cell(cfg, meshcat=meshcat_if_needed(replay, ctx.live_meshcat and i == 0),
                                      seed=ctx.seed)
-            sim = simulate_cell(cell, ctx.duration, ctx.progress, replay=replay, realtime_rate=ctx.realtime_rate)
-            release_diagram(cell.diagram)
+            sim = simulate_cell(cell, ctx.duration, ctx.progress, replay=replay, realtime_rate=ctx.realtime_rate,
+                                release=True)
             for key, v in sim.signals.items():
                 group, sig = key.split("/", 1)
                 signals[f"{group}_{name}/{sig}"] = v

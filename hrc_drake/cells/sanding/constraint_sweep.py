@@ -165,13 +165,10 @@ def run_case(case: Case, activation: str | None = None) -> dict[str, Any]:
     """Builds and runs one case; returns its row (SI units)."""
     from hrc_drake.cells.common.runtime import simulate_cell
     from hrc_drake.cells.sanding.cell import build_sanding_cell
-    from hrc_drake.systems.release_diagram import release_diagram
 
     wall0 = time.perf_counter()
     cfg, script, duration = case_setup(case, base_config(activation))
-    cell = build_sanding_cell(cfg, operator_script=script)
-    s = simulate_cell(cell, duration).signals
-    release_diagram(cell.diagram)       # one cell per case in this process (release_diagram.py)
+    s = simulate_cell(build_sanding_cell(cfg, operator_script=script), duration, release=True).signals
     out, sigma = outside_region(s, cfg)
     F = np.linalg.norm(s["operator/F_hand_W"][:, :3], axis=1) if "operator/F_hand_W" in s else np.zeros(1)
     finite = all(bool(np.all(np.isfinite(v))) for v in s.values())

@@ -23,6 +23,7 @@ OperatorConfig) read by the experiments' operator scripts (000_a0458bdf489b65e5.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -37,7 +38,7 @@ from hrc_drake.experiments.base import RunContext
 GROUND_TRUTH = ["vision.mode=ground_truth"]
 
 
-def _run(exp, tmp_path: Path, overrides: list[str] = ()):
+def _run(exp, tmp_path: Path, overrides: Sequence[str] = ()):
     cfg = apply_overrides(exp.default_config(), list(overrides))
     cfg.validate()
     res = exp.run(RunContext(config=cfg, duration=exp.default_duration, seed=0, out_dir=tmp_path,
